@@ -2,7 +2,7 @@
 
 For each default design (``symsusp/data/designs.json``, else ``WeightSpec.thesis_like``)
 of the slow-active and full-active car, on the same generalized plant
-(:func:`symsusp.genplant.generalized_plant`) and in the same run:
+(:func:`symsusp.design.genplant.generalized_plant`) and in the same run:
 
 * ``hinf.synthesize`` (certified bisection, ``gamma_tol = design.FINAL_GAMMA_TOL``):
   median time of 3 runs, certified gamma, and the norm of ``P.lft(K)`` measured here
@@ -39,7 +39,9 @@ import warnings
 import control
 import numpy as np
 
-from symsusp import SymsuspError, design, genplant, hinf
+from symsusp import SymsuspError, hinf
+from symsusp.design import genplant
+from symsusp.study import designs as design
 
 MODELS = ("slow-active", "full-active")
 SIM_DT = 0.0025

@@ -18,7 +18,8 @@ import control
 import numpy as np
 
 import symsusp
-from symsusp import hinf, names, weights
+from symsusp import hinf, names
+from symsusp.design import weights
 
 
 def weighted_plant(model: str = "full-active") -> control.StateSpace:

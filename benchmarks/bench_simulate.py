@@ -25,8 +25,8 @@ import numpy as np  # noqa: E402
 import scipy.signal  # noqa: E402
 
 import symsusp  # noqa: E402
-from symsusp.roads import make_road  # noqa: E402
-from symsusp.simulate import simulate, simulate_batch, zoh_matrices  # noqa: E402
+from symsusp.sim.linear import simulate, simulate_batch, zoh_matrices  # noqa: E402
+from symsusp.sim.roads import make_road  # noqa: E402
 
 DT = 0.0025
 

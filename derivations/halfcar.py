@@ -1,6 +1,6 @@
 """The 4-DOF half car by Lagrange's equations.
 
-Generalized coordinates ``q = (z_b, theta, z_wf, z_wr)`` (see :mod:`symsusp.names` for the
+Generalized coordinates ``q = (z_b, theta, z_wf, z_wr)`` (see :mod:`symsusp.model.names` for the
 sign conventions), measured from the static equilibrium with the body level.
 
 * Kinematics (exact in pitch): ``z_bf = z_b - l_f sin(theta)``, ``z_br = z_b + l_r sin(theta)``.
@@ -26,7 +26,7 @@ from dataclasses import dataclass
 import sympy as sp
 from sympy.physics.mechanics import dynamicsymbols
 
-from symsusp import names
+from symsusp.model import names
 
 from .symbols import P, signal, t
 
@@ -99,7 +99,7 @@ def equations_of_motion(inputs: HalfCarInputs):
 
     Returns ``(accelerations, energy)`` where ``accelerations`` is a tuple in
     ``names.COORDINATES`` order and ``energy`` is ``T + V`` (for the free-response
-    energy test), both in terms of the state symbols of :mod:`symsusp.names`.
+    energy test), both in terms of the state symbols of :mod:`symsusp.model.names`.
     """
     q = coordinates()
     qd = [sp.diff(qi, t) for qi in q]

@@ -1,6 +1,6 @@
 """The model variants as first-order systems ``x' = f(x, w, u, e, p)`` with outputs.
 
-Variants (:data:`symsusp.names.MODELS`):
+Variants (:data:`symsusp.model.names.MODELS`):
 
 * ``passive`` -- springs, dampers, tyres;
 * ``slow-active`` -- a displacement actuator ``s = u'`` in series with each spring, behind the
@@ -20,8 +20,8 @@ from dataclasses import dataclass
 
 import sympy as sp
 
-from symsusp import names
-from symsusp.plants import ELEMENT_FORCES, STATIC_FORCES
+from symsusp.model import names
+from symsusp.model.plants import ELEMENT_FORCES, STATIC_FORCES
 
 from . import actuators, halfcar
 from .symbols import PARAMS, P, signal, signals
@@ -42,7 +42,7 @@ class SymbolicModel:
     y: sp.Matrix  # measured outputs
     m: sp.Matrix  # monitor outputs
     energy: sp.Expr  # mechanical energy T + V (springs, tyres, gravity)
-    statics: sp.Matrix  # static preloads, names in symsusp.plants.STATIC_FORCES
+    statics: sp.Matrix  # static preloads, names in symsusp.model.plants.STATIC_FORCES
 
     def operating_point(self) -> dict[sp.Symbol, int]:
         """The static equilibrium ``x = 0, w = 0, u = 0, e = 0`` (see :func:`equilibrium_residual`)."""

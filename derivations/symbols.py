@@ -1,4 +1,4 @@
-"""Sympy symbols of the half car, named and ordered exactly as in :mod:`symsusp.names`.
+"""Sympy symbols of the half car, named and ordered exactly as in :mod:`symsusp.model.names`.
 
 Nothing here is simplified or reordered: ``PARAMS`` follows ``names.PARAMETERS``, the
 state symbols follow ``names.states(model)``.
@@ -9,7 +9,7 @@ from __future__ import annotations
 import sympy as sp
 from sympy.physics.mechanics import dynamicsymbols
 
-from symsusp import names
+from symsusp.model import names
 
 #: Time, the one ``dynamicsymbols`` differentiates with respect to.
 t = dynamicsymbols._t

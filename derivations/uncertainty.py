@@ -15,7 +15,7 @@ derived equations of motion symbolically:
    is rank one (checked by exact factorization): a damper force ``c (travel rate)``, a
    tyre force ``k (z_w - h)``, the body inertia ``M_b z_b''``.
 3. **Normalization.**  ``p_i(delta) = (a + b delta) / (1 + c delta)``
-   (:func:`symsusp.params.normalization`, applied here to symbols) gives
+   (:func:`symsusp.model.params.normalization`, applied here to symbols) gives
    ``p_i - a = kappa delta / (1 + c delta)`` with ``kappa = b - a c = 2 m p / (m + p)`` for
    the range ``(minus = m, plus = p)``: the 1 x 1 LFT ``[[-c, 1], [kappa, 0]]`` of
    ``delta``.  Per parameter: perturbation output ``zeta_i = v_i^T xi - c_i pi_i`` and input
@@ -45,8 +45,8 @@ from dataclasses import dataclass
 
 import sympy as sp
 
-from symsusp import names
-from symsusp.params import normalization
+from symsusp.model import names
+from symsusp.model.params import normalization
 
 from . import halfcar, models
 from .symbols import P, signal, t
@@ -122,7 +122,7 @@ def mass_matrix() -> sp.Matrix:
 def normalization_terms(name: str) -> tuple[sp.Expr, sp.Expr]:
     """``(kappa, c)`` with ``p(delta) - p0 = kappa delta / (1 + c delta)``, in range symbols.
 
-    Obtained by applying :func:`symsusp.params.normalization` to symbols (one source of
+    Obtained by applying :func:`symsusp.model.params.normalization` to symbols (one source of
     truth for the map); ``kappa = b - a c`` simplifies to ``2 minus plus / (minus + plus)``.
     A zero-width range (``minus + plus = 0``) means ``kappa = c = 0``; the CasADi export
     guards that case.

@@ -1,8 +1,12 @@
-"""symsusp: symbolic half-car suspension models, certified H-infinity control and mu-analysis.
+"""symsusp: suspension models written once, symbolically, turned into trusted numbers.
 
-The flow is: symbolic Lagrangian models in ``derivations/`` -> ``symsusp generate``
-writes CasADi functions and numeric matrices to ``generated/`` -> everything in
-this package reads ``generated/`` (no sympy needed downstream).
+The flow is one-way: symbolic Lagrangian models in ``derivations/`` -> ``symsusp generate``
+writes CasADi functions, numeric matrices and metadata to ``generated/`` -> this package
+reads ``generated/`` (no sympy downstream) for simulation, synthesis, robustness and
+studies.  ``docs/architecture.md`` shows the layers.
+
+The names below are imported on first use, so ``import symsusp`` (and ``symsusp --help``)
+stays fast.
 
 Examples
 --------
@@ -12,12 +16,36 @@ Examples
 ['h_f', 'h_r', 'u_f', 'u_r']
 """
 
-from . import names
-from .errors import SymsuspError
-from .params import VehicleParams
-from .params import load as load_params
-from .plants import casadi_function, matrices, plant
+from __future__ import annotations
 
-__all__ = ["names", "SymsuspError", "VehicleParams", "load_params", "plant", "matrices",
+import importlib
+
+from .errors import SymsuspError
+
+__all__ = ["SymsuspError", "names", "VehicleParams", "load_params", "plant", "matrices",
            "casadi_function"]
 __version__ = "0.1.0"
+
+#: public name -> (module, attribute); resolved on first access (PEP 562)
+_LAZY = {
+    "names": ("symsusp.model.names", None),
+    "VehicleParams": ("symsusp.model.params", "VehicleParams"),
+    "load_params": ("symsusp.model.params", "load"),
+    "plant": ("symsusp.model.plants", "plant"),
+    "matrices": ("symsusp.model.plants", "matrices"),
+    "casadi_function": ("symsusp.model.plants", "casadi_function"),
+}
+
+
+def __getattr__(name: str):
+    if name not in _LAZY:
+        raise AttributeError(f"module 'symsusp' has no attribute {name!r}")
+    module, attribute = _LAZY[name]
+    value = importlib.import_module(module)
+    value = value if attribute is None else getattr(value, attribute)
+    globals()[name] = value
+    return value
+
+
+def __dir__() -> list[str]:
+    return sorted(set(globals()) | set(__all__))

@@ -2,9 +2,9 @@
 
 The loops
 ---------
-The uncertain plant :func:`symsusp.uncertainty.uncertain_plant` (Table 3.1 parameters, and
+The uncertain plant :func:`symsusp.model.uncertainty.uncertain_plant` (Table 3.1 parameters, and
 optionally the unmodelled actuator dynamics of eq. 3.8) is closed with the default
-H-infinity controller of :func:`symsusp.design.synthesize` (from the seven measurements
+H-infinity controller of :func:`symsusp.study.designs.synthesize` (from the seven measurements
 ``y_*`` to ``u_f, u_r``); the passive car has no controller.  ``M(s)``, from the
 perturbation inputs ``unc_in_*`` to the outputs ``unc_out_*``, sees the loop
 ``pi = Delta zeta`` with ``Delta = diag(delta_M_b, ..., delta_c_br[, Delta_act_f, Delta_act_r])``.
@@ -22,7 +22,7 @@ pole ``1 + c delta = 0`` of the bilinear parameter map: the LFT's *validity limi
 * ``1 / max mu_lower`` is a level at which a destabilizing ``Delta`` exists; the certificate
   ``Delta`` is checked by :func:`verify_worst_case` (plant re-derived at the parameters).
 * ``margin x`` box translates into per-parameter deviations through the bilinear map
-  :func:`symsusp.params.normalized_value` (:func:`tolerated_deviations`).
+  :func:`symsusp.model.params.normalized_value` (:func:`tolerated_deviations`).
 
 Robust performance
 ------------------
@@ -53,11 +53,13 @@ from dataclasses import dataclass, field
 import control
 import numpy as np
 
-from . import design as design_mod
-from . import genplant, mu, names, uncertainty, weights
+from . import hinf, mu
+from .design import genplant, weights
 from .errors import SymsuspError
-from .params import VehicleParams, normalization, normalized_value
-from .simulate import stationary_rms
+from .model import names, uncertainty
+from .model.params import VehicleParams, normalization, normalized_value
+from .sim import SAMPLE_TIME
+from .sim.linear import stationary_rms
 
 #: Models with a robustness analysis (the full-active-ideal loop has no actuator lag to
 #: perturb and no stored design of its own in the thesis comparison).
@@ -65,8 +67,6 @@ MODELS: tuple[str, ...] = ("passive", "slow-active", "full-active")
 #: Default frequency grid [rad/s]: the body modes (~1-10), wheel hop (~60-90), actuator
 #: and controller poles (up to ~1e3) lie well inside.
 DEFAULT_OMEGA = np.logspace(-1, 4, 600)
-#: Sample time of the stationary RMS (the simulation and design sample time).
-DT = design_mod.DT
 #: Monte-Carlo and vertex samples are taken in ``(1 - SHRINK) x margin x box``: strictly
 #: inside the certified box, so that a worst case *on* its boundary (an eigenvalue exactly
 #: on the axis, e.g. the undamped passive car) is not counted as unstable by round-off.
@@ -86,35 +86,21 @@ def _params(params: VehicleParams | None) -> VehicleParams:
     return VehicleParams() if params is None else params
 
 
-def default_design(model: str, params: VehicleParams | None = None):
-    """The default H-infinity design of ``model`` (``None`` for the passive car)."""
-    _check_model(model)
-    if model == "passive":
-        return None
-    return design_mod.synthesize(model, params=_params(params))
+def unmodelled_weight(model: str, params: VehicleParams | None = None) -> control.StateSpace:
+    """The unmodelled-dynamics weight (3.9) times ``params.unmodelled_gain``, per control."""
+    return weights.unmodelled(_params(params).unmodelled_gain, list(names.controls(model)))
 
 
-def lower_lft(P: control.StateSpace, K: control.StateSpace, n_u: int, n_y: int
-              ) -> control.StateSpace:
-    """``F_l(P, K)``: ``u = K y`` on the last ``n_u`` inputs and last ``n_y`` outputs of ``P``.
-
-    Unlike ``P.lft`` it keeps the names of the remaining inputs and outputs, and it
-    handles a direct feedthrough ``D22`` (through ``(I - D22 D_K)^{-1}``).
-    """
-    A, B, C, D = (np.asarray(x) for x in (P.A, P.B, P.C, P.D))
-    n_w, n_z = P.ninputs - n_u, P.noutputs - n_y
-    B1, B2, C1, C2 = B[:, :n_w], B[:, n_w:], C[:n_z], C[n_z:]
-    D11, D12, D21, D22 = D[:n_z, :n_w], D[:n_z, n_w:], D[n_z:, :n_w], D[n_z:, n_w:]
-    Ak, Bk, Ck, Dk = (np.asarray(x) for x in (K.A, K.B, K.C, K.D))
-    E = np.linalg.inv(np.eye(n_y) - D22 @ Dk)  # y = E (C2 x + D21 w + D22 Ck xk)
-    F = np.linalg.inv(np.eye(n_u) - Dk @ D22)  # u = F (Dk C2 x + Dk D21 w + Ck xk)
-    Acl = np.block([[A + B2 @ F @ Dk @ C2, B2 @ F @ Ck], [Bk @ E @ C2, Ak + Bk @ E @ D22 @ Ck]])
-    Bcl = np.vstack([B1 + B2 @ F @ Dk @ D21, Bk @ E @ D21])
-    Ccl = np.hstack([C1 + D12 @ F @ Dk @ C2, D12 @ F @ Ck])
-    Dcl = D11 + D12 @ F @ Dk @ D21
-    states = list(P.state_labels) + [f"K.x{i}" for i in range(K.nstates)]
-    return control.ss(Acl, Bcl, Ccl, Dcl, states=states or None,
-                      inputs=list(P.input_labels[:n_w]), outputs=list(P.output_labels[:n_z]))
+def uncertain_plant(model: str, params: VehicleParams | None = None, *,
+                    unmodelled: bool = False, monitor: bool = True) -> control.StateSpace:
+    """:func:`symsusp.model.uncertainty.uncertain_plant`, with the complex actuator blocks of
+    eq. (3.8) weighted by :func:`unmodelled_weight` if ``unmodelled``."""
+    params = _params(params)
+    P = uncertainty.uncertain_plant(model, params, monitor=monitor)
+    if not unmodelled:
+        return P
+    uncertainty.require_actuators(model)
+    return uncertainty.with_input_uncertainty(P, model, unmodelled_weight(model, params))
 
 
 def uncertain_loop(model: str, K: control.StateSpace | None,
@@ -123,8 +109,7 @@ def uncertain_loop(model: str, K: control.StateSpace | None,
     """Closed loop of the uncertain plant with ``K``: inputs ``unc_in_*, h_f, h_r``,
     outputs ``unc_out_*``, ``z`` and the (clean) measurements ``y``."""
     _check_model(model)
-    P = uncertainty.uncertain_plant(model, _params(params), unmodelled=unmodelled,
-                                    monitor=False)
+    P = uncertain_plant(model, _params(params), unmodelled=unmodelled, monitor=False)
     if model == "passive":
         if K is not None:
             raise SymsuspError("the passive car takes no controller; pass K=None")
@@ -137,7 +122,7 @@ def uncertain_loop(model: str, K: control.StateSpace | None,
     Py = control.ss(P.A, P.B, np.vstack([P.C, P.C[-n_y:]]), np.vstack([P.D, P.D[-n_y:]]),
                     states=list(P.state_labels), inputs=list(P.input_labels),
                     outputs=list(P.output_labels[:-n_y]) + y + [f"meas_{n}" for n in y])
-    return lower_lft(Py, K, n_u, n_y)
+    return hinf.closed_loop(Py, K, n_y, n_u)
 
 
 def channels(sys: control.StateSpace, inputs, outputs) -> control.StateSpace:
@@ -235,7 +220,7 @@ def stability(model: str, K: control.StateSpace | None = None,
     ----------
     model : {'passive', 'slow-active', 'full-active'}
     K : control.StateSpace, optional
-        Controller ``y -> u`` (default: :func:`default_design`); ``None`` for passive.
+        Controller ``y -> u`` (required for an active model); ``None`` for passive.
     params : VehicleParams, optional
     omega : array_like, optional
         Frequency grid [rad/s] (default :data:`DEFAULT_OMEGA`).
@@ -254,8 +239,6 @@ def stability(model: str, K: control.StateSpace | None = None,
     """
     _check_model(model)
     params = _params(params)
-    if K is None and model != "passive":
-        K = default_design(model, params).K
     loop = uncertain_loop(model, K, params, unmodelled=unmodelled)
     max_real = float(np.linalg.eigvals(loop.A).real.max()) if loop.nstates else -math.inf
     if not max_real < 0:
@@ -285,7 +268,7 @@ class _RawParameters:
 
     The worst case of a loop can sit just outside the physical range (e.g. a damper a few
     N s/m below zero); the CasADi ``linear`` function is valid there, so the re-derivation
-    uses the raw vector (:func:`symsusp.plants.matrices` only calls ``vector()``).
+    uses the raw vector (:func:`symsusp.model.plants.matrices` only calls ``vector()``).
     """
 
     def __init__(self, values):
@@ -318,14 +301,14 @@ def rederived_loop(model: str, K, delta: Mapping[str, float],
                    params: VehicleParams | None = None) -> tuple[control.StateSpace, list[str]]:
     """Plant re-derived (CasADi ``linear``) at ``delta``, closed with ``K``; and the names
     of parameters outside the physical range there."""
-    from .plants import plant
+    from .model.plants import plant
 
     vector, bad = perturbed_vector(delta, params)
     G = plant(model, _RawParameters(vector), monitor=False)
     if K is None:
         return G, bad
     n_y, n_u = genplant.sizes(model)
-    return lower_lft(G, K, n_u, n_y), bad
+    return hinf.closed_loop(G, K, n_y, n_u), bad
 
 
 def _nearest(eigs: np.ndarray, omega: float) -> complex:
@@ -351,7 +334,7 @@ def verify_worst_case(rs: RobustStability, K=None, params: VehicleParams | None 
     if not rs.worst_delta:
         return {"delta": None, "method": "no destabilizing Delta found"}
     if K is None and rs.model != "passive":
-        K = default_design(rs.model, params).K
+        raise SymsuspError(f"model {rs.model!r} needs the controller K of the analysed loop")
     real = {n: float(v.real) for n, v in rs.worst_delta.items()
             if n not in uncertainty.ACTUATOR_BLOCKS}
     act = {n: v for n, v in rs.worst_delta.items() if n in uncertainty.ACTUATOR_BLOCKS}
@@ -361,10 +344,10 @@ def verify_worst_case(rs: RobustStability, K=None, params: VehicleParams | None 
         method = "re-derived plant (CasADi linear)" + ("" if K is None else " closed with K")
     else:
         vector, bad = perturbed_vector(real, params)
-        P = _unmodelled_plant_at(rs.model, vector, params.unmodelled_gain)
+        P = _unmodelled_plant_at(rs.model, vector, params)
         n_y, n_u = genplant.sizes(rs.model)
         n_a = len(uncertainty.ACTUATOR_BLOCKS)
-        L = lower_lft(P, K, n_u, n_y)
+        L = hinf.closed_loop(P, K, n_y, n_u)
         Delta = np.diag([act[n] for n in uncertainty.ACTUATOR_BLOCKS])
         A0, B1, C1 = L.A, L.B[:, :n_a], L.C[:n_a]
         D11 = L.D[:n_a, :n_a]
@@ -386,12 +369,12 @@ def _values_at(delta: Mapping[str, float], params: VehicleParams) -> dict[str, f
     return {n: vector[names.PARAMETERS.index(n)] for n in delta}
 
 
-def _unmodelled_plant_at(model: str, vector, gain: float) -> control.StateSpace:
+def _unmodelled_plant_at(model: str, vector, params: VehicleParams) -> control.StateSpace:
     """Plant re-derived at ``vector`` with only the actuator channels of eq. (3.8)."""
-    from .plants import plant
+    from .model.plants import plant
 
-    return uncertainty.with_unmodelled(plant(model, _RawParameters(vector), monitor=False),
-                                       model, gain)
+    G = plant(model, _RawParameters(vector), monitor=False)
+    return uncertainty.with_input_uncertainty(G, model, unmodelled_weight(model, params))
 
 
 def _jsonable(v):
@@ -448,16 +431,16 @@ def worst_case_rms(model: str, K=None, params: VehicleParams | None = None,
     _check_model(model)
     params = _params(params)
     if K is None and model != "passive":
-        K = default_design(model, params).K
+        raise SymsuspError(f"model {model!r} needs a controller K")
     labels = uncertainty.parametric_names(params)
-    noise = None if model == "passive" else design_mod.noise_inputs(model, params)
+    noise = None if model == "passive" else genplant.noise_inputs(model, params)
     keys = ("heave_acc", "tyre_f", "tyre_r")
 
     def rms(p):
         loop = genplant.closed_loop(model, K, p)
         if np.linalg.eigvals(loop.A).real.max() >= 0:
             return None
-        r = stationary_rms(loop, road, params=p, dt=DT, noise=noise)
+        r = stationary_rms(loop, road, params=p, dt=SAMPLE_TIME, noise=noise)
         return {key: float(r[key]) for key in keys}
 
     nominal = rms(params)
@@ -480,11 +463,11 @@ def worst_case_rms(model: str, K=None, params: VehicleParams | None = None,
 def uncertain_generalized_plant(model: str, spec: genplant.WeightSpec,
                                 params: VehicleParams | None = None, *,
                                 unmodelled: bool = False) -> control.StateSpace:
-    """:func:`symsusp.genplant.generalized_plant` built around the uncertain plant:
+    """:func:`symsusp.design.genplant.generalized_plant` built around the uncertain plant:
     inputs ``unc_in_*``, ``w`` (road and sensor noise), ``u``; outputs ``unc_out_*``,
     ``e_*``, ``y``.  With every ``delta = 0`` it is the generalized plant."""
     params = _params(params)
-    G = uncertainty.uncertain_plant(model, params, unmodelled=unmodelled, monitor=False)
+    G = uncertain_plant(model, params, unmodelled=unmodelled, monitor=False)
     measured = list(names.measured(model))
     clean = [f"clean_{n}" for n in measured]
     outs = [f"clean_{n}" if n in measured else n for n in G.output_labels]
@@ -518,7 +501,7 @@ class RobustPerformance:
     N: control.StateSpace = field(repr=False)
 
 
-def robust_performance(model: str, design=None, params: VehicleParams | None = None, *,
+def robust_performance(model: str, design, params: VehicleParams | None = None, *,
                        omega=None, unmodelled: bool = False, refine: bool = True,
                        lower="peak") -> RobustPerformance:
     """mu of ``[perturbations; e/gamma] <- [pi; w]`` with a full ``n_w x n_z`` performance
@@ -528,10 +511,11 @@ def robust_performance(model: str, design=None, params: VehicleParams | None = N
         raise SymsuspError("robust performance needs a design (weights and gamma); the "
                            "passive car has none")
     params = _params(params)
-    design = default_design(model, params) if design is None else design
+    if design is None:
+        raise SymsuspError("robust performance needs the design (weights, K and gamma)")
     P = uncertain_generalized_plant(model, design.spec, params, unmodelled=unmodelled)
     n_y, n_u = genplant.sizes(model)
-    N = lower_lft(P, design.K, n_u, n_y)
+    N = hinf.closed_loop(P, design.K, n_y, n_u)
     gamma = float(design.result.gamma)
     perf = [i for i, n in enumerate(N.output_labels) if not n.startswith(uncertainty.OUT_PREFIX)]
     C, D = np.array(N.C), np.array(N.D)
@@ -550,13 +534,13 @@ def robust_performance(model: str, design=None, params: VehicleParams | None = N
 
 
 # --------------------------------------------------------------------------- report
-def _sweep_dict(sw: mu.MuSweep) -> dict:
+def sweep_summary(sw: mu.MuSweep) -> dict:
     return {"peak_upper": sw.peak_upper, "peak_lower": sw.peak_lower,
             "peak_frequency": sw.peak_frequency, "omega": sw.omega.tolist(),
             "upper": np.asarray(sw.upper).tolist(), "lower": np.asarray(sw.lower).tolist()}
 
 
-def _stability_dict(rs: RobustStability, params, check) -> dict:
+def stability_summary(rs: RobustStability, params, check) -> dict:
     limits = map_limits(params)
     validity = min(v["pole"] for v in limits.values())
     return {
@@ -568,49 +552,13 @@ def _stability_dict(rs: RobustStability, params, check) -> dict:
         "map_validity": validity, "margin_exceeds_map_validity": rs.margin >= validity,
         "map_limits": limits,
         "deviations": tolerated_deviations(params, min(rs.margin, validity * (1 - 1e-12))),
-        "worst_case": check, "sweep": _sweep_dict(rs.sweep),
+        "worst_case": check, "sweep": sweep_summary(rs.sweep),
     }
 
 
-def analyze(model: str, params: VehicleParams | None = None, *, omega=None,
-            samples: int = 2000, seed: int = 0, refine: bool = True,
-            performance: bool = True, lower="peak") -> dict:
-    """Everything of parts 3-4 for one model, as a JSON-ready dict (used by the CLI)."""
-    from . import progress
-
-    _check_model(model)
-    params = _params(params)
-    design = default_design(model, params)
-    K = None if design is None else design.K
-    out = {"model": model, "gamma": None if design is None else float(design.result.gamma)}
-    variants = (False,) if model == "passive" else (False, True)
-    if model != "passive":
-        out["unmodelled_gain"] = params.unmodelled_gain
-    for unm in variants:
-        key = "parametric_unmodelled" if unm else "parametric"
-        with progress.stage(f"mu robust stability, {model}, {key.replace('_', ' + ')}"):
-            rs = stability(model, K, params, omega=omega, unmodelled=unm, refine=refine,
-                           lower=lower)
-            check = verify_worst_case(rs, K, params)
-        out[key] = _stability_dict(rs, params, check)
-        if not unm:
-            with progress.stage(f"Monte-Carlo ({samples} samples + vertices) inside the margin"):
-                out[key]["monte_carlo"] = monte_carlo(rs, samples, seed)
-    with progress.stage("worst-case RMS over the Table 3.1 vertices"):
-        out["worst_case_rms"] = worst_case_rms(model, K, params)
-    if performance and design is not None:
-        with progress.stage(f"mu robust performance, {model}"):
-            rp = robust_performance(model, design, params, omega=omega, refine=refine,
-                                    lower=lower)
-        out["robust_performance"] = {"blocks": [list(b) for b in rp.blocks],
-                                     "gamma": rp.gamma, "nominal_peak": rp.nominal_peak,
-                                     **_sweep_dict(rp.sweep)}
-    return out
-
-
-__all__ = ["MODELS", "DEFAULT_OMEGA", "default_design", "lower_lft", "uncertain_loop",
+__all__ = ["MODELS", "DEFAULT_OMEGA", "unmodelled_weight", "uncertain_plant", "uncertain_loop",
            "channels", "perturbation_system", "map_limits", "tolerated_deviations",
            "RobustStability", "stability", "perturbed_vector", "rederived_loop",
            "verify_worst_case", "closed_poles_batch", "monte_carlo", "worst_case_rms",
            "uncertain_generalized_plant", "RobustPerformance", "robust_performance",
-           "analyze"]
+           "stability_summary", "sweep_summary"]

@@ -20,7 +20,9 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 import symsusp  # noqa: E402
-from symsusp import design, evaluation, fileio  # noqa: E402
+from symsusp import files as fileio  # noqa: E402
+from symsusp.study import designs as design  # noqa: E402
+from symsusp.study import evaluation  # noqa: E402
 
 
 def main(argv=None) -> dict:

@@ -1,0 +1,7 @@
+"""``python -m symsusp`` is the ``symsusp`` command."""
+
+import sys
+
+from .cli import main
+
+sys.exit(main())

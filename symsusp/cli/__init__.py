@@ -1,0 +1,95 @@
+"""The ``symsusp`` command line: one module per command, imported only when it runs.
+
+:data:`COMMANDS` is the one table of the commands: their module and one-line help, in the
+order ``symsusp --help`` lists them.  ``symsusp --help`` imports no command module (so it
+does not pay for python-control); ``symsusp CMD ...`` imports only ``CMD``'s module, whose
+``configure(parser)`` adds the arguments and sets ``func``.  Errors of type
+:class:`~symsusp.errors.SymsuspError` are printed as ``symsusp: error: <message>`` (exit
+status 2) without a traceback; progress goes to stderr through :mod:`logging` (``-q``:
+warnings only, ``-v``: debug).
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import logging
+import sys
+
+from ..errors import SymsuspError
+
+__all__ = ["COMMANDS", "build_parser", "main"]
+
+#: command -> (module, one-line help), in the order of ``symsusp --help``.
+COMMANDS: dict[str, tuple[str, str]] = {
+    "generate": ("symsusp.cli.generate", "regenerate generated/ from derivations/"),
+    "models": ("symsusp.cli.models", "list models with their signals and open-loop modes"),
+    "show": ("symsusp.cli.show", "print a symbolic Jacobian (whole matrix or one entry)"),
+    "params": ("symsusp.cli.params", "print the default parameter file, or validate one"),
+    "appendix": ("symsusp.cli.appendix", "the thesis appendix against the derivation: errata"),
+    "simulate": ("symsusp.cli.simulate", "simulate a model on roads; RMS/PSD tables and plots"),
+    "synthesize": ("symsusp.cli.synthesize",
+                   "design an H-infinity controller; thesis-layout result tables"),
+    "robustness": ("symsusp.cli.robustness",
+                   "mu robust-stability margin, worst case and robust performance"),
+    "reproduce": ("symsusp.cli.reproduce", "run the whole study and write the report"),
+    "docs": ("symsusp.cli.docs", "build the documentation (HTML pages and API reference)"),
+}
+
+
+def _verbosity_options(parser: argparse.ArgumentParser, default) -> None:
+    group = parser.add_mutually_exclusive_group()
+    group.add_argument("-q", "--quiet", action="store_const", const=logging.WARNING,
+                       dest="log_level", default=default,
+                       help="show warnings and errors only (no progress)")
+    group.add_argument("-v", "--verbose", action="store_const", const=logging.DEBUG,
+                       dest="log_level", default=default, help="show debug messages too")
+
+
+def build_parser(command: str | None = None) -> argparse.ArgumentParser:
+    """The parser; only ``command``'s own arguments are configured (its module imported)."""
+    parser = argparse.ArgumentParser(
+        prog="symsusp",
+        description="Suspension models written once, symbolically: numeric plants, "
+                    "certified H-infinity control, mu-analysis, design studies.")
+    _verbosity_options(parser, logging.INFO)
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND", required=True)
+    for name, (module, help_text) in COMMANDS.items():
+        p = sub.add_parser(name, help=help_text, description=help_text)
+        # repeated after the command too; SUPPRESS keeps a value given before it
+        _verbosity_options(p, argparse.SUPPRESS)
+        if name == command:
+            importlib.import_module(module).configure(p)
+    return parser
+
+
+def _configure_logging(level: int) -> None:
+    """One stderr handler on the ``symsusp`` logger, for the stderr of this call."""
+    logger = logging.getLogger("symsusp")
+    for old in [h for h in logger.handlers if getattr(h, "_symsusp_cli", False)]:
+        logger.removeHandler(old)
+    handler = logging.StreamHandler(sys.stderr)
+    handler.setFormatter(logging.Formatter("[symsusp] %(message)s"))
+    handler._symsusp_cli = True
+    logger.addHandler(handler)
+    logger.setLevel(level)
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Run ``symsusp`` with ``argv`` (default ``sys.argv[1:]``); returns the exit status."""
+    argv = sys.argv[1:] if argv is None else list(argv)
+    command = next((a for a in argv if a in COMMANDS), None)
+    try:
+        args = build_parser(command).parse_args(argv)
+    except SystemExit as exc:  # --help (0) or a usage error argparse printed (2)
+        return int(exc.code or 0)
+    _configure_logging(args.log_level)
+    try:
+        return int(args.func(args) or 0)
+    except SymsuspError as exc:
+        print(f"symsusp: error: {exc}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print("symsusp: interrupted", file=sys.stderr)
+        return 130
+

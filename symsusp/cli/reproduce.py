@@ -1,0 +1,41 @@
+"""CLI: ``symsusp reproduce`` -- the whole study in one command (see :mod:`symsusp.study.reproduce`)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from ..log import stage
+from ..model.params import load as load_params
+from .options import add_params, seed
+
+
+def configure(p) -> None:
+    p.description = ("Check generated/, cross-check the thesis appendix, simulate the passive "
+                     "car, design and certify both H-infinity controllers, simulate all roads, "
+                     "run the mu-analysis, and write report.md, report.html, figures and "
+                     "results.json into --out.")
+    p.add_argument("--out", default="out", help="output folder (default out/)")
+    p.add_argument("--quick", action="store_true",
+                   help="short simulations and a coarse mu grid, for a fast look")
+    p.add_argument("--seed", type=seed, default=0, help="road and noise seed (default 0)")
+    add_params(p)
+    p.set_defaults(func=run)
+
+
+def run(args) -> int:
+    from ..study import reproduce
+
+    params = load_params(args.params)  # before anything is written: a bad file writes nothing
+    out = Path(args.out)
+    with stage(f"reproducing the study into {out}/"
+                        + (" (quick)" if args.quick else "")):
+        state = reproduce.run(out, params=params, seed=args.seed, quick=args.quick)
+        reproduce.finish(state)
+    total = sum(state.timings.values())
+    print(f"wrote {out}/report.md, {out}/report.html, {out}/results.json and "
+          f"{len(state.figures)} figures in {total:.1f} s")
+    for name, seconds in state.timings.items():
+        print(f"  {name:12s} {seconds:7.2f} s  ({100 * seconds / total:4.1f} %)")
+    return 0
+
+

@@ -1,0 +1,381 @@
+"""Certification of a closed loop and certified synthesis by bisection over SB10AD.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass
+
+import control
+import numpy as np
+import slycot
+from slycot.exceptions import SlycotArithmeticError, SlycotError
+
+from .. import blas
+from ..errors import SymsuspError
+from .assumptions import PlantBlocks, check_assumptions
+from .norm import hinf_norm
+
+__all__ = ["REPAIRS", "NORM_ROUNDOFF", "Certificate", "closed_loop", "certify", "Diagnostics",
+           "HinfResult", "synthesize"]
+
+#: Typo repairs in the thesis equations used by this module.
+REPAIRS: tuple[tuple[str, str, str, str], ...] = (
+    ("(3.5)", "N = P11 + P22 K [I - P22 K]^-1 P21", "N = P11 + P12 K [I - P22 K]^-1 P21",
+     "the lower LFT feeds K's output through P12 (u -> z); P22 K P21 has the wrong "
+     "dimensions in general"),
+)
+
+#: Relative slack when comparing the measured closed-loop norm with the gamma given to
+#: SB10AD.  Just above the optimal gamma the central controller achieves gamma itself, and
+#: the measured norm then exceeds it by the solver's error (1.3e-9 and 1.7e-9 relative
+#: measured on the default full-active design, where the Riccati rcond is ~1e-11).
+#: Nothing is over-claimed: the certified gamma of the result is the measured norm (see
+#: :func:`certify`), not the gamma given to SB10AD.
+NORM_ROUNDOFF = 1e-8
+
+#: SB10AD info codes meaning "no admissible controller at this gamma".
+_INFEASIBLE_INFO = {6: "controller not admissible (gamma too small)",
+                    7: "X-Riccati equation not solvable (gamma too small or ill-conditioned)",
+                    8: "Y-Riccati equation not solvable (gamma too small or ill-conditioned)",
+                    12: "no stabilizing controller at this gamma"}
+
+
+# --------------------------------------------------------------- certification
+
+@dataclass(frozen=True)
+class Certificate:
+    """An independent check of a closed loop ``P.lft(K, ncon, nmeas)``.
+
+    ``gamma`` is the certified upper bound on the closed-loop H-infinity norm
+    (``inf`` if the loop is unstable or ill-posed).
+    """
+
+    stable: bool
+    well_posed: bool
+    gamma: float
+    norm_linfnorm: float
+    norm_hamiltonian: tuple[float, float]
+    peak_frequency: float
+    poles: np.ndarray
+    max_real_pole: float
+    well_posedness_cond: float
+    closed_loop: control.StateSpace | None
+    reason: str
+
+
+def closed_loop(P: control.StateSpace, K: control.StateSpace, nmeas: int, ncon: int
+                ) -> control.StateSpace:
+    """The named lower LFT ``P.lft(K, ncon, nmeas)`` (inputs w, outputs z)."""
+    cl = P.lft(K, ncon, nmeas)
+    nw, nz = P.ninputs - ncon, P.noutputs - nmeas
+    states = list(P.state_labels) + [f"{K.name}.{s}" for s in K.state_labels]
+    return control.ss(cl.A, cl.B, cl.C, cl.D, inputs=P.input_labels[:nw],
+                      outputs=P.output_labels[:nz], states=states, name="closed_loop")
+
+
+def certify(P: control.StateSpace, K: control.StateSpace, nmeas: int, ncon: int, *,
+            min_decay: float = 1e-9, hamiltonian: bool = True, max_cond: float = 1e12
+            ) -> Certificate:
+    """Check stability, well-posedness and the H-infinity norm of ``P.lft(K)``.
+
+    Parameters
+    ----------
+    min_decay : float
+        The loop counts as stable if every closed-loop pole has Re < -min_decay.
+    hamiltonian : bool
+        Also measure the norm with :func:`hinf_norm` (independent of AB13DD).
+    max_cond : float
+        Largest allowed condition number of ``[I, -D22; -Dk, I]`` (well-posedness).
+
+    Examples
+    --------
+    >>> import control
+    >>> P = control.ss([[-1.0]], [[1.0, 1.0]], [[1.0], [1.0]], [[0, 1.0], [1.0, 0]])
+    >>> c = certify(P, control.ss([], [], [], [[-0.5]]), 1, 1)
+    >>> c.stable, round(c.gamma, 6)
+    (True, 0.5)
+    """
+    D22 = np.asarray(P.D[P.noutputs - nmeas:, P.ninputs - ncon:], float)
+    F = np.block([[np.eye(nmeas), -D22], [-np.asarray(K.D, float), np.eye(ncon)]])
+    cond = float(np.linalg.cond(F))
+    empty = np.array([], complex)
+    if not cond < max_cond:
+        return Certificate(False, False, math.inf, math.inf, (math.inf, math.inf), math.nan,
+                           empty, math.nan, cond, None,
+                           f"interconnection ill-posed: cond([I -D22; -Dk I]) = {cond:.3g}")
+    cl = closed_loop(P, K, nmeas, ncon)
+    poles = np.linalg.eigvals(cl.A)
+    max_real = float(np.max(poles.real)) if poles.size else -math.inf
+    if not max_real < -min_decay:
+        return Certificate(False, True, math.inf, math.inf, (math.inf, math.inf), math.nan,
+                           poles, max_real, cond, cl,
+                           f"closed loop unstable: max Re(pole) = {max_real:.3g}")
+    norm, peak = control.linfnorm(cl)
+    norm = float(norm)
+    ham = hinf_norm(cl) if hamiltonian else (norm, norm, float(peak))
+    gamma = max(norm, ham[1])
+    return Certificate(True, True, gamma, norm, (ham[0], ham[1]), float(peak), poles,
+                       max_real, cond, cl, "certified")
+
+
+# -------------------------------------------------------------------- synthesis
+
+@dataclass(frozen=True)
+class Diagnostics:
+    """Conditioning and bookkeeping of one H-infinity design."""
+
+    rcond: tuple[float, ...]
+    """SB10AD: control / measurement transformation, X-Riccati, Y-Riccati rcond."""
+    gamma_synthesis: float
+    """The gamma given to SB10AD for the returned controller."""
+    gamma_bisection: float
+    """Smallest certified gamma found by the bisection (before any backoff)."""
+    controller_order: int
+    controller_max_abs_eig: float
+    controller_cond: float
+    """Condition number of the controller state matrix Ak."""
+    controller_unstable_poles: int
+    closed_loop_max_real: float
+    closed_loop_max_abs: float
+    well_posedness_cond: float
+    norm_linfnorm: float
+    norm_hamiltonian: tuple[float, float]
+    peak_frequency: float
+    """Frequency of the closed-loop peak gain [rad/s]."""
+    rejected: tuple[tuple[float, str], ...]
+    """Gammas where SB10AD returned a controller that failed certification."""
+    history: tuple[tuple[float, str], ...]
+    """Every gamma tried, in order, with its outcome."""
+    notes: tuple[str, ...] = ()
+
+
+@dataclass(frozen=True)
+class HinfResult:
+    """A certified H-infinity controller.
+
+    ``gamma`` is certified: an upper bound on the H-infinity norm the returned
+    ``K`` achieves on ``P`` (max of ``control.linfnorm`` and :func:`hinf_norm`).
+    ``gamma_lower`` is the largest gamma at which SB10AD reported no admissible
+    controller (0 if none was met), so ``gamma_lower <= gamma_opt <= gamma`` as
+    far as SB10AD's infeasibility reports are right (they are not re-checked).
+    SB10AD with job=4 also *returns* stabilizing controllers that miss the
+    requested gamma (seen below the optimum on the half car: norm 2.96 at
+    gamma 0.32 with gamma_opt ~ 0.484); those are listed in
+    ``diagnostics.rejected`` and make the bisection's low end move up without
+    moving ``gamma_lower``.
+    """
+
+    K: control.StateSpace
+    gamma: float
+    closed_loop_norm: float
+    gamma_lower: float
+    gamma_tol: float
+    iterations: int
+    closed_loop_poles: np.ndarray
+    closed_loop: control.StateSpace
+    diagnostics: Diagnostics
+    time: float
+    stable: bool = True
+
+
+@dataclass
+class _Attempt:
+    gamma: float
+    status: str  # 'certified' | 'infeasible' | 'rejected'
+    reason: str
+    K: control.StateSpace | None = None
+    rcond: tuple[float, ...] = ()
+    cert: Certificate | None = None
+
+
+def _balanced(b: PlantBlocks, P: control.StateSpace, balance: bool):
+    """State-space data for SB10AD, optionally balanced by a diagonal similarity.
+
+    A state similarity does not change the controller (it maps y to u), so K
+    computed from the balanced data is a controller for the original P.
+    """
+    A, B, C = (np.asarray(getattr(P, m), float) for m in "ABC")
+    if balance:
+        n, m, p = A.shape[0], B.shape[1], C.shape[0]
+        _, A, B, C, _ = slycot.tb01id(n, m, p, 0.0, A.copy(), B.copy(), C.copy(), job="A")
+    return A, B, C, np.asarray(P.D, float)
+
+
+def _attempt(P, data, nmeas, ncon, gamma, y_names, u_names, min_decay) -> _Attempt:
+    A, B, C, D = data
+    n, m, p = A.shape[0], B.shape[1], C.shape[0]
+    try:
+        out = slycot.sb10ad(n, m, p, ncon, nmeas, gamma, A, B, C, D, job=4)
+    except SlycotArithmeticError as exc:
+        info = getattr(exc, "info", None)
+        if info in _INFEASIBLE_INFO:
+            return _Attempt(gamma, "infeasible", f"SB10AD info={info}: {_INFEASIBLE_INFO[info]}")
+        if info in (1, 2, 3, 4):
+            raise SymsuspError(
+                f"SB10AD rejected the plant (info={info}): {str(exc).strip()}; "
+                "check_assumptions passed with its tolerances, so the plant is numerically "
+                "close to violating this assumption") from None
+        return _Attempt(gamma, "rejected", f"SB10AD info={info}: {str(exc).strip()}")
+    except SlycotError as exc:
+        return _Attempt(gamma, "rejected", f"SB10AD error: {str(exc).strip()}")
+    Ak, Bk, Ck, Dk, rcond = out[1], out[2], out[3], out[4], tuple(float(r) for r in out[9])
+    K = control.ss(Ak, Bk, Ck, Dk, inputs=y_names, outputs=u_names,
+                   states=[f"x{i}" for i in range(Ak.shape[0])], name="K")
+    cert = certify(P, K, nmeas, ncon, min_decay=min_decay, hamiltonian=False)
+    if not cert.stable:
+        return _Attempt(gamma, "rejected", cert.reason, K, rcond, cert)
+    if cert.norm_linfnorm > gamma * (1.0 + NORM_ROUNDOFF):
+        return _Attempt(gamma, "rejected",
+                        f"measured closed-loop norm {cert.norm_linfnorm:.6g} > gamma", K, rcond,
+                        cert)
+    return _Attempt(gamma, "certified", cert.reason, K, rcond, cert)
+
+
+def synthesize(P: control.StateSpace, nmeas: int, ncon: int, *, gamma_tol: float = 1e-3,
+               gamma_max: float | None = None, gamma_start: float | None = None,
+               backoff: float = 1.0, balance: bool = True, min_decay: float = 1e-9,
+               max_iter: int = 100) -> HinfResult:
+    """Certified H-infinity controller by bisection over fixed-gamma SB10AD solves.
+
+    Parameters
+    ----------
+    P : control.StateSpace
+        Continuous generalized plant; inputs (w, u), outputs (z, y).
+    nmeas, ncon : int
+        K maps the last ``nmeas`` outputs to the last ``ncon`` inputs; the closed
+        loop is ``P.lft(K, ncon, nmeas)`` (positive feedback u = K y).
+    gamma_tol : float
+        Relative width of the final bracket: stop when hi <= (1 + gamma_tol) lo.
+    gamma_max : float, optional
+        Give up (SymsuspError) if no gamma up to this is certified (default 1e12).
+    gamma_start : float, optional
+        First gamma tried (default 1); the bracket grows/shrinks by 10x from it.
+    backoff : float
+        >= 1.  After the bisection, synthesize again at ``backoff * gamma_opt``
+        (e.g. 1.1) for a better-conditioned controller and certify that one
+        (falls back to the bisection's controller if it does not certify).
+    balance : bool
+        Balance the plant's state coordinates (SLICOT TB01ID) before SB10AD.
+    min_decay : float
+        Closed-loop poles must have Re < -min_decay.
+    max_iter : int
+        Maximum number of SB10AD calls.
+
+    Returns
+    -------
+    HinfResult
+
+    Examples
+    --------
+    >>> import control
+    >>> P = control.ss([[-1.0]], [[1.0, 0.0, 1.0]], [[1.0], [0.0], [1.0]],
+    ...                [[0, 0, 0], [0, 0, 1.0], [0, 1.0, 0]])
+    >>> r = synthesize(P, 1, 1, gamma_tol=1e-4)
+    >>> bool(r.closed_loop_norm <= r.gamma), bool(r.gamma < 0.8)
+    (True, True)
+    """
+    started = time.perf_counter()
+    for arg, value, ok, allowed in (
+            ("gamma_tol", gamma_tol, lambda v: 0 < v < 1, "0 < gamma_tol < 1"),
+            ("backoff", backoff, lambda v: v >= 1, "backoff >= 1"),
+            ("gamma_max", gamma_max, lambda v: v is None or v > 0, "gamma_max > 0 or None"),
+            ("gamma_start", gamma_start, lambda v: v is None or v > 0, "gamma_start > 0")):
+        if value is not None and not (isinstance(value, (int, float)) and math.isfinite(value)
+                                      and ok(value)):
+            raise SymsuspError(f"{arg} = {value!r} is not allowed; {allowed}")
+    b = check_assumptions(P, nmeas, ncon)
+    data = _balanced(b, P, balance)
+    gamma_max = 1e12 if gamma_max is None else float(gamma_max)
+    attempts: list[_Attempt] = []
+
+    def run(gamma: float) -> _Attempt:
+        if len(attempts) >= max_iter:
+            raise SymsuspError(
+                f"max_iter = {max_iter} SB10AD calls reached without meeting gamma_tol = "
+                f"{gamma_tol}; raise max_iter or gamma_tol")
+        att = _attempt(P, data, nmeas, ncon, gamma, list(b.y), list(b.u), min_decay)
+        attempts.append(att)
+        return att
+
+    with blas.single_threaded():  # ~20-40 SB10AD solves of a small plant
+        best, lo = _bracket(run, gamma_start or 1.0, gamma_max)
+        hi = best.gamma
+        while hi > (1.0 + gamma_tol) * lo:
+            mid = math.sqrt(lo * hi) if lo > 0 else 0.5 * hi
+            att = run(mid)
+            if att.status == "certified":
+                best, hi = att, mid
+            else:
+                lo = mid
+        gamma_bisection = best.gamma
+        notes = []
+        chosen = best
+        if backoff > 1.0:
+            att = run(backoff * best.gamma)
+            if att.status == "certified":
+                chosen = att
+            else:
+                notes.append(f"backoff gamma {att.gamma:.6g} did not certify ({att.reason}); "
+                             "returned the bisection controller")
+        return _result(P, nmeas, ncon, chosen, attempts, gamma_bisection, gamma_tol, notes,
+                       min_decay, started)
+
+
+def _bracket(run, start: float, gamma_max: float):
+    """(first certified attempt, a failing gamma below it or 0) by 10x steps."""
+    att = run(start)
+    if att.status == "certified":
+        best, gamma = att, start
+        while gamma > 1e-9 * start:
+            gamma /= 10.0
+            att = run(gamma)
+            if att.status != "certified":
+                return best, gamma
+            best = att
+        return best, 0.0
+    gamma = start
+    while True:
+        lo = gamma
+        gamma *= 10.0
+        if gamma > gamma_max * 10.0:
+            raise SymsuspError(
+                f"no controller certified for gamma up to gamma_max = {gamma_max:.3g} "
+                f"(last attempt at gamma = {lo:.3g}: {att.reason}); raise gamma_max or "
+                "check the plant's weights and scaling")
+        att = run(min(gamma, gamma_max))
+        if att.status == "certified":
+            return att, lo
+
+
+def _result(P, nmeas, ncon, chosen: _Attempt, attempts, gamma_bisection, gamma_tol, notes,
+            min_decay, started) -> HinfResult:
+    cert = certify(P, chosen.K, nmeas, ncon, min_decay=min_decay)
+    if not cert.stable:  # cannot happen after a certified attempt; guard anyway
+        raise SymsuspError(f"final controller failed certification: {cert.reason}")
+    lower = max([a.gamma for a in attempts if a.status == "infeasible"
+                 and a.gamma < gamma_bisection], default=0.0)
+    K = chosen.K
+    ak_eigs = np.linalg.eigvals(K.A) if K.nstates else np.array([])
+    rel = abs(cert.norm_hamiltonian[1] - cert.norm_linfnorm) / max(cert.norm_linfnorm, 1e-300)
+    if rel > 1e-6:
+        notes.append(f"linfnorm ({cert.norm_linfnorm:.9g}) and Hamiltonian bound "
+                     f"({cert.norm_hamiltonian[1]:.9g}) differ by {rel:.2g} (relative)")
+    diag = Diagnostics(
+        rcond=chosen.rcond, gamma_synthesis=chosen.gamma, gamma_bisection=gamma_bisection,
+        controller_order=K.nstates,
+        controller_max_abs_eig=float(np.max(np.abs(ak_eigs))) if ak_eigs.size else 0.0,
+        controller_cond=float(np.linalg.cond(K.A)) if K.nstates else 1.0,
+        controller_unstable_poles=int(np.sum(ak_eigs.real >= 0)),
+        closed_loop_max_real=cert.max_real_pole,
+        closed_loop_max_abs=float(np.max(np.abs(cert.poles))),
+        well_posedness_cond=cert.well_posedness_cond, norm_linfnorm=cert.norm_linfnorm,
+        norm_hamiltonian=cert.norm_hamiltonian, peak_frequency=cert.peak_frequency,
+        rejected=tuple((a.gamma, a.reason) for a in attempts if a.status == "rejected"),
+        history=tuple((a.gamma, a.status) for a in attempts), notes=tuple(notes))
+    return HinfResult(K=K, gamma=cert.gamma, closed_loop_norm=cert.norm_linfnorm,
+                      gamma_lower=lower, gamma_tol=gamma_tol, iterations=len(attempts),
+                      closed_loop_poles=cert.poles, closed_loop=cert.closed_loop,
+                      diagnostics=diag, time=time.perf_counter() - started)
+

@@ -1,0 +1,144 @@
+"""mu bounds of one matrix or of a stack of matrices (a frequency response).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .. import blas
+from ..errors import SymsuspError
+from .lower import _lower_bound
+from .structure import MuBounds, parse_blocks
+from .upper import (
+    _certified_beta,
+    _crop_certificate,
+    _lmi_matrix,
+    _upper_ab13md,
+    _upper_lmi,
+    _upper_osborne,
+    lmi_max_eig,
+)
+
+__all__ = ["bounds"]
+
+# lower <= upper is checked with this relative slack (both are certified to ~1e-9).
+_ORDER_TOL = 1e-7
+
+@dataclass
+class _Warm:
+    logd: object = None
+    delta_p: object = None
+
+
+def _bounds_one(struct, M, polish, lower, warm: _Warm):
+    Mp = struct.pad(np.asarray(M, dtype=complex))
+    n = struct.n_pad
+    if not np.all(np.isfinite(Mp)):
+        raise SymsuspError("M: contains inf or nan; mu needs a finite matrix")
+    if np.linalg.norm(Mp) == 0:
+        D = np.eye(n, dtype=complex)
+        G = np.zeros((n, n), complex)
+        Dc, Dr, Gc = _crop_certificate(struct, D, G)
+        return MuBounds(0.0, 0.0, Dc, Dr, Gc, None, "zero")
+    # fast first pass
+    if not struct.has_real and struct.diagonal_d:
+        D, G, warm.logd = _upper_osborne(struct, Mp, warm.logd)
+        method = "osborne"
+    elif struct.ab13md_ok:
+        D, G = _upper_ab13md(struct, Mp)
+        method = "ab13md"
+    else:
+        D, G = np.eye(n, dtype=complex), np.zeros((n, n), complex)
+        method = "lmi"
+        polish = True
+    beta = _certified_beta(Mp, D, G)
+    if polish:
+        beta_l, D_l, G_l = _upper_lmi(struct, Mp, D, G)
+        if beta_l < beta:
+            beta, D, G = beta_l, D_l, G_l
+            method = "lmi"
+    # independent re-check of the certificate at the reported bound
+    res = lmi_max_eig(Mp, beta, D, G)
+    if not (np.isfinite(beta) and res <= 1e-12 * max(np.linalg.norm(D, 2), 1.0)
+            * max(beta ** 2, np.linalg.norm(Mp, 2) ** 2)):
+        raise SymsuspError(f"mu upper bound: certificate check failed (LMI max eigenvalue {res:g} "
+                           f"at beta={beta:g}); report this matrix")
+    Dc, Dr, Gc = _crop_certificate(struct, D, G)
+    lo, delta = 0.0, None
+    if lower:
+        starts = _upper_vectors(Mp, beta, D, G, struct)
+        lo, delta, warm.delta_p = _lower_bound(struct, np.asarray(M, dtype=complex), starts,
+                                               warm.delta_p)
+        if lo > beta * (1 + _ORDER_TOL) + 1e-14:
+            raise SymsuspError(f"mu bounds: lower bound {lo:.12g} exceeds upper bound {beta:.12g}; "
+                               "internal check failed, report this matrix")
+        lo = min(lo, beta)
+    return MuBounds(float(beta), float(lo), Dc, Dr, Gc, delta, method)
+
+
+def _upper_vectors(Mp, beta, D, G, struct):
+    """Top eigenvectors of the LMI (cropped to M's columns): starts for the lower bound."""
+    X = _lmi_matrix(Mp, beta, D, G)
+    w, V = np.linalg.eigh(X)
+    return [V[struct.col_index, -k] for k in range(1, min(3, V.shape[1]) + 1)]
+
+
+def bounds(M, blocks, *, polish=None, lower=True) -> MuBounds:
+    """Upper and lower bounds on the structured singular value.
+
+    Parameters
+    ----------
+    M : array_like, shape (p, q) or (nfreq, p, q)
+        Complex matrix, or a frequency response (first axis = frequency).
+        ``(p, q)`` must equal ``(sum c, sum r)`` of ``blocks``.
+    blocks : sequence of (int, int)
+        ``mussv`` block structure, see the module docstring.
+    polish : bool, optional
+        Tighten the fast upper bound (AB13MD or Osborne + BFGS) with the full
+        D,G-scaling LMI solved by Clarabel (Dinkelbach iteration).  Default:
+        True for a single matrix, False for a frequency response.  Structures
+        the fast paths cannot handle (repeated scalars) always use the LMI.
+    lower : bool
+        Compute the lower bound (local search for a destabilizing Delta).
+
+    Returns
+    -------
+    MuBounds
+
+    Raises
+    ------
+    SymsuspError
+        Bad block structure or shape, non-finite M, or a failed internal check.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> a, b = np.array([1.0, -2.0]), np.array([3.0, 1.0])
+    >>> r = bounds(np.outer(a, b), [(-1, 0), (-1, 0)])  # rank one: mu = sum |a_i b_i|
+    >>> bool(np.isclose(r.upper, 5.0, rtol=1e-6) and np.isclose(r.lower, 5.0, rtol=1e-6))
+    True
+    """
+    arr = np.asarray(M)
+    if arr.ndim not in (2, 3) or not np.issubdtype(arr.dtype, np.number):
+        raise SymsuspError(f"M: expected a numeric (p, q) or (nfreq, p, q) array, "
+                           f"got shape {arr.shape} dtype {arr.dtype}")
+    struct = parse_blocks(blocks, arr.shape[-2:])
+    warm = _Warm()
+    with blas.single_threaded():
+        if arr.ndim == 2:
+            return _bounds_one(struct, arr, True if polish is None else polish, lower, warm)
+        results = [_bounds_one(struct, Mk, bool(polish), lower, warm) for Mk in arr]
+    return _stack(results)
+
+
+def _stack(results):
+    return MuBounds(
+        upper=np.array([r.upper for r in results]),
+        lower=np.array([r.lower for r in results]),
+        D=tuple(r.D for r in results), D_out=tuple(r.D_out for r in results),
+        G=tuple(r.G for r in results), delta=tuple(r.delta for r in results),
+        method=tuple(r.method for r in results))
+
+

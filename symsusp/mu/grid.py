@@ -1,0 +1,154 @@
+"""mu over a frequency grid, with the peak refined and polished.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from .. import blas
+from ..errors import SymsuspError
+from ..log import Progress
+from .bounds import _bounds_one, _stack, _Warm
+from .structure import MuSweep, parse_blocks
+
+__all__ = ["sweep"]
+
+#: A grid sweep that runs longer than this reports how far it got, this often [s].
+PROGRESS_SECONDS = 10.0
+
+def _freqresp(sys, omega):
+    import control
+
+    if not isinstance(sys, control.StateSpace):
+        raise SymsuspError(f"sys_or_freqresp: expected control.StateSpace or an array, "
+                           f"got {type(sys).__name__}")
+    if not sys.isctime():
+        raise SymsuspError(f"sys_or_freqresp: discrete-time system (dt={sys.dt}) given; "
+                           "sweep evaluates continuous systems at s = j omega")
+    A, B, C, Dm = (np.asarray(x, dtype=float) for x in (sys.A, sys.B, sys.C, sys.D))
+    n = A.shape[0]
+    out = np.empty((len(omega), C.shape[0], B.shape[1]), complex)
+    for k, w in enumerate(omega):
+        out[k] = Dm + (C @ np.linalg.solve(1j * w * np.eye(n) - A, B) if n else 0)
+    return out
+
+
+def sweep(sys_or_freqresp, blocks, omega, *, refine=True, polish_peak=True, lower=True,
+          refine_points=8) -> MuSweep:
+    """mu bounds over a frequency grid, with the peak located more precisely.
+
+    Parameters
+    ----------
+    sys_or_freqresp : control.StateSpace or array_like, shape (nfreq, p, q)
+        Continuous-time system (evaluated at ``s = j omega``) or a precomputed
+        frequency response on ``omega``.
+    blocks : sequence of (int, int)
+        ``mussv`` block structure.
+    omega : array_like
+        Frequencies in rad/s (positive; need not be sorted).
+    refine : bool
+        For a system: golden-section search of the upper bound between the
+        neighbours of the grid peak (``refine_points`` extra frequencies).
+        Ignored for a precomputed response, which cannot be evaluated elsewhere.
+    polish_peak : bool
+        Tighten the upper bound with the full LMI at the peak and its two
+        neighbours (elsewhere only the fast first pass runs).
+    lower : bool or 'peak'
+        Compute lower bounds: everywhere (``True``), not at all (``False``), or only at
+        the peak and its two neighbours (``'peak'``, needs ``polish_peak``): the
+        certificate that matters for a stability margin, at the cost of the upper bound
+        alone elsewhere (the lower-bound search dominates a full sweep's time).
+
+    Returns
+    -------
+    MuSweep
+        ``omega`` sorted, ``bounds`` (arrays over omega) and the peak fields.
+
+    Examples
+    --------
+    >>> import control
+    >>> sys = control.ss([[-1.0]], [[1.0]], [[2.0]], [[0.0]])   # |G(jw)| peaks at w = 0
+    >>> r = sweep(sys, [(1, 1)], [0.01, 0.1, 1.0], refine=False)
+    >>> round(r.peak_upper, 3)
+    2.0
+    """
+    with blas.single_threaded():
+        return _sweep(sys_or_freqresp, blocks, omega, refine=refine, polish_peak=polish_peak,
+                      lower=lower, refine_points=refine_points)
+
+
+def _sweep(sys_or_freqresp, blocks, omega, *, refine, polish_peak, lower, refine_points):
+    """Body of :func:`sweep` (BLAS already limited to one thread)."""
+    omega = np.asarray(omega, dtype=float).ravel()
+    if omega.size == 0 or not np.all(np.isfinite(omega)) or np.any(omega < 0):
+        raise SymsuspError(f"omega: need a non-empty array of finite frequencies >= 0, "
+                           f"got {omega!r}")
+    is_array = not hasattr(sys_or_freqresp, "A")
+    if is_array:
+        F = np.asarray(sys_or_freqresp)
+        if F.ndim != 3 or F.shape[0] != omega.size:
+            raise SymsuspError(f"sys_or_freqresp: array of shape {F.shape} does not match "
+                               f"{omega.size} frequencies; expected (nfreq, p, q)")
+    else:
+        F = _freqresp(sys_or_freqresp, omega)
+    struct = parse_blocks(blocks, F.shape[-2:])
+    order = np.argsort(omega)
+    omega, F = omega[order], F[order]
+    if lower not in (True, False, "peak"):
+        raise SymsuspError(f"lower = {lower!r} is not allowed; use True, False or 'peak'")
+    if lower == "peak" and not polish_peak:
+        raise SymsuspError("lower='peak' computes the lower bound in the peak polish; "
+                           "it needs polish_peak=True")
+    grid_lower = lower is True
+    peak_lower = lower is not False
+    warm = _Warm()
+    points = {}
+    progress = Progress(omega.size, "mu sweep", every=PROGRESS_SECONDS)  # long sweeps report
+    for w, Fk in zip(omega, F):
+        points[float(w)] = _bounds_one(struct, Fk, False, grid_lower, warm)
+        progress.advance(detail=f"now at {w:.4g} rad/s")
+    if refine and not is_array and omega.size >= 2:
+        _refine_peak(sys_or_freqresp, struct, points, refine_points, grid_lower, warm)
+    if polish_peak:
+        grid = sorted(points)
+        k = int(np.argmax([points[w].upper for w in grid]))
+        for j in range(max(k - 1, 0), min(k + 2, len(grid))):
+            w = grid[j]
+            Fk = F[np.searchsorted(omega, w)] if is_array else _freqresp(sys_or_freqresp, [w])[0]
+            points[w] = _bounds_one(struct, Fk, True, peak_lower, _Warm())
+    grid = sorted(points)
+    res = _stack([points[w] for w in grid])
+    k = int(np.argmax(res.upper))
+    return MuSweep(np.array(grid), res, float(res.upper[k]), float(res.lower.max()),
+                   float(grid[k]))
+
+
+def _refine_peak(sys, struct, points, n_extra, lower, warm):
+    """Golden-section search (in log omega) of the upper bound around the grid peak."""
+    grid = sorted(points)
+    k = int(np.argmax([points[w].upper for w in grid]))
+    lo_w, hi_w = grid[max(k - 1, 0)], grid[min(k + 1, len(grid) - 1)]
+    if lo_w <= 0:
+        lo_w = min(w for w in grid if w > 0) * 1e-3 if any(w > 0 for w in grid) else 1e-6
+    a, b = math.log(lo_w), math.log(hi_w)
+    ratio = (math.sqrt(5) - 1) / 2
+
+    def value(logw):
+        w = math.exp(logw)
+        if w not in points:
+            points[w] = _bounds_one(struct, _freqresp(sys, [w])[0], False, lower, warm)
+        return points[w].upper
+
+    c, d = b - ratio * (b - a), a + ratio * (b - a)
+    fc, fd = value(c), value(d)
+    for _ in range(max(n_extra - 2, 0)):
+        if fc >= fd:
+            b, d, fd = d, c, fc
+            c = b - ratio * (b - a)
+            fc = value(c)
+        else:
+            a, c, fc = c, d, fd
+            d = a + ratio * (b - a)
+            fd = value(d)

@@ -1,0 +1,256 @@
+"""Upper bounds on mu from D,G scalings: Osborne/BFGS, SLICOT AB13MD, and the full LMI
+(Clarabel), each certified by :func:`_certified_beta`.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import scipy.linalg
+import scipy.optimize
+import scipy.sparse
+
+from ..errors import SymsuspError
+
+__all__ = ["lmi_max_eig"]
+
+# Relative inflation of the certified upper bound: covers the rounding of the
+# generalized eigenvalue that certifies it (double precision, n <= ~50).
+_UPPER_MARGIN = 1e-9
+
+def _lmi_matrix(M, beta, D, G, D_out=None):
+    Mh = M.conj().T
+    D_out = D if D_out is None else D_out
+    X = Mh @ D_out @ M + 1j * (G @ M - Mh @ G.conj().T) - beta ** 2 * D
+    return 0.5 * (X + X.conj().T)
+
+
+def lmi_max_eig(M, beta, D, G, D_out=None) -> float:
+    """Largest eigenvalue of ``M^H D_out M + j(GM - M^H G^H) - beta^2 D``.
+
+    A value ``<= 0`` certifies ``mu(M) <= beta`` (with ``D, D_out > 0`` of the
+    block structure and ``G`` Hermitian on real blocks).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> M = np.array([[0.0, 1.0], [0.0, 0.0]])
+    >>> lmi_max_eig(M, 1.0, np.eye(2), np.zeros((2, 2))) <= 0
+    True
+    """
+    return float(np.linalg.eigvalsh(_lmi_matrix(M, beta, D, G, D_out)).max())
+
+
+def _certified_beta(Mp, D, G):
+    """Smallest beta for which the LMI holds with these (padded) scalings."""
+    A = Mp.conj().T @ D @ Mp + 1j * (G @ Mp - Mp.conj().T @ G)
+    A = 0.5 * (A + A.conj().T)
+    try:
+        lam = scipy.linalg.eigh(A, 0.5 * (D + D.conj().T), eigvals_only=True)[-1]
+    except (np.linalg.LinAlgError, ValueError):
+        return math.inf
+    beta = math.sqrt(max(lam, 0.0)) * (1 + _UPPER_MARGIN)
+    # With a badly conditioned D the generalized eigenvalue can be off: check the
+    # LMI itself and, if it is violated by e, raise beta^2 by e / lambda_min(D).
+    d_min = np.linalg.eigvalsh(0.5 * (D + D.conj().T))[0]
+    if d_min <= 0:
+        return math.inf
+    for _ in range(3):
+        e = np.linalg.eigvalsh(A - beta ** 2 * D)[-1]
+        if e <= 1e-13 * max(np.abs(A).max(), beta ** 2 * np.abs(D).max(), 1e-300):
+            return beta
+        beta = math.sqrt(beta ** 2 + 2 * e / d_min) * (1 + _UPPER_MARGIN)
+    return math.inf
+
+
+def _expand_diag(struct, values):
+    """Per-block scalars -> padded diagonal vector."""
+    return np.concatenate([np.full(b.size, v) for b, v in zip(struct.blocks, values)])
+
+
+def _osborne_logd(struct, Mp, sweeps=20):
+    """Osborne balancing of |M|^2 by block: a cheap start for D (complex blocks)."""
+    B = np.abs(Mp) ** 2
+    s = np.zeros(len(struct.blocks))
+    sl = [slice(o, o + b.size) for o, b in zip(struct.offsets, struct.blocks)]
+    for _ in range(sweeps):
+        for k in range(1, len(sl)):
+            e = _expand_diag(struct, s)
+            Bs = B * np.exp(2 * (e[:, None] - e[None, :]))
+            row = Bs[sl[k], :].sum() - Bs[sl[k], sl[k]].sum()
+            col = Bs[:, sl[k]].sum() - Bs[sl[k], sl[k]].sum()
+            if row > 0 and col > 0:
+                s[k] += 0.25 * math.log(col / row)
+    return s - s[0]
+
+
+def _upper_osborne(struct, Mp, s0=None):
+    """min over diagonal D of sigma_max(D^1/2 M D^-1/2), complex structures only."""
+    nb = len(struct.blocks)
+    s_init = _osborne_logd(struct, Mp) if s0 is None else s0
+    owner = np.concatenate([np.full(b.size, k) for k, b in enumerate(struct.blocks)])
+
+    def f(x):
+        s = np.concatenate([[0.0], x])
+        e = np.exp(_expand_diag(struct, s))
+        U, sig, Vh = np.linalg.svd(e[:, None] * Mp / e[None, :])
+        u, v = np.abs(U[:, 0]) ** 2, np.abs(Vh[0]) ** 2
+        grad = sig[0] * np.bincount(owner, u - v, minlength=nb)
+        return sig[0], grad[1:]
+
+    if nb > 1:
+        res = scipy.optimize.minimize(f, s_init[1:], jac=True, method="BFGS",
+                                      options={"gtol": 1e-9, "maxiter": 200})
+        s = np.concatenate([[0.0], res.x])
+    else:
+        s = np.zeros(1)
+    D = np.diag(np.exp(2 * _expand_diag(struct, s)))
+    return D, np.zeros_like(D), s
+
+
+def _upper_ab13md(struct, Mp):
+    import slycot
+
+    nblock = np.array([b.size for b in struct.blocks], dtype=int)
+    itype = np.array([1 if b.kind == "real" else 2 for b in struct.blocks], dtype=int)
+    # Always a cold start: with the warm-start vector x of the previous frequency,
+    # AB13MD (slycot 0.7.1) looped forever on a 7x7 case whose previous grid point
+    # was ~10% away in frequency; cold starts cost ~2x but have not hung.
+    try:
+        _, d, g, _ = slycot.ab13md(Mp, nblock, itype)
+    except Exception as exc:  # noqa: BLE001 - SlycotArithmeticError and kin
+        raise SymsuspError(f"mu upper bound: SLICOT AB13MD failed ({exc})") from exc
+    # AB13MD's LMI reads Z^H diag(d)^2 Z + j(diag(g) Z - Z^H diag(g)) - mu^2 diag(d)^2 <= 0.
+    return np.diag(d.astype(float) ** 2).astype(complex), np.diag(g).astype(complex)
+
+
+class _LmiBasis:
+    """Basis of the D and G scalings for one block structure (padded coordinates)."""
+
+    def __init__(self, struct):
+        n = struct.n_pad
+        self.n = n
+        self.d_basis, self.g_basis = [], []
+        self.d_blocks = []  # (slice, [indices into d_basis]) for repeated-scalar blocks
+        self.d_scalar = []  # indices of d variables that are scalars (need d >= eps)
+        for off, b in zip(struct.offsets, struct.blocks):
+            sl = slice(off, off + b.size)
+            herm = self._hermitian_basis(n, sl, b.size) if b.kind != "full" else None
+            if herm is None or b.size == 1:
+                E = np.zeros((n, n), complex)
+                E[sl, sl] = np.eye(b.size)
+                self.d_scalar.append(len(self.d_basis))
+                self.d_basis.append(E)
+            else:
+                first = len(self.d_basis)
+                self.d_basis.extend(herm)
+                self.d_blocks.append((sl, list(range(first, len(self.d_basis)))))
+            if b.kind == "real":
+                self.g_basis.extend(self._hermitian_basis(n, sl, b.size))
+        self.nd, self.ng = len(self.d_basis), len(self.g_basis)
+
+    @staticmethod
+    def _hermitian_basis(n, sl, size):
+        out = []
+        for i in range(size):
+            for j in range(i, size):
+                parts = [1.0] if i == j else [1.0, 1j]
+                for p in parts:
+                    E = np.zeros((n, n), complex)
+                    E[sl.start + i, sl.start + j] = p
+                    E[sl.start + j, sl.start + i] = np.conj(p)
+                    out.append(E)
+        return out
+
+    def assemble(self, x):
+        D = np.tensordot(x[: self.nd], np.array(self.d_basis), axes=1)
+        G = (np.tensordot(x[self.nd:self.nd + self.ng], np.array(self.g_basis), axes=1)
+             if self.ng else np.zeros((self.n, self.n), complex))
+        return D, G
+
+
+def _embed(X):
+    """Hermitian n x n -> real symmetric 2n x 2n with the same eigenvalues (doubled)."""
+    return np.block([[X.real, -X.imag], [X.imag, X.real]])
+
+
+def _svec(S):
+    """Clarabel's PSD-triangle vectorization: upper triangle by columns, off-diagonals * sqrt2."""
+    i, j = np.triu_indices(S.shape[0])
+    order = np.lexsort((i, j))
+    i, j = i[order], j[order]
+    return S[i, j] * np.where(i == j, 1.0, math.sqrt(2.0))
+
+
+def _lmi_step(basis, Mp, beta2, eps):
+    """One Dinkelbach step: min t s.t. A(D,G) - beta2 D <= t I, tr D = n, D >= eps I."""
+    import clarabel
+
+    n, nd, ng = basis.n, basis.nd, basis.ng
+    Mh = Mp.conj().T
+    cols = [_svec(_embed(Mh @ E @ Mp - beta2 * E)) for E in basis.d_basis]
+    cols += [_svec(_embed(1j * (F @ Mp - Mh @ F))) for F in basis.g_basis]
+    cols.append(-_svec(np.eye(2 * n)))
+    A_blocks, b_blocks, cones = [np.array(cols).T], [np.zeros(len(cols[0]))], [
+        clarabel.PSDTriangleConeT(2 * n)]
+    nz = nd + ng + 1
+    eq = np.zeros((1, nz))
+    eq[0, :nd] = [np.trace(E).real for E in basis.d_basis]
+    A_blocks.append(eq)
+    b_blocks.append(np.array([float(n)]))
+    cones.append(clarabel.ZeroConeT(1))
+    if basis.d_scalar:
+        Ad = np.zeros((len(basis.d_scalar), nz))
+        Ad[np.arange(len(basis.d_scalar)), basis.d_scalar] = -1.0
+        A_blocks.append(Ad)
+        b_blocks.append(np.full(len(basis.d_scalar), -eps))
+        cones.append(clarabel.NonnegativeConeT(len(basis.d_scalar)))
+    for sl, idx in basis.d_blocks:
+        size = sl.stop - sl.start
+        rows = [-_svec(_embed(basis.d_basis[k][sl, sl])) for k in idx]
+        Ak = np.zeros((len(rows[0]), nz))
+        Ak[:, idx] = np.array(rows).T
+        A_blocks.append(Ak)
+        b_blocks.append(-eps * _svec(np.eye(2 * size)))
+        cones.append(clarabel.PSDTriangleConeT(2 * size))
+    A = scipy.sparse.csc_matrix(np.vstack(A_blocks))
+    q = np.zeros(nz)
+    q[-1] = 1.0
+    settings = clarabel.DefaultSettings()
+    settings.verbose = False
+    sol = clarabel.DefaultSolver(scipy.sparse.csc_matrix((nz, nz)), q, A,
+                                 np.concatenate(b_blocks), cones, settings).solve()
+    x = np.asarray(sol.x, dtype=float)
+    # Any finite iterate is only a proposal: _certified_beta checks it independently,
+    # so a NumericalError near the optimum still yields a usable (certified) scaling.
+    return x if x.size == nz and np.all(np.isfinite(x)) else None
+
+
+def _upper_lmi(struct, Mp, D0, G0, iters=25):
+    """Dinkelbach / method-of-centers iteration on the generalized-eigenvalue LMI."""
+    basis = _LmiBasis(struct)
+    best = (_certified_beta(Mp, D0, G0), D0, G0)
+    scale = max(np.linalg.norm(Mp, 2) ** 2, 1e-300)
+    for _ in range(iters):
+        beta2 = best[0] ** 2
+        x = _lmi_step(basis, Mp, beta2, eps=0.0)
+        if x is None:
+            break
+        D, G = basis.assemble(x)
+        beta = _certified_beta(Mp, D, G)
+        previous = best[0]
+        if beta < previous:
+            best = (beta, D, G)
+        # stop when the step no longer lowers beta by a relative 1e-8, or when
+        # t* ~ 0 says beta is already optimal for this normalization
+        if beta > previous * (1 - 1e-8) or x[-1] > -1e-10 * scale:
+            break
+    return best
+
+
+def _crop_certificate(struct, D, G):
+    ci, ri = struct.col_index, struct.row_index
+    return D[np.ix_(ci, ci)], D[np.ix_(ri, ri)], G[np.ix_(ci, ri)]
+
+

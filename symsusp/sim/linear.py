@@ -1,0 +1,765 @@
+"""Linear time-domain simulation (exact ZOH), batched simulation and Lyapunov statistics.
+
+All simulations here are *exact* for inputs held piecewise constant over each
+sample (zero-order hold): ``x[k+1] = Ad x[k] + Bd u[k]``, ``y[k] = C x[k] + D u[k]``
+with ``Ad, Bd`` from the matrix exponential (:func:`discretize_zoh`).  Note
+``control.forced_response`` on a continuous system uses first-order hold
+instead (see shared/notes/pitfalls.md).
+
+The nonlinear (CasADi) simulation lives in :mod:`symsusp.sim.nonlinear`;
+nothing here assumes linearity beyond this module.
+
+Engine
+------
+The time axis is cut into sub-chunks of length ``L``; the states at the
+sub-chunk starts are found by a short recursion with ``Ad^L`` (the input part
+of each sub-chunk is one large matrix product), then all sub-chunks are
+filled in *in parallel* (``L`` steps of one batched matrix product each).
+This turns ``N`` tiny products into ``~2 sqrt(N)`` large ones for any number
+of plants ``K``; long runs are processed in outer chunks of at most
+:data:`MAX_CHUNK` samples so memory stays bounded.
+
+Examples
+--------
+>>> import control, numpy as np
+>>> from symsusp.sim.linear import simulate
+>>> G = control.ss([[-1.0]], [[1.0]], [[1.0]], [[0.0]], inputs=["u"], outputs=["y"])
+>>> r = simulate(G, {"u": np.ones(401)}, dt=0.01)
+>>> round(float(r["y"][-1]), 6)  # 1 - exp(-4)
+0.981684
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping
+
+import numpy as np
+import scipy.linalg
+
+from ..errors import SymsuspError
+from ..model import names
+
+#: Longest stretch of samples processed at once (outer chunk).
+MAX_CHUNK = 2**12
+#: Doubles in one block's state buffer (plants x states x chunk): ~2 MiB, cache-sized.
+BLOCK_DOUBLES = 2**18
+#: Sub-chunk length of the RMS-only path (see ``_sumsq_lyapunov``).
+LYAP_SUBCHUNK = 64
+
+
+# ----------------------------------------------------------------------------- discretization
+def zoh_matrices(A, B, dt: float):
+    """Exact ZOH ``Ad = e^{A dt}``, ``Bd = int_0^dt e^{A s} ds B``; ``A`` may be stacked (K, n, n).
+
+    Uses the exponential of the augmented matrix ``[[A, B], [0, 0]] dt``.
+    """
+    A = np.asarray(A, dtype=float)
+    B = np.asarray(B, dtype=float)
+    n, m = A.shape[-1], B.shape[-1]
+    M = np.zeros(A.shape[:-2] + (n + m, n + m))
+    M[..., :n, :n] = A * dt
+    M[..., :n, n:] = B * dt
+    E = scipy.linalg.expm(M)
+    return E[..., :n, :n], E[..., :n, n:]
+
+
+def _check_dt(dt) -> float:
+    if isinstance(dt, bool) or not isinstance(dt, (int, float, np.floating)) \
+            or not (math.isfinite(dt) and dt > 0):
+        raise SymsuspError(f"dt = {dt!r} is not allowed; the sampling time must be a number > 0")
+    return float(dt)
+
+
+def discretize_zoh(sys, dt: float):
+    """Exact zero-order-hold discretization of a continuous :class:`control.StateSpace`.
+
+    Keeps the input, output and state names.
+
+    Examples
+    --------
+    >>> import control
+    >>> Gd = discretize_zoh(control.ss([[-2.0]], [[2.0]], [[1.0]], [[0.0]]), 0.1)
+    >>> round(float(Gd.A[0, 0]), 6), Gd.dt
+    (0.818731, 0.1)
+    """
+    import control
+
+    dt = _check_dt(dt)
+    if not sys.isctime():
+        raise SymsuspError(f"discretize_zoh needs a continuous-time system; got dt = {sys.dt!r}")
+    Ad, Bd = zoh_matrices(sys.A, sys.B, dt)
+    return control.ss(Ad, Bd, sys.C, sys.D, dt, inputs=sys.input_labels,
+                      outputs=sys.output_labels, states=sys.state_labels,
+                      name=f"{sys.name}_zoh")
+
+
+# ----------------------------------------------------------------------------- results
+class SimulationResult(Mapping):
+    """Result of :func:`simulate`: ``result['heave_acc']`` is that output's time series.
+
+    Attributes
+    ----------
+    t : ndarray (N,)
+        Sample times [s].
+    outputs : dict
+        Output name -> array (N,) (or (K, N) from :func:`simulate_batch`).
+    states : dict
+        State name -> array, if states were requested (else empty).
+    x_final : ndarray
+        State after the last sample (for continuing a run).
+    """
+
+    def __init__(self, t, outputs, states=None, x_final=None):
+        self.t = t
+        self.outputs = outputs
+        self.states = states or {}
+        self.x_final = x_final
+
+    def __getitem__(self, name):
+        if name in self.outputs:
+            return self.outputs[name]
+        if name in self.states:
+            return self.states[name]
+        raise KeyError(f"{name!r} is not an output (outputs: {', '.join(self.outputs)})")
+
+    def __iter__(self):
+        return iter(self.outputs)
+
+    def __len__(self):
+        return len(self.outputs)
+
+
+class BatchStatistics(Mapping):
+    """Running statistics from :func:`simulate_batch` with ``reduce='rms'`` or ``'stats'``.
+
+    ``stats['heave_acc']`` is the (K,) RMS of that output; ``.peak`` holds the
+    (K,) peak absolute values (``'stats'`` only), ``.n_samples`` the number of samples.
+    """
+
+    def __init__(self, rms, peak, n_samples):
+        self.rms = rms
+        self.peak = peak
+        self.n_samples = n_samples
+
+    def __getitem__(self, name):
+        return self.rms[name]
+
+    def __iter__(self):
+        return iter(self.rms)
+
+    def __len__(self):
+        return len(self.rms)
+
+
+# ----------------------------------------------------------------------------- engine
+def _block_size(K: int, n: int, S: int) -> int:
+    """Plants per block so that one block's state buffer (Kb x n x S) stays cache-sized."""
+    return max(1, min(K, BLOCK_DOUBLES // max(1, n * S)))
+
+
+def _propagate(Ad, Bd, C, D, U, x0, *, mode: str):
+    """Simulate K discrete systems.
+
+    ``mode`` is ``'store'`` (all outputs), ``'stats'`` (sum of squares and peak of the
+    outputs) or ``'gram'`` (sums of squares from the Gram matrix of ``[x; u]`` only).
+    ``U`` is (N, m) shared by all systems or (K, N, m) per system.
+    Returns (Y (K, p, N) or None, sumsq (K, p), peak (K, p) or None, x_N (K, n)).
+    """
+    K, n, _ = Ad.shape
+    p, m = C.shape[1], Bd.shape[2]
+    shared = U.ndim == 2
+    N = U.shape[-2]
+    S_max = min(N, MAX_CHUNK)
+    Y = np.empty((K, p, N)) if mode == "store" else None
+    sumsq = np.zeros((K, p))
+    peak = np.zeros((K, p)) if mode != "gram" else None
+    xN = np.empty((K, n))
+    Kb = _block_size(K, n, S_max)
+    for k0 in range(0, K, Kb):
+        ks = slice(k0, min(K, k0 + Kb))
+        A_, B_, C_, D_ = Ad[ks], Bd[ks], C[ks], D[ks]
+        kb = A_.shape[0]
+        Gxx = np.zeros((kb, n, n))
+        Gxu = np.zeros((kb, n, m))
+        Guu = np.zeros((kb, m, m))
+        x = x0[ks].reshape(kb, n, 1)
+        cache = {}
+        for s0 in range(0, N, S_max):
+            S = min(S_max, N - s0)
+            L = max(1, math.isqrt(S - 1) + 1)
+            nc = -(-S // L)
+            pad = nc * L - S
+            j_end = S - (nc - 1) * L  # valid offsets of the last sub-chunk: 0 .. j_end-1
+            if shared:
+                Uc = np.concatenate([U[s0:s0 + S], np.zeros((pad, m))]).reshape(nc, L, m)
+            else:
+                Uc = np.concatenate([U[ks, s0:s0 + S], np.zeros((kb, pad, m))], axis=1)
+                Uc = Uc.reshape(kb, nc, L, m)
+            if L not in cache:
+                # G = [Ad^{L-1} Bd, ..., Ad Bd, Bd] and Phi = Ad^L
+                G = np.empty((kb, n, L, m))
+                blk = B_
+                for j in range(L - 1, -1, -1):
+                    G[:, :, j, :] = blk
+                    blk = A_ @ blk
+                cache[L] = (G.reshape(kb, n, L * m), np.linalg.matrix_power(A_, L))
+            G, Phi = cache[L]
+            if shared:
+                drive = G @ Uc.reshape(nc, L * m).T  # (kb, n, nc)
+            else:
+                drive = G @ Uc.reshape(kb, nc, L * m).transpose(0, 2, 1)
+            X = np.empty((kb, n, nc))
+            X[:, :, :1] = x
+            for c in range(1, nc):
+                X[:, :, c:c + 1] = Phi @ X[:, :, c - 1:c] + drive[:, :, c - 1:c]
+            # fill in all sub-chunks in parallel; Xall[:, j] holds offset j of every sub-chunk
+            Xall = np.empty((kb, L, n, nc))
+            Ut = np.ascontiguousarray(Uc.transpose(1, 2, 0) if shared
+                                      else Uc.transpose(0, 2, 3, 1))  # (L, m, nc) / (kb, L, m, nc)
+            for j in range(L):
+                Xall[:, j] = X
+                X = A_ @ X + B_ @ (Ut[j] if shared else Ut[:, j])
+                if j + 1 == j_end:
+                    x = X[:, :, -1:].copy()
+            Xall[:, j_end:, :, -1] = 0.0  # padding samples (their inputs are zero too)
+            Xf = Xall.transpose(0, 2, 1, 3).reshape(kb, n, L * nc)  # samples in (j, c) order
+            Uf = Ut.transpose(1, 0, 2).reshape(m, L * nc) if shared \
+                else Ut.transpose(0, 2, 1, 3).reshape(kb, m, L * nc)
+            if mode == "gram":
+                Gxx += Xf @ Xf.transpose(0, 2, 1)
+                Gxu += Xf @ np.swapaxes(Uf, -1, -2)
+                Guu += Uf @ np.swapaxes(Uf, -1, -2)
+                continue
+            Yf = C_ @ Xf + D_ @ Uf
+            if mode == "stats":
+                sumsq[ks] += np.einsum("kpi,kpi->kp", Yf, Yf)
+                np.maximum(peak[ks], np.abs(Yf).max(axis=2), out=peak[ks])
+            else:
+                Yt = Yf.reshape(kb, p, L, nc).transpose(0, 1, 3, 2).reshape(kb, p, L * nc)
+                Y[ks, :, s0:s0 + S] = Yt[:, :, :S]
+        xN[ks] = x[:, :, 0]
+        if mode == "gram":
+            # sum_k y_k^2 = c Gxx c' + 2 c Gxu d' + d Guu d' per output row (c, d)
+            sumsq[ks] = (np.einsum("kpi,kij,kpj->kp", C_, Gxx, C_)
+                         + 2.0 * np.einsum("kpi,kij,kpj->kp", C_, Gxu, D_)
+                         + np.einsum("kpi,kij,kpj->kp", D_, Guu, D_))
+    if mode == "store":
+        sumsq = np.einsum("kpn,kpn->kp", Y, Y)
+        peak = np.abs(Y).max(axis=2)
+    return Y, sumsq, peak, xN
+
+
+def _lyapunov_safe(Ad, margin: float = 1e-6) -> bool:
+    """True if ``X - A X A'`` is well invertible for every plant (no ``lambda_i lambda_j ~ 1``)."""
+    lam = np.linalg.eigvals(Ad)
+    return bool(np.min(np.abs(1.0 - lam[:, :, None] * lam[:, None, :])) > margin)
+
+
+def _sumsq_lyapunov(Ad, Bd, C, D, U, x0):
+    """Sums of squares of all outputs without forming the state trajectory.
+
+    With ``S = sum_k x_k u_k'``, ``R = sum_k u_k u_k'`` and ``Px = sum_k x_k x_k'`` (k < N),
+    ``x_{k+1} = A x_k + B u_k`` gives ``Px - A Px A' = x_0 x_0' - x_N x_N' + A S B' + B S' A'
+    + B R B'`` (solved per plant), and ``sum y^2 = diag(C Px C' + 2 C S D' + D R D')``.
+    ``S`` needs only the sub-chunk start states: for a sub-chunk starting at ``x_c``,
+    ``sum_j x_j u_j' = sum_j A^j x_c u_j' + sum_{d>=1} A^{d-1} B sum_i u_i u_{i+d}'``.
+    Cost ~ 2 n m multiply-adds per sample instead of ~ n^2 + p n for the trajectory.
+    Returns (sumsq (K, p), x_N (K, n)).
+    """
+    K, n, _ = Ad.shape
+    m = Bd.shape[2]
+    shared = U.ndim == 2
+    N = U.shape[-2]
+    L = min(LYAP_SUBCHUNK, N)
+    nc_max = max(1, (4 * MAX_CHUNK) // L)
+    # G[:, :, j] = A^{L-1-j} B over a sub-chunk; H[:, :, d] = A^d B
+    G = np.empty((K, n, L, m))
+    blk = Bd
+    for j in range(L - 1, -1, -1):
+        G[:, :, j, :] = blk
+        blk = Ad @ blk
+    H = np.ascontiguousarray(G[:, :, ::-1]).reshape(K, n, L * m)
+    G = G.reshape(K, n, L * m)
+    G2 = G.reshape(K * n, L * m)
+    Phi = np.linalg.matrix_power(Ad, L)
+    # row = [A^0, A^1, ..., A^{L-1}] (K, n, L*n), for sum_j A^j M_j in one product
+    row = np.empty((K, n, L, n))
+    pw = np.broadcast_to(np.eye(n), (K, n, n))
+    for j in range(L):
+        row[:, :, j, :] = pw
+        pw = pw @ Ad
+    row = row.reshape(K, n, L * n)
+    Sxu = np.zeros((K, n, m))
+    Ruu = np.zeros((m, m)) if shared else np.zeros((K, m, m))
+    x = np.asarray(x0, dtype=float).reshape(K, n)
+    for s0 in range(0, N, nc_max * L):
+        S = min(nc_max * L, N - s0)
+        nc = -(-S // L)
+        pad = nc * L - S
+        j_end = S - (nc - 1) * L  # valid samples of the last sub-chunk
+        if shared:
+            Uc = np.concatenate([U[s0:s0 + S], np.zeros((pad, m))]).reshape(nc, L, m)
+            Uflat = Uc.reshape(nc, L * m)
+            drive = (Uflat @ G2.T).reshape(nc, K, n)
+        else:
+            Uc = np.concatenate([U[:, s0:s0 + S], np.zeros((K, pad, m))], axis=1)
+            Uc = Uc.reshape(K, nc, L, m)
+            Uflat = Uc.reshape(K, nc, L * m)
+            drive = np.ascontiguousarray((G @ Uflat.transpose(0, 2, 1)).transpose(2, 0, 1))
+        Xb = np.empty((nc, K, n))  # sub-chunk start states
+        Xb[0] = x
+        for c in range(1, nc):
+            Xb[c] = np.einsum("kij,kj->ki", Phi, Xb[c - 1]) + drive[c - 1]
+        # state after the last valid sample of the chunk
+        if pad:
+            xl = Xb[-1]
+            for j in range(j_end):
+                u = Uc[-1, j] if shared else Uc[:, -1, j]
+                xl = np.einsum("kij,kj->ki", Ad, xl) + (Bd @ u if shared
+                                                       else np.einsum("kim,km->ki", Bd, u))
+            x = xl
+        else:
+            x = np.einsum("kij,kj->ki", Phi, Xb[-1]) + drive[-1]
+        # term 1: sum_j A^j M_j with M_j = sum_c x_c u_{c,j}'
+        if shared:
+            Mt = (Uflat.T @ Xb.reshape(nc, K * n)).reshape(L, m, K, n)
+            Mr = np.ascontiguousarray(Mt.transpose(2, 0, 3, 1)).reshape(K, L * n, m)
+        else:
+            Mt = (np.ascontiguousarray(Xb.transpose(1, 2, 0)) @ Uflat).reshape(K, n, L, m)
+            Mr = np.ascontiguousarray(Mt.transpose(0, 2, 1, 3)).reshape(K, L * n, m)
+        Sxu += row @ Mr
+        # term 2: sum_{d>=1} A^{d-1} B R(d), R(d) = sum_c sum_i u_{c,i} u_{c,i+d}'
+        if shared:
+            gram = (Uflat.T @ Uflat).reshape(L, m, L, m).transpose(1, 3, 0, 2)  # (m, m, L, L)
+            R = np.zeros((L, m, m))
+            for d in range(1, L):
+                R[d - 1] = np.trace(gram, offset=d, axis1=2, axis2=3)
+            Sxu += H @ R.reshape(L * m, m)
+            Ruu += np.trace(gram, axis1=2, axis2=3)
+        else:
+            R = np.zeros((K, L, m, m))
+            for d in range(1, L):
+                R[:, d - 1] = np.einsum("kcim,kcip->kmp", Uc[:, :, :L - d], Uc[:, :, d:])
+            Sxu += H @ R.reshape(K, L * m, m)
+            Ruu += np.einsum("kcim,kcip->kmp", Uc, Uc)
+    x = x[:, :, None]
+    xN = x[:, :, 0]
+    ASB = Ad @ Sxu @ Bd.transpose(0, 2, 1)
+    Q = (x0[:, :, None] * x0[:, None, :] - xN[:, :, None] * xN[:, None, :]
+         + ASB + ASB.transpose(0, 2, 1) + Bd @ Ruu @ Bd.transpose(0, 2, 1))
+    # vec(Px) = (I - A (x) A)^{-1} vec(Q)  (row-major vec: kron(A, A))
+    kron = np.einsum("kij,kab->kiajb", Ad, Ad).reshape(K, n * n, n * n)
+    Px = np.linalg.solve(np.eye(n * n) - kron, Q.reshape(K, n * n, 1)).reshape(K, n, n)
+    Px = 0.5 * (Px + Px.transpose(0, 2, 1))
+    CS = C @ Sxu
+    sumsq = (np.einsum("kpi,kij,kpj->kp", C, Px, C) + 2.0 * np.einsum("kpi,kpi->kp", CS, D)
+             + np.einsum("kpi,kij,kpj->kp", D, Ruu if not shared else Ruu[None], D))
+    return sumsq, xN
+
+
+def _input_array(inputs, labels, K: int | None):
+    """Inputs as (N, m) (shared) or (K, N, m) (per system) in the order of ``labels``."""
+    if isinstance(inputs, Mapping):
+        unknown = sorted(set(inputs) - set(labels))
+        missing = [n for n in labels if n not in inputs]
+        if unknown:
+            raise SymsuspError(
+                f"unknown input(s) {', '.join(unknown)}; the system's inputs are "
+                f"{', '.join(labels)}")
+        if missing:
+            raise SymsuspError(
+                f"missing input(s) {', '.join(missing)}; give every input of the system "
+                f"({', '.join(labels)}) (use zeros for unused ones)")
+        cols = [np.asarray(inputs[n], dtype=float) for n in labels]
+        shapes = {c.shape for c in cols}
+        if len(shapes) != 1:
+            raise SymsuspError(f"inputs have different shapes {sorted(shapes)}; they must agree")
+        U = np.stack(cols, axis=-1)
+    else:
+        U = np.asarray(inputs, dtype=float)
+    m = len(labels)
+    if U.ndim == 1 and m == 1:
+        U = U[:, None]
+    if U.ndim not in (2, 3) or U.shape[-1] != m:
+        raise SymsuspError(
+            f"inputs have shape {U.shape}; expected (N, {m}) or (K, N, {m}) for inputs "
+            f"{', '.join(labels)}")
+    if U.ndim == 3 and (K is None or U.shape[0] != K):
+        raise SymsuspError(f"per-system inputs have {U.shape[0]} systems; expected {K}")
+    if U.shape[-2] < 1:
+        raise SymsuspError("inputs have no samples; at least one sample is required")
+    if not np.all(np.isfinite(U)):
+        raise SymsuspError("inputs contain NaN or inf; all samples must be finite")
+    return U
+
+
+def _discrete_blocks(sys, dt):
+    """(Ad, Bd, C, D) of one system, discretizing continuous ones by ZOH."""
+    if sys.isctime():
+        Ad, Bd = zoh_matrices(sys.A, sys.B, dt)
+    else:
+        if not np.isclose(sys.dt, dt, rtol=1e-12):
+            raise SymsuspError(f"system has dt = {sys.dt!r} but simulation dt = {dt!r}")
+        Ad, Bd = np.asarray(sys.A), np.asarray(sys.B)
+    return Ad, Bd, np.asarray(sys.C, dtype=float), np.asarray(sys.D, dtype=float)
+
+
+def simulate(sys, inputs, dt: float, x0=None, *, states: bool = False) -> SimulationResult:
+    """Exact ZOH simulation of a linear :class:`control.StateSpace`.
+
+    Parameters
+    ----------
+    sys : control.StateSpace
+        Continuous (discretized here by :func:`discretize_zoh`) or discrete with ``dt``.
+    inputs : dict or array
+        ``{input name: (N,) array}`` for every input, or an (N, m) array in input order.
+        Each sample is held constant over ``dt`` (exact for piecewise-constant inputs).
+    dt : float
+        Sampling time [s].
+    x0 : array, optional
+        Initial state (zeros if omitted).
+    states : bool
+        Also return the state trajectories (``result.states[name]``).
+
+    Returns
+    -------
+    SimulationResult
+        ``result['heave_acc']`` etc., ``result.t``.
+
+    Examples
+    --------
+    >>> import control, numpy as np
+    >>> G = control.ss([[0.0]], [[1.0]], [[1.0]], [[0.0]], inputs=["u"], outputs=["y"])
+    >>> simulate(G, {"u": np.ones(3)}, dt=0.5)["y"].tolist()  # an integrator
+    [0.0, 0.5, 1.0]
+    """
+    batch = simulate_batch([sys], inputs, dt, x0=None if x0 is None else [x0], states=states)
+    return SimulationResult(batch.t, {k: v[0] for k, v in batch.outputs.items()},
+                            {k: v[0] for k, v in batch.states.items()}, batch.x_final[0])
+
+
+def _stack_systems(systems, dt):
+    """Stacked (Ad, Bd, C, D) and names from a list of StateSpace or an (A, B, C, D) stack."""
+    if isinstance(systems, tuple) and len(systems) == 4:
+        A, B, C, D = (np.asarray(a, dtype=float) for a in systems)
+        if A.ndim != 3:
+            raise SymsuspError(f"stacked A has shape {A.shape}; expected (K, n, n)")
+        Ad, Bd = zoh_matrices(A, B, dt)
+        labels_in = [f"u[{i}]" for i in range(B.shape[-1])]
+        labels_out = [f"y[{i}]" for i in range(C.shape[-2])]
+        labels_x = [f"x[{i}]" for i in range(A.shape[-1])]
+        C = np.broadcast_to(C, (A.shape[0],) + C.shape[-2:])
+        D = np.broadcast_to(D, (A.shape[0],) + D.shape[-2:])
+        return Ad, Bd, C, D, labels_in, labels_out, labels_x
+    systems = list(systems)
+    if not systems:
+        raise SymsuspError("no systems to simulate; give at least one")
+    first = systems[0]
+    for i, s in enumerate(systems):
+        if (s.input_labels != first.input_labels or s.output_labels != first.output_labels
+                or s.nstates != first.nstates):
+            raise SymsuspError(
+                f"system {i} has different inputs/outputs/state count than system 0; a batch "
+                "must share them")
+    ctime = [s.isctime() for s in systems]
+    if all(ctime):
+        Ad, Bd = zoh_matrices(np.stack([s.A for s in systems]), np.stack([s.B for s in systems]),
+                              dt)
+        C = np.stack([s.C for s in systems]).astype(float)
+        D = np.stack([s.D for s in systems]).astype(float)
+    else:
+        blocks = [_discrete_blocks(s, dt) for s in systems]
+        Ad, Bd, C, D = (np.stack([b[i] for b in blocks]) for i in range(4))
+    return (Ad, Bd, C, D, list(first.input_labels), list(first.output_labels),
+            list(first.state_labels))
+
+
+def simulate_batch(systems, inputs, dt: float, x0=None, *, reduce: str | None = None,
+                   outputs=None, states: bool = False):
+    """Simulate many linear plants at once (exact ZOH), optionally only keeping statistics.
+
+    Parameters
+    ----------
+    systems : list of control.StateSpace, or tuple (A, B, C, D) of stacked arrays
+        K systems with the same inputs and outputs (continuous, or discrete with
+        ``dt``); a stack ``A`` (K, n, n), ``B`` (K, n, m), ``C`` (K, p, n), ``D`` (K, p, m)
+        is continuous and its signals are named ``u[i]``, ``y[i]``.
+    inputs : dict or array
+        Shared by all systems: ``{name: (N,)}`` or (N, m); per system: ``{name: (K, N)}``
+        or (K, N, m).
+    dt : float
+        Sampling time [s].
+    x0 : array (K, n), optional
+        Initial states (zeros if omitted).
+    reduce : {None, 'rms', 'stats'}
+        ``None`` returns all time series (memory K x p x N).  ``'rms'`` returns only the
+        RMS of each output (:class:`BatchStatistics`; from running sums of ``[x; u]
+        [x; u]'``, the fastest); ``'stats'`` the RMS and the peak ``max |y|`` (outputs are
+        formed chunk by chunk).  Both keep memory independent of N.
+    outputs : list of str, optional
+        Only these outputs (saves time and memory).
+    states : bool
+        Also return state trajectories (``reduce=None`` only).
+
+    Returns
+    -------
+    SimulationResult (arrays (K, N)) or BatchStatistics (arrays (K,))
+
+    Examples
+    --------
+    >>> import control, numpy as np
+    >>> Gs = [control.ss([[-a]], [[a]], [[1.0]], [[0.0]], inputs=["u"], outputs=["y"])
+    ...       for a in (0.5, 1.0)]
+    >>> s = simulate_batch(Gs, {"u": np.ones(1001)}, dt=0.01, reduce="stats")
+    >>> s.peak["y"].round(3).tolist()  # 1 - exp(-a 10)
+    [0.993, 1.0]
+    """
+    dt = _check_dt(dt)
+    if reduce not in (None, "rms", "stats"):
+        raise SymsuspError(f"reduce = {reduce!r} is not allowed; use None, 'rms' or 'stats'")
+    Ad, Bd, C, D, labels_in, labels_out, labels_x = _stack_systems(systems, dt)
+    K, n = Ad.shape[0], Ad.shape[1]
+    U = _input_array(inputs, labels_in, K)
+    if outputs is not None:
+        unknown = [o for o in outputs if o not in labels_out]
+        if unknown:
+            raise SymsuspError(f"unknown output(s) {', '.join(unknown)}; valid: "
+                               f"{', '.join(labels_out)}")
+        rows = [labels_out.index(o) for o in outputs]
+        C, D, labels_out = C[:, rows], D[:, rows], list(outputs)
+    if states:
+        if reduce is not None:
+            raise SymsuspError("states=True needs reduce=None (state trajectories are stored)")
+        C = np.concatenate([C, np.broadcast_to(np.eye(n), (K, n, n))], axis=1)
+        D = np.concatenate([D, np.zeros((K, n, D.shape[2]))], axis=1)
+    x0 = np.zeros((K, n)) if x0 is None else np.asarray(x0, dtype=float).reshape(K, n)
+    C, D = np.ascontiguousarray(C), np.ascontiguousarray(D)
+    if reduce == "rms" and _lyapunov_safe(Ad):
+        sumsq, xN = _sumsq_lyapunov(Ad, Bd, C, D, U, x0)
+        peak = None
+    else:
+        mode = {"rms": "gram", "stats": "stats", None: "store"}[reduce]
+        Y, sumsq, peak, xN = _propagate(Ad, Bd, C, D, U, x0, mode=mode)
+    N = U.shape[-2]
+    p = len(labels_out)
+    if reduce is not None:
+        rms = np.sqrt(np.maximum(sumsq, 0.0) / N)
+        peaks = {} if peak is None else {o: peak[:, i] for i, o in enumerate(labels_out)}
+        return BatchStatistics({o: rms[:, i] for i, o in enumerate(labels_out)}, peaks, N)
+    out = {o: Y[:, i] for i, o in enumerate(labels_out)}
+    st = {x: Y[:, p + i] for i, x in enumerate(labels_x)} if states else {}
+    return SimulationResult(np.arange(N) * dt, out, st, xN)
+
+
+# ----------------------------------------------------------------------------- sensor noise
+def sensor_noise(names_, n_samples: int, dt: float, params=None, seed: int = 0):
+    """Seeded white sensor noise with the Table 3.1 RMS levels (``params.noise``).
+
+    Each sample is independent with standard deviation ``params.noise[name]`` (the RMS
+    per sample, held over ``dt``); as continuous white noise its two-sided intensity is
+    ``rms^2 dt``.
+
+    Parameters
+    ----------
+    names_ : iterable of str
+        Measured outputs (:data:`symsusp.model.names.MEASURED`).
+    n_samples : int
+    dt : float
+    params : VehicleParams, optional
+    seed : int
+
+    Returns
+    -------
+    dict name -> (n_samples,) array
+
+    Examples
+    --------
+    >>> n = sensor_noise(["y_travel_f"], 100000, 0.0025, seed=1)
+    >>> round(float(n["y_travel_f"].std()), 4)
+    0.002
+    """
+    from ..model.params import VehicleParams
+
+    _check_dt(dt)
+    params = VehicleParams() if params is None else params
+    if isinstance(n_samples, bool) or not isinstance(n_samples, (int, np.integer)) \
+            or n_samples < 1:
+        raise SymsuspError(f"n_samples = {n_samples!r} is not allowed; it must be an integer >= 1")
+    names_ = list(names_)
+    for name in names_:
+        if name not in names.MEASURED:
+            raise SymsuspError(f"no sensor noise for {name!r}; measured outputs: "
+                               f"{', '.join(names.MEASURED)}")
+    rng = np.random.default_rng(seed)
+    draws = rng.standard_normal((len(names.MEASURED), n_samples))  # fixed order: reproducible
+    return {name: params.noise[name] * draws[names.MEASURED.index(name)] for name in names_}
+
+
+# ----------------------------------------------------------------------------- Lyapunov statistics
+def _road_inputs(sys):
+    labels = list(sys.input_labels)
+    missing = [h for h in names.DISTURBANCES if h not in labels]
+    if missing:
+        raise SymsuspError(f"system has no input(s) {', '.join(missing)}; its inputs are "
+                           f"{', '.join(labels)}")
+    return [labels.index(h) for h in names.DISTURBANCES]
+
+
+def _continuous_road_generator(f, delay, method, pade_order):
+    """(Ag, Bg, Cg) with outputs (h_f, h_r) driven by unit-intensity white noise."""
+    import control
+
+    if method == "independent":
+        Ag = np.diag([-f.a, -f.a])
+        Bg = np.diag([f.b, f.b])
+        return Ag, Bg, np.eye(2)
+    if method != "pade":
+        raise SymsuspError(f"delay = {method!r} is not allowed in continuous time; "
+                           "use 'pade' or 'independent' ('exact' needs dt)")
+    num, den = control.pade(delay, pade_order)
+    P = control.tf2ss(control.tf(num, den))
+    npd = P.nstates
+    Ag = np.zeros((1 + npd, 1 + npd))
+    Ag[0, 0] = -f.a
+    Ag[1:, 0] = P.B[:, 0]
+    Ag[1:, 1:] = P.A
+    Bg = np.zeros((1 + npd, 1))
+    Bg[0, 0] = f.b
+    Cg = np.zeros((2, 1 + npd))
+    Cg[0, 0] = 1.0
+    Cg[1, 0] = P.D[0, 0]
+    Cg[1, 1:] = P.C[0]
+    return Ag, Bg, Cg
+
+
+def _discrete_road_generator(f, delay, dt, method):
+    """(Ag, Bg, Cg, noise variance) of the sampled road exactly as :func:`roads.make_road`.
+
+    State: front sample h_k, rear filter g_k = h_{k-m-1}, and a delay line of the held drive
+    v_{k-1}, ..., v_{k-m-1} (m = floor(delay/dt)); h_r[k] = c1 g_k + c2 v_{k-m-1}.
+    """
+    phi = math.exp(-f.a * dt)
+    gam = (1.0 - phi) / f.a
+    var_v = f.b**2 / dt
+    if method == "independent":
+        return np.diag([phi, phi]), np.diag([gam, gam]), np.eye(2), var_v
+    if method != "exact":
+        raise SymsuspError(f"delay = {method!r} is not allowed in discrete time; "
+                           "use 'exact' or 'independent'")
+    m = int(math.floor(delay / dt + 1e-12))
+    tau = (m + 1) * dt - delay
+    c1, c2 = math.exp(-f.a * tau), (1.0 - math.exp(-f.a * tau)) / f.a
+    nl = m + 1
+    ns = 2 + nl
+    Ag = np.zeros((ns, ns))
+    Ag[0, 0] = phi
+    Ag[1, 1] = phi
+    Ag[1, 2 + m] = gam
+    for i in range(1, nl):
+        Ag[2 + i, 2 + i - 1] = 1.0
+    Bg = np.zeros((ns, 1))
+    Bg[0, 0] = gam
+    Bg[2, 0] = 1.0
+    Cg = np.zeros((2, ns))
+    Cg[0, 0] = 1.0
+    Cg[1, 1] = c1
+    Cg[1, 2 + m] = c2
+    return Ag, Bg, Cg, var_v
+
+
+def stationary_rms(sys, road: str = "smooth", *, params=None, speed: float | None = None,
+                   dt: float | None = None, delay: str | None = None, pade_order: int = 8,
+                   noise: Mapping[str, float] | None = None) -> dict[str, float]:
+    """Exact stationary RMS of every output of ``sys`` driven by a random road.
+
+    Parameters
+    ----------
+    sys : control.StateSpace
+        Continuous plant or closed loop with inputs ``h_f`` and ``h_r`` (other inputs
+        are zero unless listed in ``noise``).
+    road : str
+        A random road of :mod:`symsusp.sim.roads` (smooth, rough, iso-A ... iso-H).
+    params : VehicleParams, optional
+        Wheelbase for the rear delay.
+    speed : float, optional
+        Road speed (the road's default if omitted).
+    dt : float, optional
+        If given, the discrete Lyapunov equation of the ZOH simulation at this ``dt``
+        (matches :func:`simulate` on :func:`roads.make_road` exactly in distribution);
+        otherwise the continuous Lyapunov equation.
+    delay : {'exact', 'pade', 'independent'}, optional
+        Rear-road model.  ``'exact'`` (default with ``dt``): the fractional delay as a
+        delay line of held noise samples, exactly as the road generator does.  ``'pade'``
+        (default without ``dt``): Pade approximation of order ``pade_order``.
+        ``'independent'``: rear road an independent realization (ignores the
+        front/rear correlation).
+    pade_order : int
+        Order of the Pade delay.
+    noise : dict, optional
+        ``{input name: RMS per sample}`` of extra white inputs (e.g. sensor noise),
+        discrete mode only.
+
+    Returns
+    -------
+    dict output name -> RMS
+
+    Examples
+    --------
+    >>> import control
+    >>> G = control.ss([[-1.0]], [[1.0, 0.0]], [[1.0]], [[0.0, 1.0]],
+    ...                inputs=["h_f", "h_r"], outputs=["y"])
+    >>> r = stationary_rms(G, "smooth", dt=0.0025)
+    >>> round(r["y"] * 1e3, 2)
+    3.39
+    """
+    from ..model.params import VehicleParams
+    from .roads import default_speed, road_filter
+
+    if not sys.isctime():
+        raise SymsuspError("stationary_rms needs the continuous system (it discretizes itself)")
+    params = VehicleParams() if params is None else params
+    f = road_filter(road, speed)
+    speed = default_speed(road) if speed is None else speed
+    t_delay = (params.l_f + params.l_r) / speed
+    cols = _road_inputs(sys)
+    noise = dict(noise or {})
+    labels = list(sys.input_labels)
+    for name in noise:
+        if name not in labels or name in names.DISTURBANCES:
+            raise SymsuspError(f"noise input {name!r} is not a non-road input of the system "
+                               f"({', '.join(labels)})")
+    n = sys.nstates
+    C, D = np.asarray(sys.C, float), np.asarray(sys.D, float)
+    if dt is None:
+        if noise:
+            raise SymsuspError("noise inputs need dt (white noise has infinite variance in "
+                               "continuous time)")
+        Ag, Bg, Cg = _continuous_road_generator(f, t_delay, delay or "pade", pade_order)
+        A, Bh = np.asarray(sys.A, float), np.asarray(sys.B, float)[:, cols]
+    else:
+        dt = _check_dt(dt)
+        Ag, Bg, Cg, var_v = _discrete_road_generator(f, t_delay, dt, delay or "exact")
+        A, B = zoh_matrices(sys.A, sys.B, dt)
+        Bh = B[:, cols]
+    ng = Ag.shape[0]
+    Dh = D[:, cols]
+    At = np.block([[A, Bh @ Cg], [np.zeros((ng, n)), Ag]])
+    Ct = np.hstack([C, Dh @ Cg])
+    Bt = np.vstack([np.zeros((n, Bg.shape[1])), Bg])
+    if dt is None:
+        P = scipy.linalg.solve_continuous_lyapunov(At, -Bt @ Bt.T)
+        var = np.einsum("ij,jk,ik->i", Ct, P, Ct)
+    else:
+        Q = var_v * Bt @ Bt.T
+        Dn = np.zeros((C.shape[0], 0))
+        if noise:
+            nc = [labels.index(k) for k in noise]
+            Bn = np.vstack([B[:, nc], np.zeros((ng, len(nc)))])
+            S = np.diag([noise[k] ** 2 for k in noise])
+            Q = Q + Bn @ S @ Bn.T
+            Dn = D[:, nc]
+            var_n = np.einsum("ij,jk,ik->i", Dn, S, Dn)
+        P = scipy.linalg.solve_discrete_lyapunov(At, Q)
+        var = np.einsum("ij,jk,ik->i", Ct, P, Ct) + (var_n if noise else 0.0)
+    return {o: float(np.sqrt(max(v, 0.0))) for o, v in zip(sys.output_labels, var, strict=True)}

@@ -1,0 +1,459 @@
+"""Nonlinear time-domain simulation through the generated CasADi functions.
+
+What the linear path (:mod:`symsusp.sim.linear`) cannot do:
+
+* **suspension end stops**: a stiff bump-stop spring ``k_stop = stop_stiffness_ratio * k_b``
+  (default 10x the suspension spring of that axle) acts on the strut when the travel
+  leaves ``[-travel_max, +travel_max]``;
+* **tyre lift-off**: the tyre cannot pull.  The model's tyre force on the wheel (up,
+  static preload included) is ``F0 - k_w (z_w - h)``; the correction
+  ``F_tyre = max(0, k_w (z_w - h) - F0)`` makes the total ``max(F0 - k_w (z_w - h), 0)``;
+* **command saturation** ``|u| <= u_max`` (m for slow-active, N for full-active).
+
+All are written in CasADi (``fmax``/``fmin``, no Python branching on symbols) and enter the
+generated ``dynamics(x, w, u, e, p)`` as the element forces ``e`` of
+:data:`symsusp.model.plants.ELEMENT_FORCES`; the geometry is the exact one of the generated model
+(``sin(theta)`` pitch kinematics, gravity, preloads).
+
+What the thesis' 0.05 m limit applies to
+----------------------------------------
+Section 2.2.2 says the full-active actuator (a force actuator *in parallel* with spring
+and damper) has a "limit of displacement 0.05 m".  A parallel actuator's displacement
+is the strut's, i.e. the suspension travel ``z_b{f,r} - z_w{f,r}``; a force actuator
+has no displacement state of its own.  So we read it as the **stroke**: end stops at
+``travel_max = 0.05 m`` (:data:`FULL_ACTIVE_STROKE`, used by :meth:`Limits.typical`).  The
+force itself is limited separately by ``u_max`` in N (the lag ``1/(1 + s/omega)`` of the
+full-active actuator never overshoots, so ``|F| <= u_max`` exactly when ``|u| <= u_max``
+and ``F`` starts inside).  :mod:`symsusp.study.designs` also uses 0.05 m, as the
+slow-active displacement range; :meth:`Limits.typical` keeps that for ``u_max``.
+
+Slow-active displacement limit
+------------------------------
+Saturating the low-pass *output* would be a hard state constraint (not smooth, and not
+what an actuator behind a filter does); instead the command is saturated before the
+low-pass.  The low-pass output then obeys ``|s| <= G u_max`` with
+``G = ||h||_1 = (1 + r)/(1 - r)``, ``r = exp(-pi zeta/sqrt(1 - zeta^2))``, the exact
+worst-case (peak-to-peak) gain of ``omega^2/(s^2 + 2 zeta omega s + omega^2)`` (the
+impulse response's lobes shrink by ``r``; their signed sum is 1).  For ``zeta = 0.9``,
+``r = 1.5e-3`` (the step overshoot) and ``G = 1.0031``: see :func:`low_pass_peak_gain`.
+
+Closed loop and sampling
+------------------------
+A continuous controller ``K`` (state space from the 7 measured outputs to ``u_f, u_r``)
+is appended to the ODE; its input is the measured outputs of the ``outputs`` function
+plus the sensor noise.  Road and noise are held over each sample (as in the linear ZOH
+path), so every sample is one CVODES call with the held values as parameters, chained
+with ``Function.mapaccum``.  Outputs are evaluated at the sample times, like
+``y[k] = C x[k] + D u[k]`` in the linear path.
+
+Examples
+--------
+>>> from symsusp.sim.roads import make_road
+>>> from symsusp.sim.nonlinear import Limits, simulate_nonlinear
+>>> road = make_road("bump", duration=1.0)
+>>> r = simulate_nonlinear("passive", road, limits=Limits(tyre_lift_off=True))
+>>> bool(r["tyre_force_f"].min() >= 0.0)
+True
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..errors import SymsuspError
+from ..model import names
+from ..model.params import VehicleParams
+from ..model.plants import ELEMENT_FORCES, STATIC_FORCES, casadi_function
+from .linear import SimulationResult
+from .roads import Road
+
+#: Stroke of the full-active actuator [m] (thesis section 2.2.2), applied to the travel.
+FULL_ACTIVE_STROKE = 0.05
+#: Actuator command range [m slow-active, N full-active]: 0.05 m is the displacement range the
+#: thesis quotes; 2 kN is our choice, the order of a tubular permanent-magnet suspension
+#: actuator's continuous force.  The design search keeps 3 sigma of the rough-road command
+#: inside it.
+COMMAND_LIMIT: dict[str, float] = {"slow-active": 0.05, "full-active": 2000.0,
+                                   "full-active-ideal": 2000.0}
+#: Default ratio of the end-stop stiffness to the suspension spring of the same axle.
+STOP_STIFFNESS_RATIO = 10.0
+#: Total tyre force outputs [N, positive in compression, static preload included].
+TYRE_FORCES: tuple[str, ...] = ("tyre_force_f", "tyre_force_r")
+#: Controller demand before saturation (active models with a controller).
+DEMANDS: tuple[str, ...] = ("u_demand_f", "u_demand_r")
+#: Integrator tolerances; tight so that the comparison with the exact ZOH path measures
+#: the model's nonlinearity, not the integrator.
+RTOL = 1e-10
+ATOL = 1e-12
+
+_AXLES = ("f", "r")
+
+
+@dataclass(frozen=True)
+class Limits:
+    """Which nonlinearities the simulation includes (all off by default).
+
+    Attributes
+    ----------
+    travel_max : float or None
+        End stops at suspension travel ``+-travel_max`` [m], both axles; ``None``: no stops.
+    stop_stiffness_ratio : float
+        End-stop stiffness as a multiple of the axle's suspension spring ``k_b`` (default 10:
+        stiff enough that the overshoot into the stop is small, soft enough for the
+        integrator; a rubber bump stop is of this order).
+    tyre_lift_off : bool
+        The tyre cannot pull (the wheel may leave the ground).
+    u_max : float or None
+        Saturation of the actuator command ``|u| <= u_max`` [m slow-active, N full-active].
+
+    Examples
+    --------
+    >>> Limits.typical("full-active")
+    Limits(travel_max=0.05, stop_stiffness_ratio=10.0, tyre_lift_off=True, u_max=2000.0)
+    """
+
+    travel_max: float | None = None
+    stop_stiffness_ratio: float = STOP_STIFFNESS_RATIO
+    tyre_lift_off: bool = False
+    u_max: float | None = None
+
+    def __post_init__(self):
+        for field in ("travel_max", "u_max"):
+            value = getattr(self, field)
+            if value is not None and not _positive_number(value):
+                raise SymsuspError(f"Limits.{field} = {value!r} is not allowed; it must be "
+                                   "None (no limit) or a finite number > 0")
+        if not _positive_number(self.stop_stiffness_ratio):
+            raise SymsuspError(f"Limits.stop_stiffness_ratio = {self.stop_stiffness_ratio!r} is "
+                               "not allowed; it must be a finite number > 0")
+        if not isinstance(self.tyre_lift_off, bool):
+            raise SymsuspError(f"Limits.tyre_lift_off = {self.tyre_lift_off!r} is not allowed; "
+                               "it must be True or False")
+
+    @classmethod
+    def typical(cls, model: str) -> "Limits":
+        """Stroke 0.05 m (thesis 2.2.2), lift-off, and the command ranges :data:`COMMAND_LIMIT`."""
+        names.check_model(model)
+        return cls(travel_max=FULL_ACTIVE_STROKE, tyre_lift_off=True,
+                   u_max=COMMAND_LIMIT.get(model))
+
+
+def _positive_number(value) -> bool:
+    return (not isinstance(value, bool) and isinstance(value, (int, float, np.floating))
+            and math.isfinite(value) and value > 0)
+
+
+def low_pass_peak_gain(zeta: float) -> float:
+    """Worst-case ``max|s| / max|u|`` of the low-pass (2.16) from rest: ``(1 + r)/(1 - r)``.
+
+    ``r = exp(-pi zeta / sqrt(1 - zeta^2))`` is the ratio of successive lobes of the
+    impulse response (and the step overshoot); for ``zeta >= 1`` the response has no
+    negative lobe and the gain is 1.  Independent of ``omega`` (time scaling).
+
+    Examples
+    --------
+    >>> round(low_pass_peak_gain(0.9), 5)
+    1.00305
+    """
+    if not _positive_number(zeta):
+        raise SymsuspError(f"zeta = {zeta!r} is not allowed; it must be a finite number > 0")
+    if zeta >= 1.0:
+        return 1.0
+    r = math.exp(-math.pi * zeta / math.sqrt(1.0 - zeta**2))
+    return (1.0 + r) / (1.0 - r)
+
+
+# ----------------------------------------------------------------------------- element forces
+def element_forces(model: str, x, w, p, limits: Limits, preloads):
+    """Element forces ``e`` (:data:`ELEMENT_FORCES` order) and total tyre forces, in CasADi.
+
+    ``x, w, p`` are CasADi expressions (or numbers) of the plant state, road and parameter
+    vector; ``preloads`` the output of ``statics(p)``.  Returns ``(e, tyre_total)``.
+    """
+    import casadi
+
+    z, _, _ = casadi_function(model, "outputs")(x, w, casadi.DM.zeros(len(names.controls(model))),
+                                                 casadi.DM.zeros(len(ELEMENT_FORCES)), p)
+    perf = names.performance(model)
+    forces = {}
+    tyre_total = []
+    for axle in _AXLES:
+        k_b = p[names.PARAMETERS.index(f"k_b{axle}")]
+        k_w = p[names.PARAMETERS.index(f"k_w{axle}")]
+        travel = z[perf.index(f"travel_{axle}")]
+        unloading = z[perf.index(f"tyre_{axle}")]  # z_w - h (names.py): positive unloads the tyre
+        if limits.travel_max is None:
+            forces[f"F_stop_{axle}"] = 0.0
+        else:
+            k_stop = limits.stop_stiffness_ratio * k_b
+            beyond = casadi.fmax(travel - limits.travel_max, 0.0)  # over-extended
+            below = casadi.fmax(-limits.travel_max - travel, 0.0)  # over-compressed
+            forces[f"F_stop_{axle}"] = k_stop * (below - beyond)
+        linear_force = preloads[STATIC_FORCES.index(f"tyre_{axle}0")] - k_w * unloading
+        correction = casadi.fmax(-linear_force, 0.0) if limits.tyre_lift_off else 0.0
+        forces[f"F_tyre_{axle}"] = correction
+        tyre_total.append(linear_force + correction)
+    e = casadi.vertcat(*[forces[n] for n in ELEMENT_FORCES])
+    return e, casadi.vertcat(*tyre_total)
+
+
+# ----------------------------------------------------------------------------- controller
+def _controller_blocks(model: str, K):
+    """(A, B, C, D) of ``K`` with inputs in :data:`names.MEASURED` and outputs in controls order."""
+    measured, controls = list(names.measured(model)), list(names.controls(model))
+    A, B, C, D = (np.atleast_2d(np.asarray(M, dtype=float)) for M in (K.A, K.B, K.C, K.D))
+    if not K.isctime():
+        raise SymsuspError(f"K has dt = {K.dt!r}; simulate_nonlinear needs a continuous "
+                           "controller (dt = 0)")
+    if (K.ninputs, K.noutputs) != (len(measured), len(controls)):
+        raise SymsuspError(f"K has {K.ninputs} inputs and {K.noutputs} outputs; expected "
+                           f"{len(measured)} ({', '.join(measured)}) and {len(controls)} "
+                           f"({', '.join(controls)})")
+    labels_in, labels_out = list(K.input_labels), list(K.output_labels)
+    # labelled controllers are permuted by name; unlabelled ones are taken in declared order
+    if set(labels_in) == set(measured):
+        cols = [labels_in.index(n) for n in measured]
+        B, D = B[:, cols], D[:, cols]
+    if set(labels_out) == set(controls):
+        rows = [labels_out.index(n) for n in controls]
+        C, D = C[rows], D[rows]
+    if K.nstates == 0:
+        A, B, C = np.zeros((0, 0)), np.zeros((0, len(measured))), np.zeros((len(controls), 0))
+    return A, B, C, D
+
+
+def _noise_array(model: str, noise, n_samples: int) -> np.ndarray:
+    """(n_samples, 7) sensor noise in measured order; keys ``y_*`` or ``noise_y_*``."""
+    measured = list(names.measured(model))
+    out = np.zeros((n_samples, len(measured)))
+    for key, values in (noise or {}).items():
+        name = key[len("noise_"):] if key.startswith("noise_") else key
+        if name not in measured:
+            raise SymsuspError(f"noise {key!r} is not a measured output; valid: "
+                               f"{', '.join(measured)} (optionally prefixed noise_)")
+        values = np.asarray(values, dtype=float)
+        if values.shape != (n_samples,) or not np.all(np.isfinite(values)):
+            raise SymsuspError(f"noise {key!r} has shape {values.shape}; it must be a finite "
+                               f"array of shape ({n_samples},), one value per road sample")
+        out[:, measured.index(name)] = values
+    return out
+
+
+def _initial_state(model: str, x0) -> np.ndarray:
+    states = names.states(model)
+    if x0 is None:
+        return np.zeros(len(states))
+    if isinstance(x0, Mapping):
+        unknown = sorted(set(x0) - set(states))
+        if unknown:
+            raise SymsuspError(f"x0 has unknown state(s) {', '.join(unknown)}; states of "
+                               f"{model!r}: {', '.join(states)}")
+        return np.array([float(x0.get(n, 0.0)) for n in states])
+    x0 = np.asarray(x0, dtype=float)
+    if x0.shape != (len(states),) or not np.all(np.isfinite(x0)):
+        raise SymsuspError(f"x0 has shape {x0.shape}; expected finite ({len(states)},) in the "
+                           f"order {', '.join(states)}, or a {{state name: value}} dict")
+    return x0
+
+
+# ----------------------------------------------------------------------------- the closed loop
+def _closed_loop_functions(model: str, K, p: np.ndarray, limits: Limits):
+    """CasADi ``rhs(xc, q)`` and ``sample(xc, q) -> signals`` of the closed loop.
+
+    ``xc = [plant state; controller state]``, ``q = [h_f, h_r, noise (7)]`` (held).
+    """
+    import casadi
+
+    nx = len(names.states(model))
+    nu = len(names.controls(model))
+    ny = len(names.measured(model))
+    dynamics = casadi_function(model, "dynamics")
+    outputs = casadi_function(model, "outputs")
+    p = casadi.DM(p)
+    preloads = casadi_function(model, "statics")(p)
+    Ak, Bk, Ck, Dk = (_controller_blocks(model, K) if K is not None
+                      else (np.zeros((0, 0)), np.zeros((0, ny)), np.zeros((nu, 0)),
+                            np.zeros((nu, ny))))
+    nk = Ak.shape[0]
+    xc = casadi.SX.sym("xc", nx + nk)
+    q = casadi.SX.sym("q", 2 + ny)
+    x, xk = xc[:nx], xc[nx:]
+    w, noise = q[:2], q[2:]
+    e, tyre_total = element_forces(model, x, w, p, limits, preloads)
+    if nu:
+        # y is affine in u (accelerations are linear in the strut forces); D22 = dy/du
+        u_sym = casadi.SX.sym("u", nu)
+        y_of_u = outputs(x, w, u_sym, e, p)[1]
+        D22 = np.asarray(casadi.Function("d22", [u_sym, xc, q],
+                                         [casadi.jacobian(y_of_u, u_sym)])(0, 0, 0))
+        loop = Dk @ D22
+        y0 = outputs(x, w, casadi.DM.zeros(nu), e, p)[1]
+        demand = casadi.mtimes(casadi.DM(Ck), xk) + casadi.mtimes(casadi.DM(Dk), y0 + noise)
+        if np.any(loop != 0.0):
+            if limits.u_max is not None:
+                raise SymsuspError("K has feedthrough (D != 0) and the plant's measurements "
+                                   "depend on u: the loop through the saturation is algebraic; "
+                                   "use a strictly proper K or u_max=None")
+            demand = casadi.mtimes(casadi.DM(np.linalg.inv(np.eye(nu) - loop)), demand)
+        u = (demand if limits.u_max is None
+             else casadi.fmin(casadi.fmax(demand, -limits.u_max), limits.u_max))
+    else:
+        demand = u = casadi.DM.zeros(0)
+    z, y, m = outputs(x, w, u, e, p)
+    xdot = dynamics(x, w, u, e, p)
+    if nk:
+        xdot = casadi.vertcat(xdot, casadi.mtimes(casadi.DM(Ak), xk)
+                              + casadi.mtimes(casadi.DM(Bk), y + noise))
+    rhs = {"x": xc, "p": q, "ode": xdot}
+    sample = casadi.Function("sample", [xc, q], [z, y, m, e, tyre_total, demand])
+    return rhs, sample, nk
+
+
+def simulate_nonlinear(model: str, road: Road, *, K=None, params: VehicleParams | None = None,
+                       limits: Limits | None = None, noise: Mapping | None = None,
+                       x0=None, rtol: float = RTOL, atol: float = ATOL) -> SimulationResult:
+    """Simulate the nonlinear half car (exact geometry, optional limits) on a road.
+
+    Parameters
+    ----------
+    model : str
+        One of :data:`symsusp.model.names.MODELS`.
+    road : symsusp.sim.roads.Road
+        Road under the front and rear tyre; its samples are held over ``road.dt``.
+    K : control.StateSpace, optional
+        Continuous controller from the measured outputs (:data:`names.MEASURED`) to
+        ``u_f, u_r`` (as for :func:`symsusp.design.genplant.closed_loop`).  Active models without
+        ``K`` run with zero command; the passive car takes none.
+    params : VehicleParams, optional
+        Thesis defaults if omitted.
+    limits : Limits, optional
+        Nonlinearities to include; ``None`` is ``Limits()`` (none: exact geometry only).
+    noise : dict, optional
+        Additive sensor noise ``{'y_travel_f' or 'noise_y_travel_f': (N,) array}`` (held per
+        sample, signal units), e.g. from :func:`symsusp.sim.linear.sensor_noise`.  Needs ``K``.
+    x0 : array or dict, optional
+        Initial plant state (names of :func:`names.states`); zeros (static equilibrium)
+        if omitted.  The controller starts at rest.
+    rtol, atol : float
+        CVODES tolerances.
+
+    Returns
+    -------
+    SimulationResult
+        Outputs: every output of :func:`symsusp.plant` (``z``, clean ``y``, monitor;
+        ``cmd_*`` is the saturated command), the element forces :data:`ELEMENT_FORCES`,
+        the total tyre forces :data:`TYRE_FORCES` and, with ``K``, the demands
+        :data:`DEMANDS` before saturation.  ``states``: plant states by name and
+        controller states ``K.x0, K.x1, ...``; ``x_final`` the last full state.
+
+    Examples
+    --------
+    >>> from symsusp.sim.roads import make_road
+    >>> r = simulate_nonlinear("passive", make_road("smooth", duration=0.5))
+    >>> sorted(r)[:3], r.t.shape
+    (['F_stop_f', 'F_stop_r', 'F_tyre_f'], (201,))
+    """
+    import casadi
+
+    names.check_model(model)
+    if not isinstance(road, Road):
+        raise SymsuspError(f"road is a {type(road).__name__}, not a symsusp.sim.roads.Road; "
+                           "make one with symsusp.sim.roads.make_road")
+    limits = Limits() if limits is None else limits
+    if not isinstance(limits, Limits):
+        raise SymsuspError(f"limits = {limits!r} is not a symsusp.sim.nonlinear.Limits")
+    params = VehicleParams() if params is None else params
+    if model == "passive" and K is not None:
+        raise SymsuspError("the passive car takes no controller; pass K=None")
+    if model == "passive" and limits.u_max is not None:
+        raise SymsuspError("the passive car has no actuator; u_max must be None")
+    if noise and K is None:
+        raise SymsuspError("noise enters through the controller; give K or drop noise")
+    for name, tol in (("rtol", rtol), ("atol", atol)):
+        if not _positive_number(tol):
+            raise SymsuspError(f"{name} = {tol!r} is not allowed; it must be a number > 0")
+    n_samples = len(road.t)
+    Q = np.hstack([road.w, _noise_array(model, noise, n_samples)])
+    rhs, sample, nk = _closed_loop_functions(model, K, np.asarray(params.vector()), limits)
+    xc0 = np.concatenate([_initial_state(model, x0), np.zeros(nk)])
+    X = np.empty((len(xc0), n_samples))
+    X[:, 0] = xc0
+    if n_samples > 1:
+        step = casadi.integrator("step", "cvodes", rhs, 0.0, float(road.dt),
+                                 {"reltol": rtol, "abstol": atol, "max_num_steps": 100000})
+        run = step.mapaccum("run", n_samples - 1, ["x0"], ["xf"], {})
+        X[:, 1:] = np.asarray(run(x0=xc0, p=Q[:-1].T)["xf"])
+    signals = sample.map(n_samples)(X, Q.T)
+    return _result(model, road.t, X, signals, nk, K is not None)
+
+
+def _result(model, t, X, signals, nk, has_controller) -> SimulationResult:
+    z, y, m, e, tyre, demand = (np.asarray(s, dtype=float) for s in signals)
+    outputs = {}
+    for group, block in ((names.performance(model), z), (names.measured(model), y),
+                         (names.monitor(model), m), (ELEMENT_FORCES, e), (TYRE_FORCES, tyre)):
+        for i, name in enumerate(group):
+            outputs[name] = block[i]
+    if has_controller and names.controls(model):
+        for i, name in enumerate(DEMANDS):
+            outputs[name] = demand[i]
+    plant_states = names.states(model)
+    states = {n: X[i] for i, n in enumerate(plant_states)}
+    states.update({f"K.x{i}": X[len(plant_states) + i] for i in range(nk)})
+    return SimulationResult(np.asarray(t), outputs, states, X[:, -1].copy())
+
+
+# ----------------------------------------------------------------------------- energy
+def mechanical_energy(model: str, states: Mapping, h_f, h_r, *, params: VehicleParams | None
+                      = None, limits: Limits | None = None) -> np.ndarray:
+    """Stored mechanical energy ``T + V`` [J] relative to the static equilibrium on a level road.
+
+    ``V``: gravity, the preloaded springs (stretched by ``travel - s`` for the slow-active
+    car), the tyres (clipped ``max(d0 - (z_w - h), 0)^2 k_w/2`` with lift-off: the tyre
+    force law ``max(F0 - k_w (z_w - h), 0)`` is conservative) and the end stops
+    (``k_stop max(|travel| - travel_max, 0)^2/2``).  Actuator forces are external (their
+    work is not stored).  Computed in numpy, independently of the CasADi model.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> s = {n: np.zeros(1) for n in names.states("passive")}
+    >>> float(mechanical_energy("passive", s, 0.0, 0.0)[0])
+    0.0
+    """
+    params = VehicleParams() if params is None else params
+    limits = Limits() if limits is None else limits
+    v = {n: float(getattr(params, n)) for n in names.PARAMETERS}
+    loads = np.asarray(casadi_function(model, "statics")(np.asarray(params.vector())),
+                       dtype=float).ravel()
+    preload = dict(zip(STATIC_FORCES, loads))
+    s = {n: np.asarray(states[n], dtype=float) for n in names.states(model)}
+    road = {"f": np.asarray(h_f, dtype=float), "r": np.asarray(h_r, dtype=float)}
+    kinetic = 0.5 * (v["M_b"] * s["dz_b"] ** 2 + v["J_y"] * s["dtheta"] ** 2
+                     + v["m_wf"] * s["dz_wf"] ** 2 + v["m_wr"] * s["dz_wr"] ** 2)
+    potential = v["g"] * (v["M_b"] * s["z_b"] + v["m_wf"] * s["z_wf"] + v["m_wr"] * s["z_wr"])
+    arm = {"f": -v["l_f"], "r": v["l_r"]}
+    for a in _AXLES:
+        travel = s["z_b"] + arm[a] * np.sin(s["theta"]) - s[f"z_w{a}"]
+        stretch = travel - (s[f"s_{a}"] if model == "slow-active" else 0.0)
+        k_b, k_w = v[f"k_b{a}"], v[f"k_w{a}"]
+        spring0, tyre0 = preload[f"spring_{a}0"], preload[f"tyre_{a}0"]
+        # k (e - d0)^2/2 - k d0^2/2 written as k e^2/2 - F0 e: exactly 0 at rest
+        potential = potential + 0.5 * k_b * stretch**2 - spring0 * stretch
+        unloading = s[f"z_w{a}"] - road[a]  # z_w - h; the tyre is free beyond F0/k_w
+        tyre = 0.5 * k_w * unloading**2 - tyre0 * unloading
+        if limits.tyre_lift_off:
+            tyre = np.where(unloading > tyre0 / k_w, -0.5 * tyre0**2 / k_w, tyre)
+        potential = potential + tyre
+        if limits.travel_max is not None:
+            over = np.maximum(np.abs(travel) - limits.travel_max, 0.0)
+            potential = potential + 0.5 * limits.stop_stiffness_ratio * k_b * over**2
+    return kinetic + potential
+
+
+__all__ = ["Limits", "simulate_nonlinear", "element_forces", "mechanical_energy",
+           "low_pass_peak_gain", "FULL_ACTIVE_STROKE", "TYRE_FORCES", "DEMANDS"]

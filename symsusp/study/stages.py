@@ -1,0 +1,263 @@
+"""The stages of ``symsusp reproduce`` (see :mod:`symsusp.study.reproduce`).
+
+Each stage takes the :class:`~symsusp.study.reproduce.Run` and returns its fragment of
+``results.json``; objects later stages need (designs, closed loops, simulations) are kept
+in ``run.cache``.
+"""
+
+from __future__ import annotations
+
+from ..errors import SymsuspError
+from ..model import names
+
+ACTIVE = ("slow-active", "full-active")
+MODELS = ("passive",) + ACTIVE
+ROADS = ("smooth", "rough", "bump")
+
+
+def generated(run) -> dict:
+    """generated/ must be what its manifest records (else every later number is suspect)."""
+    from ..model import generated as artefacts
+    from ..model.plants import modes
+
+    problems = artefacts.verify()
+    if problems:
+        raise SymsuspError("generated/ does not match its manifest: " + "; ".join(problems[:5])
+                           + " -- run `symsusp generate`")
+    return {"fresh": True,
+            "models": {m: {"states": list(names.states(m)),
+                           "modes": [{"frequency_hz": x["frequency_hz"],
+                                      "damping_ratio": x["damping_ratio"]}
+                                     for x in modes(m, run.params) if x["oscillatory"]]}
+                       for m in names.MODELS}}
+
+
+def appendix(run) -> dict:
+    """Thesis appendix cross-check (the errata of :mod:`derivations.errata`)."""
+    from derivations import errata
+
+    rep = errata.report(run.params)
+    repairs: dict[str, int] = {}
+    for r in rep["repairs"]:
+        repairs[r["kind"]] = repairs.get(r["kind"], 0) + 1
+    return {
+        "repairs": len(rep["repairs"]),
+        "repairs_by_kind": dict(sorted(repairs.items())),
+        "discrepancies": len(rep["discrepancies"]),
+        "discrepancies_by_kind": dict(sorted(rep["counts"].items())),
+        "verdicts": {m: rep["consequences"][m]["verdict"] for m in ACTIVE},
+        "pitch_conventions": {m: v["meaning"] for m, v in rep["conventions"].items()},
+    }
+
+
+def designs(run) -> dict:
+    """Certified H-infinity designs of both active models with the stored weights."""
+    from . import designs as design
+
+    out = {}
+    for model in ACTIVE:
+        d = design.synthesize(model, params=run.params)
+        run.cache[f"design:{model}"] = d
+        r = d.result
+        out[model] = {
+            "weights": d.spec.as_dict(),
+            "gamma_certified": r.gamma,
+            "gamma_lower": r.gamma_lower,
+            "closed_loop_norm": r.closed_loop_norm,
+            "gamma_tol": r.gamma_tol,
+            "controller_order": int(r.K.nstates),
+            "iterations": int(r.iterations),
+            "closed_loop_max_real_pole": float(max(p.real for p in r.closed_loop_poles)),
+        }
+    return out
+
+
+def _durations(run) -> dict[str, float]:
+    # the bump is a transient: a long record would mostly measure the noise-driven
+    # response on flat road, so it is evaluated over 5 s (the response has decayed by then)
+    return {"smooth": run.duration, "rough": run.duration, "bump": 5.0}
+
+
+def _simulate(run, loops: dict) -> dict:
+    from ..log import logger
+    from . import evaluation as ev
+
+    out = {m: {} for m in loops}
+    for model, loop in loops.items():
+        for road, duration in _durations(run).items():
+            logger.info(f"simulating {model} on the {road} road ({duration:g} s)")
+            out[model][road] = ev.run_road(loop, model, road, duration=duration,
+                                           seed=run.seed, params=run.params)
+    return out
+
+
+def _road_parameters(run) -> dict:
+    from ..sim import roads
+
+    out = {}
+    for name, row in roads.THESIS_RANDOM_ROADS.items():
+        f = roads.road_filter(name)
+        out[name] = {"nu_rad_per_m": row["nu"], "speed_m_s": row["speed"], "psi0": row["psi0"],
+                     "rms_m": f.variance ** 0.5, "rear_delay_s": (run.params.l_f + run.params.l_r)
+                     / row["speed"]}
+    out["bump"] = {"height_m": 2 * roads.BUMP_HALF_HEIGHT, "length_s": roads.BUMP_DURATION,
+                   "speed_m_s": roads.BUMP_SPEED,
+                   "rear_delay_s": (run.params.l_f + run.params.l_r) / roads.BUMP_SPEED}
+    return out
+
+
+def passive(run) -> dict:
+    """The passive car on the three thesis roads (thesis' passive results)."""
+    from . import evaluation as ev
+    from . import plots
+
+    loops = {"passive": ev.default_loop("passive", run.params)}
+    results = _simulate(run, loops)
+    run.cache["results"] = results
+    data = ev.evaluate(results, params=run.params)
+    for road in ROADS:
+        paths = plots.road_figures({"passive": results["passive"][road]}, road,
+                                   run.out / "figures", prefix="passive_")
+        run.register(f"passive_timeseries_{road}", paths[0],
+                     f"Passive car on the {road} road: time series")
+        run.register(f"passive_psd_{road}", paths[2], f"Passive car on the {road} road: PSD")
+    return {"roads": _road_parameters(run), "durations_s": _durations(run),
+            "metrics": data["metrics"]["passive"]}
+
+
+def closed_loop(run) -> dict:
+    """Both closed loops on the three roads, against the passive car."""
+    from . import evaluation as ev
+    from . import plots
+
+    loops = {m: run.cache[f"design:{m}"].closed_loop for m in ACTIVE}
+    results = run.cache["results"] | _simulate(run, loops)
+    data = ev.evaluate(results, params=run.params)
+    run.cache["metrics"] = data
+    for road in ROADS:
+        paths = plots.road_figures({m: results[m][road] for m in MODELS}, road,
+                                   run.out / "figures", prefix="compare_")
+        run.register(f"compare_timeseries_{road}", paths[0],
+                     f"Passive, slow-active and full-active on the {road} road: time series")
+        run.register(f"compare_psd_{road}", paths[2],
+                     f"Passive, slow-active and full-active on the {road} road: PSD")
+    all_loops = {"passive": ev.default_loop("passive", run.params), **loops}
+    sigmas = {m: ev.singular_values(loop) for m, loop in all_loops.items()}
+    run.register("sigma", plots.sigma_plot(sigmas, run.out / "figures" / "sigma")[0],
+                 "Largest singular value from the road inputs to each performance output")
+    spectra = {}
+    for road in ("smooth", "rough"):
+        spec = ev.command_spectrum_vs_lpf(results["slow-active"][road], run.params)
+        spectra[road] = {"fraction_above_cutoff": spec["fraction_above_cutoff"],
+                         "fraction_passed_by_lpf": spec["fraction_passed"],
+                         "cutoff_hz": spec["cutoff_hz"]}
+        path = plots.command_spectrum(spec, run.out / "figures" / f"command_spectrum_{road}",
+                                      road)[0]
+        run.register(f"command_spectrum_{road}", path,
+                     f"Slow-active command spectrum vs the actuator low-pass ({road} road)")
+    return {"metrics": {m: data["metrics"][m] for m in ACTIVE},
+            "slow_active_command": spectra,
+            "beyond_thesis": _variants(run, results, data["metrics"], spectra)}
+
+
+def _variants(run, results, metrics, spectra) -> dict:
+    """Stored designs beyond the thesis (:data:`symsusp.study.designs.VARIANTS`) against the defaults.
+
+    ``metrics`` and ``spectra`` are the default designs' evaluation and slow-active command
+    spectra from :func:`closed_loop`.
+    """
+    from . import designs as design
+    from . import evaluation as ev
+
+    stored = design.load_designs()
+    out = {}
+    for name, (model, fixed) in design.VARIANTS.items():
+        if name not in stored:
+            continue
+        d = design.synthesize_named(name, run.params)
+        variant = _simulate(run, {model: d.closed_loop})[model]
+        base = metrics[model]
+        new = ev.evaluate({"passive": results["passive"], model: variant},
+                          params=run.params)["metrics"][model]
+        rows = {}
+        for road in ("smooth", "rough"):
+            spec = ev.command_spectrum_vs_lpf(variant[road], run.params)
+            row = {}
+            for q in ("heave_acc", "pitch_acc", "tyre_f", "tyre_r", "travel_f", "travel_r",
+                      "cmd_f", "cmd_r"):
+                row[q] = {"default": base[road]["quantities"][q]["rms"],
+                          "variant": new[road]["quantities"][q]["rms"]}
+            for axle in ("f", "r"):
+                row[f"power_mean_positive_{axle}"] = {
+                    "default": base[road]["effort"][axle]["power_mean_positive"],
+                    "variant": new[road]["effort"][axle]["power_mean_positive"]}
+            row["command_power_above_lpf"] = {"variant": spec["fraction_above_cutoff"],
+                                              "default": spectra[road]["fraction_above_cutoff"]}
+            rows[road] = row
+        out[name] = {"model": model, "fixed": fixed, "weights": d.spec.as_dict(),
+                     "gamma_certified": d.result.gamma, "controller_order": int(d.K.nstates),
+                     "rms": rows}
+    return out
+
+
+def _case(item: dict) -> dict:
+    check = item["worst_case"]
+    # the certificate's Delta is verified when the re-derived loop has an eigenvalue at
+    # j*omega to within 1e-6 relative (round-off of the eigenvalue solver is ~1e-12 here)
+    verified = check.get("relative_distance") is not None and check["relative_distance"] < 1e-6
+    case = {"margin": item["margin"], "destabilizing_level": item["destabilizing_level"],
+            "peak_upper": item["peak_upper"], "peak_lower": item["peak_lower"],
+            "mu_infinity": item["mu_infinity"], "critical_frequency": item["critical_frequency"],
+            "worst_frequency": item["worst_frequency"], "verified": verified,
+            "worst_case_eigenvalue": check.get("eigenvalue"),
+            "worst_case_delta": check.get("delta"), "verification_method": check.get("method")}
+    if "monte_carlo" in item:
+        mc = item["monte_carlo"]
+        case["monte_carlo"] = {k: mc[k] for k in ("samples", "vertices", "level",
+                                                   "unstable_samples", "unstable_vertices",
+                                                   "max_real_samples", "max_real_vertices")}
+    return case
+
+
+def robustness(run) -> dict:
+    """mu-analysis of the three closed loops (robust stability, worst case, performance)."""
+    import numpy as np
+
+    from .. import files
+    from . import margins, plots
+
+    # quick: a coarse grid that stops at 1e3 rad/s; the full run's critical frequencies all
+    # lie below 100 rad/s, and above ~1e3 rad/s SLICOT AB13MD needs up to seconds per
+    # point on the slow-active loop with the unmodelled blocks (mu there is < 1/4 of the peak)
+    omega = np.logspace(-1, 3, 40) if run.quick else np.logspace(-1, 4, 600)
+    samples = 300 if run.quick else 2000
+    loops = {}
+    for model in MODELS:
+        result = files.jsonable(margins.analyze(model, run.params, omega=omega,
+                                                samples=samples, seed=run.seed))
+        path = plots.mu_plot(result, run.out / "figures" / f"mu_{model}")[0]
+        run.register(f"mu_{model}", path, f"mu bounds over frequency: {model}")
+        cases = {"parametric": _case(result["parametric"])}
+        if "parametric_unmodelled" in result:
+            cases["parametric + unmodelled"] = _case(result["parametric_unmodelled"])
+        entry = {"cases": cases, "tolerated": result["parametric"]["deviations"],
+                 "worst_case_rms": result["worst_case_rms"]}
+        rp = result.get("robust_performance")
+        if rp:
+            entry["robust_performance"] = {k: rp[k] for k in ("gamma", "peak_upper",
+                                                              "peak_lower", "peak_frequency")}
+        loops[model] = entry
+    return {"frequencies": int(omega.size), "frequency_range": [float(omega[0]), float(omega[-1])],
+            "unmodelled_gain": run.params.unmodelled_gain,
+            "monte_carlo_samples": samples, "loops": loops,
+            "summary": ("Margins are multiples of the Table 3.1 uncertainty box (normalized "
+                        "bilinearly, nominal at 0): the loop is certified stable for every "
+                        "parameter set inside `margin x box` (1/peak mu upper); 1/peak mu "
+                        "lower is the level at which a destabilizing perturbation was found "
+                        "and verified by re-deriving the plant there.")}
+
+
+def report(run) -> None:
+    from . import report as report_mod
+
+    report_mod.write(run)

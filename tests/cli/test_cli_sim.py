@@ -1,0 +1,109 @@
+"""``symsusp simulate`` and ``symsusp synthesize``: smoke tests on short runs."""
+
+import json
+
+import pytest
+
+from symsusp import cli
+from symsusp.study import designs as design
+from symsusp.study import evaluation
+
+
+def test_simulate_passive_json_and_plots(tmp_path, capsys):
+    out = tmp_path / "sim"
+    code = cli.main(["simulate", "--model", "passive", "--road", "bump", "--duration", "3",
+                     "--json", "--out", str(out)])
+    assert code == 0
+    doc = json.loads(capsys.readouterr().out)  # stdout is only JSON
+    assert doc["roads"] == ["bump"] and doc["model"] == "passive" and doc["design"] is None
+    q = doc["metrics"]["bump"]["quantities"]
+    assert list(q) == [x.name for x in evaluation.quantities("passive")]
+    assert {"rms", "psd_max", "psd_max_freq", "peak"} <= set(q["tyre_f"])
+    assert {"wk_rms", "vdv"} <= set(q["heave_acc"])
+    titles = [t["title"] for t in doc["tables"]]
+    assert "passive: heave acceleration" in titles
+    for name in ("passive_timeseries_bump", "passive_psd_bump"):
+        for ext in (".png", ".svg"):
+            assert (out / (name + ext)).stat().st_size > 1000
+    assert sorted(doc["figures"]) == sorted(str(p) for p in out.iterdir())
+
+
+def test_simulate_active_text_has_effort_rows(tmp_path, capsys):
+    code = cli.main(["simulate", "--model", "slow-active", "--road", "smooth", "--road",
+                     "rough", "--duration", "4", "--no-plots", "--out", str(tmp_path)])
+    assert code == 0
+    text = capsys.readouterr().out
+    assert "slow-active: actuator effort" in text
+    assert "smooth (front)" in text and "rough (rear)" in text
+    assert "spring force k_b·u' RMS [N]" in text
+    for label in ("heave acceleration", "pitch acceleration", "front suspension travel",
+                  "rear suspension travel", "front tyre compression", "rear tyre compression"):
+        assert f"slow-active: {label}" in text
+    assert not any(tmp_path.iterdir())  # --no-plots
+
+
+@pytest.mark.parametrize("argv, words", [
+    (["simulate", "--road", "bumpy"], "invalid choice: 'bumpy' (choose from 'smooth', 'rough'"),
+    (["simulate", "--model", "quarter-car"], "invalid choice: 'quarter-car'"),
+    (["simulate", "--duration", "-1"], "argument --duration: -1 is not allowed"),
+    (["simulate", "--duration", "1e6"], "argument --duration: 1e6 is not allowed"),
+    (["simulate", "--seed", "-3"], "argument --seed: -3 is not allowed"),
+    (["synthesize", "--model", "passive"],
+     "invalid choice: 'passive' (choose from 'slow-active', 'full-active')"),
+    (["synthesize", "--save", "x.json"], "--save stores a tuned record"),
+])
+def test_bad_arguments_are_clear_errors(argv, words, capsys, tmp_path):
+    assert cli.main(argv + ["--out", str(tmp_path)]) == 2
+    err = capsys.readouterr().err
+    assert words in err and "Traceback" not in err
+
+
+def test_synthesize_json_tables_and_figures(tmp_path, capsys):
+    out = tmp_path / "syn"
+    code = cli.main(["synthesize", "--model", "full-active", "--duration", "3", "--json",
+                     "--out", str(out)])
+    assert code == 0
+    doc = json.loads(capsys.readouterr().out)
+    d = doc["design"]
+    assert d["model"] == "full-active"
+    assert d["gamma_lower"] <= d["gamma"] and d["closed_loop_norm"] <= d["gamma"] * (1 + 1e-9)
+    assert d["controller_order"] > 0 and d["synthesis_time_s"] > 0
+    assert set(doc["metrics"]) == {"passive", "slow-active", "full-active"}
+    assert set(doc["metrics"]["full-active"]) == {"smooth", "rough", "bump"}
+    pct = doc["metrics"]["slow-active"]["rough"]["percent_vs_passive"]
+    assert set(pct) == {q.name for q in evaluation.quantities("passive")}
+    titles = [t["title"] for t in doc["tables"]]
+    for label in ("heave acceleration", "front actuator command", "rear actuator command"):
+        assert any(t.startswith(f"{label}: RMS [") for t in titles)
+        assert any(t.startswith(f"{label}: PSD max [") for t in titles)
+    assert any("change vs passive" in t for t in titles)
+    assert sum(t.startswith("actuator effort:") for t in titles) == len(evaluation.EFFORT_MEASURES)
+    frac = doc["slow_active_command"]["fraction_above_cutoff"]["rough"]
+    assert 0.0 <= frac["f"] <= 1.0
+    for name in ("sigma", "command_spectrum_rough", "timeseries_bump", "psd_smooth"):
+        assert (out / f"{name}.png").exists() and (out / f"{name}.svg").exists()
+
+
+def test_synthesize_tune_keeps_other_records(monkeypatch, tmp_path):
+    from symsusp.cli import synthesize as cli_synthesize
+
+    stored = design.load_designs()
+    monkeypatch.setattr(design, "tune",
+                        lambda model, params, fixed=None: {"weights": {"marker": model}})
+    target = tmp_path / "designs.json"
+    record = cli_synthesize.retune("slow-active", None, target)
+    assert record == {"weights": {"marker": "slow-active"}}
+    saved = json.loads(target.read_text())["designs"]
+    assert saved["slow-active"] == record
+    assert saved["full-active"] == stored["full-active"]["record"]
+
+
+def test_tune_without_save_writes_nothing(monkeypatch, tmp_path):
+    from symsusp import resources
+    from symsusp.cli import synthesize as cli_synthesize
+
+    before = resources.designs_file().read_bytes()
+    monkeypatch.setattr(design, "tune",
+                        lambda model, params, fixed=None: {"weights": {"marker": model}})
+    assert cli_synthesize.retune("slow-active", None, None) == {"weights": {"marker": "slow-active"}}
+    assert resources.designs_file().read_bytes() == before

@@ -1,0 +1,7 @@
+"""Shared test configuration: tests are grouped by concern in sub-packages.
+
+``derivations/`` the symbolic side, ``model/`` generated artefacts as numbers, ``numerics/``
+synthesis, mu, simulation, ``study/`` designs, evaluation, robustness and the reproduction,
+``cli/`` the commands and the docs, ``architecture/`` layering and packaging.  Tests that
+take more than ~20 s are marked ``slow``; the default run includes them.
+"""

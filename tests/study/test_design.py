@@ -1,0 +1,71 @@
+"""Stored default designs (``symsusp/data/designs.json``) and the designs beyond the thesis."""
+
+import numpy as np
+import pytest
+
+from symsusp import SymsuspError, VehicleParams
+from symsusp.design import genplant, weights
+from symsusp.study import designs as design
+
+STORED = sorted(design.load_designs())
+
+
+def test_every_model_and_variant_has_a_stored_record():
+    assert set(STORED) == {"slow-active", "full-active", *design.VARIANTS}
+
+
+@pytest.mark.parametrize("name", STORED)
+def test_stored_record_is_reproduced_and_feasible(name):
+    stored = design.load_designs()[name]
+    record, spec = stored["record"], stored["spec"]
+    model = record.get("model", name)
+    for field, value in record.get("fixed", {}).items():
+        assert getattr(spec, field) == value  # fixed fields really reached the spec
+    params = VehicleParams()
+    d = design.synthesize(model, spec, params, gamma_tol=design.SEARCH_GAMMA_TOL)
+    trial = design.score(model, d.closed_loop, params)
+    chosen = record["chosen"]
+    # Same deterministic procedure as `tune` (same gamma tolerance, exact Lyapunov
+    # statistics), so the values agree to rounding here (measured <= 1e-10); 1e-6 leaves
+    # room for another BLAS but catches a stale file or a changed plant or weight.
+    assert d.result.gamma == pytest.approx(chosen["gamma"], rel=1e-6)
+    assert trial["objective"] == pytest.approx(chosen["objective"], rel=1e-6)
+    for key, ratio in chosen["ratios"].items():
+        assert trial["ratios"][key] == pytest.approx(ratio, rel=1e-6), key
+    assert trial["feasible"] and chosen["feasible"]
+    assert max(trial["ratios"]["tyre_f"], trial["ratios"]["tyre_r"]) <= design.TYRE_LIMIT_RATIO
+    assert max(trial["ratios"]["travel_f"],
+               trial["ratios"]["travel_r"]) <= design.TRAVEL_LIMIT_RATIO
+    assert max(trial["rough_cmd_3sigma"]) <= design.COMMAND_LIMIT[model]
+
+
+def test_lpf_effort_variant_weight_rises_at_the_actuator_bandwidth():
+    model, fixed = design.VARIANTS["slow-active-lpf-effort"]
+    params = VehicleParams()
+    corner = fixed["effort_corner_hz"]
+    # the corner is the slow-active low-pass natural frequency (Table 2.1: 5.8 rad/s)
+    assert corner == pytest.approx(params.omega_lpf_f / (2 * np.pi), abs=5e-5)
+    spec = design.load_designs()["slow-active-lpf-effort"]["spec"]
+    assert spec.effort_rolloff_hz == pytest.approx(corner * 200 / 30, rel=1e-12)
+    W = genplant.performance_weights(model, spec)
+    i, j = W.output_labels.index("e_cmd_f"), W.input_labels.index("cmd_f")
+    ref = weights.effort(spec.effort, "cmd_f", corner_hz=corner, rolloff_hz=spec.effort_rolloff_hz)
+    for f in (0.1, corner, 3.0, 30.0):
+        assert W(2j * np.pi * f)[i, j] == pytest.approx(complex(ref(2j * np.pi * f)), rel=1e-12)
+    # at the corner the weight is already sqrt(2) x its DC gain; the thesis weight is not
+    gain = abs(W(2j * np.pi * corner)[i, j]) / spec.effort
+    assert gain == pytest.approx(np.sqrt(2), rel=0.01)
+
+
+def test_synthesize_named():
+    d = design.synthesize_named("slow-active-lpf-effort", gamma_tol=1e-2)
+    assert d.model == "slow-active" and d.spec.effort_corner_hz == pytest.approx(0.9231)
+    with pytest.raises(SymsuspError, match="no stored design 'quarter'; stored: "):
+        design.synthesize_named("quarter")
+
+
+def test_tune_rejects_passive_and_bad_fixed_fields():
+    with pytest.raises(SymsuspError, match="cannot tune 'passive'"):
+        design.tune("passive")
+    with pytest.raises(SymsuspError, match="corner_hz"):
+        design.tune("slow-active", fixed={"effort_corner_hz": -1.0}, steps=())
