@@ -19,7 +19,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 import bench_mu  # noqa: E402
 
 from symsusp import robustness  # noqa: E402
-from symsusp.model import uncertainty  # noqa: E402
+from symsusp.models import uncertainty  # noqa: E402
 
 
 def case(model, unmodelled):

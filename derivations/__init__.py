@@ -1,11 +1,16 @@
-"""Symbolic model definitions (sympy).  Only ``symsusp generate`` and ``symsusp show`` import this.
+"""The symbolic side (sympy): model declarations, their derivation and the export to generated/.
 
-Modules, one concept each:
+Only ``symsusp generate`` and ``symsusp show`` import this package.  Modules, one concept each:
 
-* :mod:`derivations.symbols` -- the sympy symbols, named and ordered after :mod:`symsusp.model.names`;
-* :mod:`derivations.halfcar` -- kinematics, energies, dissipation and generalized forces of
-  the 4-DOF half car, and its Euler-Lagrange equations;
-* :mod:`derivations.actuators` -- the slow-active low-pass and the full-active lag;
-* :mod:`derivations.models` -- the model variants as first-order systems with outputs,
-  their static equilibrium and their Jacobians.
+* :mod:`derivations.declaration` -- a model as one declaration (parameters, coordinates,
+  bodies, points, springs, dampers, tyres on road tracks, actuators, element forces, outputs
+  with roles);
+* :mod:`derivations.registry` -- which declarations exist (``derivations/models/`` or a
+  user's folder of model files);
+* :mod:`derivations.lagrange` -- Lagrange's equations of a declaration, its equilibrium and
+  its Jacobians;
+* :mod:`derivations.uncertainty` -- the uncertain plant as an exact, minimal LFT;
+* :mod:`derivations.export` -- CasADi functions, matrices and metadata into ``generated/``;
+* :mod:`derivations.appendix`, :mod:`derivations.errata` -- the thesis' printed appendix,
+  transcribed once, and its comparison with the derivation.
 """

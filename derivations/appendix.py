@@ -6,7 +6,7 @@ appendix 6.1 (slow-active half car) and 6.2 (full-active half car), the printed
 state and output vectors, and the equations of motion (2.12)-(2.15),
 (2.20)-(2.21), (2.27)-(2.30), copied character for character from the thesis
 text.  A small LaTeX reader turns them into sympy expressions in the same
-parameter symbols the derivations use (:data:`derivations.symbols.P`), so
+parameter symbols the derivations use (:data:`P`), so
 ``k_{b_f}`` and ``k_{bf}`` both become ``P['k_bf']`` and ``w_{0,act_f}`` becomes
 ``P['omega_lpf_f']``.
 
@@ -22,7 +22,7 @@ state symbols.
 
 Examples
 --------
->>> from symsusp import appendix
+>>> from derivations import appendix
 >>> [len(r) for r in appendix.printed_rows("slow-active", "A")][:3]
 [13, 12, 13]
 >>> appendix.matrix("slow-active", "A").shape
@@ -44,8 +44,12 @@ from sympy.parsing.sympy_parser import (
     standard_transformations,
 )
 
-from derivations.symbols import P
 from symsusp.errors import SymsuspError
+
+from . import registry
+
+#: The half car's parameter symbols by name (the same symbols the derivation uses).
+P: dict[str, sp.Symbol] = {p.name: p.symbol for p in registry.declaration("slow-active").parameters}
 
 #: The two printed models and the derived model each is compared with.
 MODELS: dict[str, str] = {"slow-active": "slow-active", "full-active": "full-active-ideal"}

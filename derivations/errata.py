@@ -35,14 +35,21 @@ from dataclasses import asdict, dataclass
 import numpy as np
 import sympy as sp
 
-from derivations import models
-from derivations.symbols import P
 from symsusp.errors import SymsuspError
-from symsusp.model import names
-from symsusp.model.params import VehicleParams
+from symsusp.models.params import VehicleParams
 
-from . import appendix
-from .appendix import STATES, V
+from . import appendix, lagrange, registry
+from .appendix import STATES, P, V
+from .lagrange import MATRIX_BLOCKS
+
+
+def _derived(model: str) -> lagrange.Derived:
+    """The derivation of the half-car variant ``model``."""
+    return lagrange.derive(registry.declaration(model))
+
+
+def _output_names(model: str, group: str) -> list[str]:
+    return [o.name for o in _derived(model).outputs(group)]
 
 #: Classes of a difference between print and derivation.
 KINDS: dict[str, str] = {
@@ -105,7 +112,7 @@ def thesis_states_in_derived(model: str, pitch: int) -> dict[str, sp.Expr]:
     """
     _check_model(model)
     _check_pitch(pitch)
-    d = {s.name: s for s in models.build(appendix.MODELS[model]).x}
+    d = {s.name: s for s in _derived(appendix.MODELS[model]).x}
     z_bf = d["z_b"] - P["l_f"] * d["theta"]  # linearized (2.11), derived nose-down θ
     z_br = d["z_b"] + P["l_r"] * d["theta"]
     dz_bf = d["dz_b"] - P["l_f"] * d["dtheta"]
@@ -126,13 +133,13 @@ def thesis_states_in_derived(model: str, pitch: int) -> dict[str, sp.Expr]:
 def transformation(model: str, pitch: int) -> sp.Matrix:
     """``T`` with ``x_thesis = T x_derived`` (states in the order of (6.2) / (6.8))."""
     exprs = sp.Matrix(list(thesis_states_in_derived(model, pitch).values()))
-    return exprs.jacobian(sp.Matrix(models.build(appendix.MODELS[model]).x))
+    return exprs.jacobian(sp.Matrix(_derived(appendix.MODELS[model]).x))
 
 
 def output_signs(model: str, pitch: int) -> tuple[sp.Matrix, sp.Matrix]:
     """Diagonal sign matrices (performance, measured): the pitch outputs follow ``pitch``."""
     derived = appendix.MODELS[_check_model(model)]
-    signs = [sp.diag(*[pitch if n in _PITCH_OUTPUTS else 1 for n in names.group(derived, g)])
+    signs = [sp.diag(*[pitch if n in _PITCH_OUTPUTS else 1 for n in _output_names(derived, g)])
              for g in ("performance", "measured")]
     return signs[0], signs[1]
 
@@ -140,7 +147,7 @@ def output_signs(model: str, pitch: int) -> tuple[sp.Matrix, sp.Matrix]:
 @functools.lru_cache(maxsize=None)
 def derived_in_thesis_coordinates(model: str, pitch: int) -> dict[str, sp.Matrix]:
     """The derived linear model as ``A ... D22`` in the thesis' coordinates (cancelled)."""
-    jac = models.jacobians(models.build(appendix.MODELS[model]))
+    jac = lagrange.jacobians(_derived(appendix.MODELS[model]))
     T = transformation(model, pitch)
     Ti = T.inv()
     S1, S2 = output_signs(model, pitch)
@@ -214,7 +221,7 @@ def classify(printed: sp.Expr, derived: sp.Expr) -> str | None:
 
     Examples
     --------
-    >>> from derivations.symbols import P
+    >>> from derivations.appendix import P
     >>> classify(-P["k_bf"], P["k_bf"]), classify(P["k_bf"], P["k_br"])
     ('sign', 'subscript')
     """
@@ -296,7 +303,7 @@ def _value(expr: sp.Expr, values: dict) -> float:
 
 def _param_values(params: VehicleParams | None) -> dict[sp.Symbol, float]:
     params = VehicleParams() if params is None else params
-    return {P[n]: getattr(params, n) for n in names.PARAMETERS}
+    return {P[n]: getattr(params, n) for n in P}
 
 
 def _pair_positions(items: list[dict], kind: str) -> list[dict]:
@@ -347,14 +354,14 @@ def _compare_rows(source: str, printed_rows, derived_rows, row_labels, col_label
 
 
 def _row_labels(model: str, block: str) -> list[str]:
-    group = names.MATRIX_BLOCKS[block][0]
+    group = MATRIX_BLOCKS[block][0]
     if group == "states":
         return [rf"\frac{{d}}{{dt}} {s}" for s in appendix.state_latex(model)]
     return list(appendix.PERFORMANCE_LATEX if group == "performance" else appendix.MEASURED_LATEX)
 
 
 def _col_labels(model: str, block: str) -> list[str]:
-    group = names.MATRIX_BLOCKS[block][1]
+    group = MATRIX_BLOCKS[block][1]
     if group == "states":
         return list(appendix.state_latex(model))
     return list(appendix.DISTURBANCES if group == "disturbances" else appendix.CONTROLS)
@@ -589,7 +596,7 @@ def consequences(model: str, params: VehicleParams | None = None) -> dict:
     rel_eig = np.abs(ep - ed) / np.abs(ed)
     worst_eig = int(np.argmax(rel_eig))
     inputs = list(appendix.DISTURBANCES + appendix.CONTROLS)
-    outputs = list(names.performance(appendix.MODELS[model]))
+    outputs = _output_names(appendix.MODELS[model], "performance")
 
     def dc(m):
         B = np.hstack([m["B1"], m["B2"]])

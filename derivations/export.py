@@ -1,18 +1,25 @@
-"""``symsusp generate``: symbolic models -> CasADi functions and numeric matrices in ``generated/``.
+"""``symsusp generate``: model declarations -> CasADi functions, matrices and metadata.
 
-This is the only module of the package (with ``symsusp show``) that imports sympy and
-``derivations/``.  Everything it writes is byte-deterministic (ordered iteration, no
-timestamps) and written atomically; ``generated/manifest.json`` records the hash of every
-artefact, the hash of the derivation sources that made it, the hash of the symbolic
-expressions and the tool versions, so that :func:`check` can say what is stale.
+For every declared model (the built-in ``derivations/models/`` or a user's ``--models``
+folder) it writes into a ``generated/`` folder::
 
-Layout::
+    <model>/model.json                 # metadata: names, units, roles, tracks, actuators, ...
+    <model>/dynamics.casadi            # x' = f(x, w, u, e, p)
+    <model>/outputs.casadi             # (z, y, m) = h(x, w, u, e, p)
+    <model>/linear.casadi              # p -> A, B1, ..., Dm2 at the static equilibrium
+    <model>/statics.casadi             # p -> static preloads of the springs and tyres
+    <model>/geometry.casadi            # p -> track delay distances, parameter constraints,
+                                       #      command bounds of commanded dampers
+    <model>/elements.casadi            # (x, w, p) -> what the nonlinear element forces need
+    <model>/uncertain.casadi           # (p, ranges) -> the LFT (models with uncertain parameters)
+    <model>/matrices/<block>.npy       # the linear blocks at the default parameters
+    <model>/symbolic.md, uncertain.md  # the symbolic Jacobians and the LFT, human-readable
+    manifest.json                      # hashes of every artefact and of the sources
 
-    generated/manifest.json
-    generated/<model>/{dynamics,outputs,linear,statics,uncertain}.casadi
-    generated/<model>/matrices/<block>.npy      # default parameters, numpy.load() reads them
-    generated/<model>/symbolic.md               # the symbolic Jacobians, human-readable
-    generated/<model>/uncertain.md              # the LFT pull-out, human-readable
+Everything is byte-deterministic (ordered iteration, no timestamps) and written atomically;
+:func:`check` re-derives and compares, and names every stale or modified file.  The tool
+versions in the manifest are information only: a patch release that leaves every artefact
+byte-identical does not make ``generated/`` stale.
 """
 
 from __future__ import annotations
@@ -25,38 +32,40 @@ from pathlib import Path
 import numpy as np
 
 from symsusp import files
-from symsusp.errors import SymsuspError
+from symsusp.errors import ArtefactError, SymsuspError
 from symsusp.log import logger
-from symsusp.model import names
-from symsusp.model.params import VehicleParams
-from symsusp.model.plants import ELEMENT_FORCES, LINEAR_BLOCKS, STATIC_FORCES
 from symsusp.resources import generated_dir
 
-PROJECT_ROOT = Path(__file__).resolve().parent.parent
-#: Sources whose content determines the artefacts (hashed into the manifest).
-SOURCE_FILES = ("derivations/__init__.py", "derivations/actuators.py", "derivations/halfcar.py",
-                "derivations/models.py", "derivations/symbols.py", "derivations/uncertainty.py",
-                "derivations/export.py", "symsusp/model/names.py", "symsusp/model/params.py",
-                "symsusp/model/plants.py")
-#: The package marker of generated/ (it ships as the package data ``symsusp.generated``).
+from . import lagrange, registry
+from .lagrange import MATRIX_BLOCKS
+
+PACKAGE_ROOT = Path(__file__).resolve().parent
+#: The package marker of generated/ (the built-in folder ships as ``symsusp.generated``).
 PACKAGE_MARKER = ('"""Artefacts written by ``symsusp generate`` from ``derivations/``; do not '
                   'edit (see manifest.json)."""\n')
 MANIFEST = "manifest.json"
-FORMAT_VERSION = 1
+FORMAT_VERSION = 2
+LINEAR_BLOCKS = tuple(MATRIX_BLOCKS)
 
 
 def _sha256(data: bytes) -> str:
     return hashlib.sha256(data).hexdigest()
 
 
-def sources_hash(root: Path = PROJECT_ROOT) -> dict[str, str]:
-    """SHA-256 of each derivation source file, and of all of them together (key ``'*'``)."""
-    out = {}
-    for rel in SOURCE_FILES:
-        path = root / rel
-        if not path.exists():
-            raise SymsuspError(f"derivation source {rel} is missing")
-        out[rel] = _sha256(path.read_bytes())
+def source_files(models_dir: str | Path | None = None) -> dict[str, Path]:
+    """Sources whose content determines the artefacts: the derivation package, the shared
+    normalization, and the model files (label -> path)."""
+    out = {f"derivations/{p.name}": p for p in sorted(PACKAGE_ROOT.glob("*.py"))}
+    out["symsusp/ranges.py"] = PACKAGE_ROOT.parent / "symsusp" / "ranges.py"
+    prefix = "derivations/models" if models_dir is None else "models"
+    for p in registry.model_files(models_dir):
+        out[f"{prefix}/{p.name}"] = p
+    return out
+
+
+def sources_hash(models_dir: str | Path | None = None) -> dict[str, str]:
+    """SHA-256 of each source file, and of all of them together (key ``'*'``)."""
+    out = {label: _sha256(path.read_bytes()) for label, path in source_files(models_dir).items()}
     out["*"] = _sha256("".join(f"{k}:{v}\n" for k, v in out.items()).encode())
     return out
 
@@ -87,24 +96,24 @@ def _to_casadi(exprs, symbols, sx_args):
     return casadi.vertcat(*[casadi.SX(v) if not isinstance(v, casadi.SX) else v for v in values])
 
 
-def casadi_functions(model: str) -> dict:
-    """The four CasADi functions of ``model`` (see :mod:`symsusp.model.plants`)."""
+def _sx(name: str, n: int):
     import casadi
 
-    from derivations import models
+    v = casadi.SX.sym(name, n)
+    return v, [v[i] for i in range(n)]
 
-    sym = models.build(model)
-    flat = sym.x + sym.w + sym.u + sym.e + sym.p
-    x = casadi.SX.sym("x", len(sym.x))
-    w = casadi.SX.sym("w", len(sym.w))
-    u = casadi.SX.sym("u", len(sym.u))
-    e = casadi.SX.sym("e", len(sym.e))
-    p = casadi.SX.sym("p", len(sym.p))
-    sx = [x[i] for i in range(x.shape[0])] + [w[i] for i in range(w.shape[0])] + \
-         [u[i] for i in range(u.shape[0])] + [e[i] for i in range(e.shape[0])] + \
-         [p[i] for i in range(p.shape[0])]
-    xdot = _to_casadi(sym.f, flat, sx)
-    z, y, m = (_to_casadi(block, flat, sx) for block in (sym.z, sym.y, sym.m))
+
+def casadi_functions(d: lagrange.Derived) -> dict:
+    """The CasADi functions of a derived model (see the module docstring)."""
+    import casadi
+    import sympy as sp
+
+    flat = d.x + d.w + d.u + d.e + d.p
+    (x, xs), (w, ws), (u, us), (e, es), (p, ps) = (
+        _sx(n, len(v)) for n, v in (("x", d.x), ("w", d.w), ("u", d.u), ("e", d.e), ("p", d.p)))
+    sx = xs + ws + us + es + ps
+    xdot = _to_casadi(d.f, flat, sx)
+    z, y, m = (_to_casadi(block, flat, sx) for block in (d.z, d.y, d.m))
     args, arg_names = [x, w, u, e, p], ["x", "w", "u", "e", "p"]
     dynamics = casadi.Function("dynamics", args, [xdot], arg_names, ["xdot"])
     outputs = casadi.Function("outputs", args, [z, y, m], arg_names, ["z", "y", "m"])
@@ -112,44 +121,102 @@ def casadi_functions(model: str) -> dict:
     rows = {"states": xdot, "performance": z, "measured": y, "monitor": m}
     cols = {"states": x, "disturbances": w, "controls": u}
     for block in LINEAR_BLOCKS:
-        row_group, col_group = names.MATRIX_BLOCKS[block]
+        row_group, col_group = MATRIX_BLOCKS[block]
         jac = casadi.jacobian(rows[row_group], cols[col_group])
         blocks.append(casadi.substitute(jac, casadi.vertcat(x, w, u, e),
                                         casadi.SX.zeros(casadi.vertcat(x, w, u, e).shape)))
     linear = casadi.Function("linear", [p], blocks, ["p"], list(LINEAR_BLOCKS))
-    preloads = _to_casadi(sym.statics, sym.p, [p[i] for i in range(p.shape[0])])
+    preloads = _to_casadi(d.statics, d.p, ps)
     statics = casadi.Function("statics", [p], [preloads], ["p"], ["preloads"])
-    return {"dynamics": dynamics, "outputs": outputs, "linear": linear, "statics": statics,
-            "uncertain": uncertain_function(model)}
+    model = d.model
+    delays = sp.Matrix([tr.delay for tr in model.tracks])
+    constraint = sp.Matrix([c for c, _ in model.constraints])
+    dampers = [a for a in model.actuators if a.kind == "damper"]
+    bounds = sp.Matrix([b for a in dampers for b in a.coefficient_range])
+    geometry = casadi.Function(
+        "geometry", [p], [_to_casadi(delays, d.p, ps), _to_casadi(constraint, d.p, ps),
+                          _to_casadi(bounds, d.p, ps)],
+        ["p"], ["track_delay", "constraint", "damper_bounds"])
+    out = {"dynamics": dynamics, "outputs": outputs, "linear": linear, "statics": statics,
+           "geometry": geometry, "elements": elements_function(d)}
+    if model.uncertain_parameters:
+        out["uncertain"] = uncertain_function(d)
+    return out
 
 
-def uncertain_function(model: str):
+def _plain(d: lagrange.Derived, expr):
+    """A height or height rate of the declaration in the derived model's plain symbols."""
+    import sympy as sp
+
+    from .declaration import t
+
+    to_plain = {sp.diff(c.q, t): sp.Symbol(c.velocity_name, real=True)
+                for c in d.model.coordinate_list}
+    to_plain |= {c.q: sp.Symbol(c.name, real=True) for c in d.model.coordinate_list}
+    return sp.sympify(expr).xreplace(to_plain)
+
+
+def elements_function(d: lagrange.Derived):
+    """CasADi ``elements(x, w, p)``: what the nonlinear element forces and the semi-active
+    control laws need -- per end stop the strut extension and spring stiffness, per tyre
+    lift-off the tyre deflection (wheel - road), stiffness and preload, per commanded damper
+    the velocity of its top point, its extension rate and the passive damping coefficient
+    declared between the same points (the commanded ``u`` adds to it)."""
+    import casadi
+    import sympy as sp
+
+    from .declaration import t
+
+    model = d.model
+    springs = {s.name: s for s in model.springs}
+    tyres = {ty.name: ty for ty in model.tyres}
+    statics = dict(zip(d.static_names, d.statics))
+    stops = [springs[f.component] for f in model.element_forces if f.kind == "end-stop"]
+    lifts = [tyres[f.component] for f in model.element_forces if f.kind == "tyre-lift-off"]
+    dampers = [a for a in model.actuators if a.kind == "damper"]
+    parts = {
+        "stop_extension": [_plain(d, s.top.height - s.bottom.height) for s in stops],
+        "stop_stiffness": [s.k for s in stops],
+        "tyre_deflection": [_plain(d, ty.wheel.height) - ty.track.symbol for ty in lifts],
+        "tyre_stiffness": [ty.k for ty in lifts],
+        "tyre_preload": [statics[f"{ty.name}0"] for ty in lifts],
+        "damper_top_velocity": [_plain(d, sp.diff(a.top.height, t)) for a in dampers],
+        "damper_speed": [_plain(d, sp.diff(a.top.height - a.bottom.height, t)) for a in dampers],
+        "damper_nominal": [sum((dm.c for dm in model.dampers
+                                if dm.top == a.top and dm.bottom == a.bottom), sp.Integer(0))
+                           for a in dampers],
+    }
+    symbols = d.x + d.w + d.p
+    (x, xs), (w, ws), (p, ps) = (_sx(n, len(v)) for n, v in (("x", d.x), ("w", d.w), ("p", d.p)))
+    outs = [_to_casadi(sp.Matrix(v), symbols, xs + ws + ps) for v in parts.values()]
+    return casadi.Function("elements", [x, w, p], outs, ["x", "w", "p"], list(parts))
+
+
+def uncertain_function(d: lagrange.Derived):
     """CasADi ``uncertain(p, ranges) -> (A, B, C, D)``: the LFT of :mod:`derivations.uncertainty`.
 
-    ``ranges`` is ``(minus, plus)`` of each parameter of ``derivations.uncertainty.UNCERTAIN``,
-    flattened in that order; the augmented plant has inputs ``(pi, w, u)`` and outputs
-    ``(zeta, z, y, m)`` (see :mod:`symsusp.model.uncertainty`).  A zero-width range
-    (``minus + plus = 0``) gives an inert block (``kappa = c = 0``) instead of ``0/0``.
+    ``ranges`` is ``(minus, plus)`` of each uncertain parameter, flattened in block order;
+    the augmented plant has inputs ``(pi, w, u)`` and outputs ``(zeta, z, y, m)`` (see
+    :mod:`symsusp.models.uncertainty`).  A zero-width range (``minus + plus = 0``) gives an
+    inert block (``kappa = c = 0``) instead of ``0/0``.
     """
     import casadi
     import sympy as sp
 
-    from derivations import uncertainty
-    from derivations.symbols import PARAMS
+    from . import uncertainty
 
-    lft = uncertainty.build(model)
-    p = casadi.SX.sym("p", len(PARAMS))
+    lft = uncertainty.build(d)
+    p, p_sx = _sx("p", len(d.p))
     ranges = casadi.SX.sym("ranges", 2 * len(lft.blocks))
-    p_sx = [p[i] for i in range(p.shape[0])]
     coefficient_sx = []
     for k, block in enumerate(lft.blocks):
         minus, plus = ranges[2 * k], ranges[2 * k + 1]
-        rng = uncertainty.RANGES[block.name]
+        rng = uncertainty.range_symbols(block.name)
         values = _to_casadi(sp.Matrix([block.kappa, block.c]), rng, [minus, plus])
         width = minus + plus
         coefficient_sx += [casadi.if_else(width > 0, values[0], 0),
                            casadi.if_else(width > 0, values[1], 0)]
-    symbols = PARAMS + tuple(s for b in lft.blocks for s in b.symbols)
+    symbols = d.p + tuple(s for b in lft.blocks for s in b.symbols)
     out = []
     for matrix in (lft.A, lft.B, lft.C, lft.D):
         flat = _to_casadi(sp.Matrix(list(matrix.T)), symbols, p_sx + coefficient_sx)
@@ -163,28 +230,98 @@ def _npy_bytes(array: np.ndarray) -> bytes:
     return buffer.getvalue()
 
 
-def expressions_hash(model: str) -> str:
+def expressions_hash(d: lagrange.Derived) -> str:
     """SHA-256 of the ``srepr`` of the model's symbolic expressions (order-stable)."""
     import sympy as sp
 
-    from derivations import models, uncertainty
+    from . import uncertainty
 
-    sym = models.build(model)
-    exprs = [sym.f, sym.z, sym.y, sym.m, sym.statics] + uncertainty.expressions(model)
-    text = "\n".join(sp.srepr(block) for block in exprs)
-    return _sha256(text.encode())
+    exprs = [d.f, d.z, d.y, d.m, d.statics]
+    if d.model.uncertain_parameters:
+        exprs += uncertainty.expressions(d)
+    return _sha256("\n".join(sp.srepr(block) for block in exprs).encode())
 
 
-def uncertain_markdown(model: str) -> str:
-    """Human-readable rendering of the LFT pull-out of ``model`` (one row per block)."""
-    from derivations import uncertainty
+def _group_names(d: lagrange.Derived, group: str) -> list[str]:
+    if group in ("states", "disturbances", "controls"):
+        return [s.name for s in {"states": d.x, "disturbances": d.w, "controls": d.u}[group]]
+    return [o.name for o in d.outputs(group)]
 
-    lft = uncertainty.build(model)
-    xi = (list(names.states(model)) + list(names.disturbances(model))
-          + list(names.controls(model)) + ["dd" + c for c in names.COORDINATES])
-    rows = ["mass row " + c for c in names.COORDINATES] + \
-        [f"d/dt {n}" for n in names.states(model)] + list(names.outputs(model))
-    lines = [f"# `{model}`: uncertain plant as an LFT", "",
+
+def metadata(d: lagrange.Derived) -> dict:
+    """Everything the runtime needs to know about a model besides its functions."""
+    import sympy as sp
+
+    model = d.model
+    jac = lagrange.jacobians(d)
+    state_info = {c.name: (c.unit, c.description) for c in model.coordinate_list}
+    state_info |= {c.velocity_name: (f"{c.unit}/s", f"rate of {c.description}")
+                   for c in model.coordinate_list}
+    state_info |= {n: (unit, text) for a in model.actuators for n, unit, text, _ in a.states}
+    springs = {s.name: s for s in model.springs}
+    return {
+        "name": model.name, "family": model.family, "description": model.description,
+        "parameters": [{"name": p.name, "unit": p.unit, "default": p.default, "sign": p.sign,
+                        "description": p.description,
+                        "uncertainty": None if p.uncertainty is None else list(p.uncertainty)}
+                       for p in model.parameters],
+        "uncertain": list(model.uncertain_parameters),
+        "constraints": [message for _, message in model.constraints],
+        "coordinates": [c.name for c in model.coordinate_list],
+        "states": [{"name": n, "unit": state_info[n][0], "description": state_info[n][1]}
+                   for n in d.state_names],
+        "tracks": [{"name": tr.name, "lane": tr.lane, "description": tr.description}
+                   for tr in model.tracks],
+        "lane_width": model.lane_width_value,
+        "actuators": [{"name": a.name, "kind": a.kind, "dynamics": a.dynamics,
+                       "control": a.control.name, "unit": a.unit,
+                       "command_range": a.command_range, "description": a.description,
+                       "label": a.label,
+                       "states": [n for n, *_ in a.states],
+                       "spring_stiffness": (str(springs[a.spring.name].k)
+                                            if a.spring is not None else None),
+                       "travel_output": _travel_output(d, a),
+                       "dynamics_parameters": {k: str(v) for k, v in a.parameters.items()}}
+                      for a in model.actuators],
+        "outputs": {g: [{"name": o.name, "role": o.role, "unit": o.unit, "label": o.label,
+                         "noise": o.noise, "comfort": o.comfort, "weighting": o.weighting,
+                         "actuator": o.actuator} for o in d.outputs(g)]
+                    for g in ("performance", "measured", "monitor")},
+        "element_forces": [{"name": f.name, "kind": f.kind, "component": f.component}
+                           for f in model.element_forces],
+        "static_forces": list(d.static_names),
+        "matrix_blocks": {b: [_group_names(d, r), _group_names(d, c)]
+                          for b, (r, c) in MATRIX_BLOCKS.items()},
+        "capabilities": {
+            "linear_control": bool(d.u) and jac["B2"] != sp.zeros(*jac["B2"].shape),
+            "semi_active": any(a.kind == "damper" for a in model.actuators),
+            "uncertain": bool(model.uncertain_parameters),
+            "gravity": model.gravity_symbol is not None,
+        },
+    }
+
+
+def _travel_output(d: lagrange.Derived, actuator) -> str | None:
+    """The declared travel output that measures the actuator's strut extension, if any."""
+    import sympy as sp
+
+    extension = _plain(d, actuator.top.height - actuator.bottom.height)
+    for o in d.outputs("performance"):
+        if o.role == "travel" and sp.simplify(_plain(d, o.expr) - extension) == 0:
+            return o.name
+    return None
+
+
+def uncertain_markdown(d: lagrange.Derived) -> str:
+    """Human-readable rendering of the LFT pull-out of a model (one row per block)."""
+    from . import uncertainty
+
+    lft = uncertainty.build(d)
+    coords = list(d.coordinate_names)
+    xi = list(d.state_names) + [s.name for s in d.w + d.u] + ["dd" + c for c in coords]
+    rows = ["mass row " + c for c in coords] + [f"d/dt {n}" for n in d.state_names] + \
+        [o.name for g in ("performance", "measured", "monitor") for o in d.outputs(g)]
+    lines = [f"# `{d.model.name}`: uncertain plant as an LFT", "",
              "Generated by `symsusp generate` from `derivations/uncertainty.py`; do not edit.",
              "", "Implicit linear form `J(p) xi`, `xi = (x, w, u, q'')`. Each uncertain parameter",
              "enters as `dJ/dp = u v^T` (rank one): perturbation output `zeta = v^T xi - c pi`,",
@@ -199,25 +336,23 @@ def uncertain_markdown(model: str) -> str:
     return "\n".join(lines) + "\n"
 
 
-def symbolic_markdown(model: str) -> str:
-    """Human-readable rendering of the symbolic Jacobians of ``model`` (nonzero entries)."""
-    from derivations import models
+def symbolic_markdown(d: lagrange.Derived) -> str:
+    """Human-readable rendering of the symbolic Jacobians of a model (nonzero entries)."""
+    jac = lagrange.jacobians(d)
 
-    sym = models.build(model)
-    jac = models.jacobians(sym)
-    lines = [f"# `{model}`: symbolic linear model", "",
+    def listing(group):
+        return ", ".join(f"`{n}`" for n in _group_names(d, group)) or "none"
+
+    lines = [f"# `{d.model.name}`: symbolic linear model", "",
              "Generated by `symsusp generate` from `derivations/`; do not edit.", "",
              "Jacobians of the nonlinear model at the static equilibrium (x = 0, w = 0, u = 0).",
-             "Row and column names are those of `symsusp.model.names`.", "",
-             "- states: " + ", ".join(f"`{n}`" for n in names.states(model)),
-             "- disturbances w: " + ", ".join(f"`{n}`" for n in names.disturbances(model)),
-             "- controls u: " + (", ".join(f"`{n}`" for n in names.controls(model)) or "none"),
-             "- performance z: " + ", ".join(f"`{n}`" for n in names.performance(model)),
-             "- measured y: " + ", ".join(f"`{n}`" for n in names.measured(model)),
-             "- monitor: " + (", ".join(f"`{n}`" for n in names.monitor(model)) or "none"), ""]
+             "Row and column names are those of the model's metadata (`model.json`).", "",
+             "- states: " + listing("states"), "- disturbances w: " + listing("disturbances"),
+             "- controls u: " + listing("controls"), "- performance z: " + listing("performance"),
+             "- measured y: " + listing("measured"), "- monitor: " + listing("monitor"), ""]
     for block in LINEAR_BLOCKS:
-        row_group, col_group = names.MATRIX_BLOCKS[block]
-        rnames, cnames = names.group(model, row_group), names.group(model, col_group)
+        row_group, col_group = MATRIX_BLOCKS[block]
+        rnames, cnames = _group_names(d, row_group), _group_names(d, col_group)
         matrix = jac[block]
         shape = f"{matrix.shape[0]} x {matrix.shape[1]}"
         lines += [f"## {block} ({row_group} x {col_group}, {shape})", ""]
@@ -232,61 +367,71 @@ def symbolic_markdown(model: str) -> str:
     return "\n".join(lines)
 
 
-def model_artefacts(model: str) -> tuple[dict[str, bytes], str]:
+def model_artefacts(name: str, models_dir: str | None = None) -> tuple[dict[str, bytes], str]:
     """The artefacts of one model (``{relative path: bytes}``) and its expressions hash."""
     import os
     import tempfile
 
-    defaults = VehicleParams().vector()
+    d = lagrange.derive(registry.declaration(name, models_dir))
+    defaults = np.array([p.default for p in d.model.parameters])
     out: dict[str, bytes] = {}
-    functions = casadi_functions(model)
+    functions = casadi_functions(d)
     with tempfile.TemporaryDirectory() as tmp:
         for fname in sorted(functions):
             path = os.path.join(tmp, fname + ".casadi")
             functions[fname].save(path)
             with open(path, "rb") as handle:
-                out[f"{model}/{fname}.casadi"] = handle.read()
-    values = functions["linear"](np.asarray(defaults))
+                out[f"{name}/{fname}.casadi"] = handle.read()
+    values = functions["linear"](defaults)
     for block, value in zip(LINEAR_BLOCKS, values, strict=True):
-        rows, cols = (len(names.group(model, g)) for g in names.MATRIX_BLOCKS[block])
-        out[f"{model}/matrices/{block}.npy"] = _npy_bytes(
+        rows, cols = (len(_group_names(d, g)) for g in MATRIX_BLOCKS[block])
+        out[f"{name}/matrices/{block}.npy"] = _npy_bytes(
             np.asarray(value, dtype=float).reshape(rows, cols))
-    out[f"{model}/symbolic.md"] = symbolic_markdown(model).encode()
-    out[f"{model}/uncertain.md"] = uncertain_markdown(model).encode()
-    return out, expressions_hash(model)
+    out[f"{name}/model.json"] = files.dumps_json(metadata(d)).encode()
+    out[f"{name}/symbolic.md"] = symbolic_markdown(d).encode()
+    if d.model.uncertain_parameters:
+        out[f"{name}/uncertain.md"] = uncertain_markdown(d).encode()
+    return out, expressions_hash(d)
 
 
-def derive_all(jobs: int | None = None) -> tuple[dict[str, bytes], dict[str, str]]:
+def _worker(args):
+    return model_artefacts(*args)
+
+
+def derive_all(jobs: int | None = None, models_dir: str | Path | None = None
+               ) -> tuple[dict[str, bytes], dict[str, str]]:
     """Artefacts of every model (sorted by path) and the expressions hash of each model.
 
     The models are independent, so they are derived in ``jobs`` worker processes (default:
     up to 2, this project's reference machine; ``SYMSUSP_JOBS`` overrides, 1 means in this
-    process).  Results are collected in :data:`names.MODELS` order, so the output does
-    not depend on which worker finishes first.
+    process).  Results are collected in listing order, so the output does not depend on
+    which worker finishes first.
     """
     import multiprocessing
     from concurrent.futures import ProcessPoolExecutor
     from concurrent.futures.process import BrokenProcessPool
 
+    models_dir = None if models_dir is None else str(Path(models_dir).resolve())
     if jobs is None:
         jobs = _jobs_from_env()
-    jobs = max(1, min(jobs, len(names.MODELS)))
+    names = registry.names(models_dir)
+    # the largest models first, so two workers finish at about the same time
+    work = sorted(names, key=lambda n: -len(registry.declaration(n, models_dir).state_names))
+    jobs = max(1, min(jobs, len(names)))
     results = None
     if jobs > 1 and "fork" in multiprocessing.get_all_start_methods():
         # fork: the workers inherit the imported sympy/CasADi (no second import cost)
         try:
             with ProcessPoolExecutor(jobs, mp_context=multiprocessing.get_context("fork")) as pool:
-                results = list(pool.map(model_artefacts, names.MODELS))
+                results = dict(zip(work, pool.map(_worker, [(n, models_dir) for n in work])))
         except (OSError, BrokenProcessPool) as exc:  # e.g. no /dev/shm in a sandbox
-            logger.info(f"worker processes unavailable ({exc}); deriving in "
-                             "this process")
+            logger.info(f"worker processes unavailable ({exc}); deriving in this process")
     if results is None:
-        results = [model_artefacts(m) for m in names.MODELS]
-    items: dict[str, bytes] = {}
-    items["__init__.py"] = PACKAGE_MARKER.encode()
-    for model_items, _ in results:
-        items.update(model_items)
-    hashes = {m: h for m, (_, h) in zip(names.MODELS, results, strict=True)}
+        results = {n: model_artefacts(n, models_dir) for n in work}
+    items: dict[str, bytes] = {"__init__.py": PACKAGE_MARKER.encode()}
+    for n in names:
+        items.update(results[n][0])
+    hashes = {n: results[n][1] for n in names}
     return dict(sorted(items.items())), hashes
 
 
@@ -301,71 +446,80 @@ def _jobs_from_env() -> int:
     return int(raw)
 
 
-def artefacts() -> dict[str, bytes]:
-    """Every artefact of ``generated/`` except the manifest, as ``{relative path: bytes}``."""
-    return derive_all()[0]
-
-
-def manifest(items: dict[str, bytes], expressions: dict[str, str] | None = None) -> dict:
-    sources = sources_hash()
-    if expressions is None:
-        expressions = {m: expressions_hash(m) for m in names.MODELS}
+def manifest(items: dict[str, bytes], expressions: dict[str, str],
+             models_dir: str | Path | None = None) -> dict:
+    sources = sources_hash(models_dir)
     return {
         "format": FORMAT_VERSION,
         "generator": "symsusp generate",
+        "models": list(expressions),
         "derivation_sources_sha256": sources,
         "tools": tool_versions(),
         "expressions_sha256": expressions,
-        "element_forces": list(ELEMENT_FORCES),
-        "static_forces": list(STATIC_FORCES),
         "artefacts": {rel: {"sha256": _sha256(data), "bytes": len(data),
                             "derivation_sources_sha256": sources["*"]}
                       for rel, data in items.items()},
     }
 
 
-def generate(out_dir: Path | None = None) -> list[str]:
-    """Regenerate ``out_dir`` from the derivations; returns the artefact paths written.
+def _folders(out_dir, models_dir) -> Path:
+    if out_dir is None:
+        if models_dir is not None:
+            raise ArtefactError("--models needs --generated DIR: a user's models are written to "
+                                "a folder of their own, never into the installed package")
+        return generated_dir()
+    return Path(out_dir)
+
+
+def generate(out_dir: str | Path | None = None, models_dir: str | Path | None = None
+             ) -> list[str]:
+    """Derive every model of ``models_dir`` and write ``out_dir``; returns the paths written.
 
     All artefacts are computed in memory first; only then are they written, each
     atomically, the manifest last (so a failure leaves the previous manifest, which
-    ``--check`` then reports as not matching).
+    ``--check`` then reports as not matching).  Files of ``out_dir`` that are no longer
+    artefacts (a removed model) are deleted.
     """
-    items, expressions = derive_all()
-    out_dir = generated_dir() if out_dir is None else Path(out_dir)
+    out_dir = _folders(out_dir, models_dir)
+    if out_dir.exists() and not out_dir.is_dir():
+        raise ArtefactError(f"--generated {str(out_dir)!r} exists and is not a folder")
+    if out_dir.is_dir() and any(out_dir.iterdir()) and not (out_dir / MANIFEST).is_file():
+        raise ArtefactError(f"--generated {str(out_dir)!r} is a folder that holds other files "
+                            f"and no {MANIFEST}; give an empty or a generated folder")
+    items, expressions = derive_all(models_dir=models_dir)
     for rel, data in items.items():
         target = out_dir / rel
         if not target.exists() or target.read_bytes() != data:
             files.write_bytes(target, data)
     known = set(items) | {MANIFEST}
-    for path in sorted(out_dir.rglob("*")):
-        if path.is_file() and path.relative_to(out_dir).as_posix() not in known:
+    for path in sorted(out_dir.rglob("*"), reverse=True):
+        rel = path.relative_to(out_dir).as_posix()
+        if path.is_file() and rel not in known and "__pycache__" not in rel:
             path.unlink()
-    files.write_json(out_dir / MANIFEST, manifest(items, expressions))
+        elif path.is_dir() and not any(path.iterdir()):
+            path.rmdir()
+    files.write_json(out_dir / MANIFEST, manifest(items, expressions, models_dir))
     return sorted(items)
 
 
-def check(out_dir: Path | None = None) -> list[str]:
+def check(out_dir: str | Path | None = None, models_dir: str | Path | None = None) -> list[str]:
     """Problems that make ``out_dir`` stale or modified (empty list: up to date).
 
-    Compares every file on disk with what the derivations produce now, and the
-    manifest with the current sources and tool versions; each problem names the file.
+    Compares every file on disk with what the derivations produce now and the manifest with
+    the current sources; each problem names the file.
     """
-    out_dir = generated_dir() if out_dir is None else Path(out_dir)
+    out_dir = _folders(out_dir, models_dir)
     problems = []
     manifest_path = out_dir / MANIFEST
     if not manifest_path.exists():
         return [f"{manifest_path} is missing; run `symsusp generate`"]
     recorded = json.loads(manifest_path.read_text())
-    items, expressions = derive_all()
-    current = manifest(items, expressions)
-    # The tool versions are information: pyproject allows ranges, and a patch release that
-    # leaves every artefact byte-identical must not make generated/ stale.
+    items, expressions = derive_all(models_dir=models_dir)
+    current = manifest(items, expressions, models_dir)
     old_sources = recorded.get("derivation_sources_sha256", {})
     for rel, digest in current["derivation_sources_sha256"].items():
         if rel != "*" and old_sources.get(rel) != digest:
-            problems.append(f"stale: derivation source {rel} changed since the last "
-                            "`symsusp generate`")
+            problems.append(f"stale: source {rel} changed since the last `symsusp generate`")
     for rel, data in items.items():
         path = out_dir / rel
         if not path.exists():
@@ -381,8 +535,10 @@ def check(out_dir: Path | None = None) -> list[str]:
             problems.append(f"stale: generated/{rel} differs from what the derivations produce now")
     for path in sorted(out_dir.rglob("*")):
         rel = path.relative_to(out_dir).as_posix()
-        if path.is_file() and rel not in items and rel != MANIFEST:
+        if path.is_file() and rel not in items and rel != MANIFEST and "__pycache__" not in rel:
             problems.append(f"unexpected file: generated/{rel}")
+    # the tool versions are information: a patch release that leaves every artefact
+    # byte-identical must not make generated/ stale
     if not problems and {k: v for k, v in recorded.items() if k != "tools"} != \
             {k: v for k, v in current.items() if k != "tools"}:
         problems.append("manifest: generated/manifest.json does not match the artefacts")

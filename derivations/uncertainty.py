@@ -1,7 +1,7 @@
-"""The uncertain half car as an exact, minimal linear fractional transformation (LFT).
+"""A model's uncertain plant as an exact, minimal linear fractional transformation (LFT).
 
-The uncertain parameters of thesis Table 3.1 (:data:`UNCERTAIN`) are pulled out of the
-derived equations of motion symbolically:
+The parameters a model declares with an ``uncertainty`` range (the half car: thesis Table
+3.1) are pulled out of the derived equations of motion symbolically:
 
 1. **Implicit linear form.**  The accelerations ``Q = q''`` become unknowns of their own.
    The mass rows are ``M(p) (Q - acc(x, w, u, p)) = 0`` with ``M`` the mass matrix
@@ -13,15 +13,15 @@ derived equations of motion symbolically:
    two of them (checked: ``d^2 J / dp_i dp_j = 0`` for all ``i, j``), so
    ``J(p) = J(p_0) + sum_i (p_i - p_0i) dJ/dp_i`` exactly; and each ``dJ/dp_i = u_i v_i^T``
    is rank one (checked by exact factorization): a damper force ``c (travel rate)``, a
-   tyre force ``k (z_w - h)``, the body inertia ``M_b z_b''``.
+   tyre force ``k (z_w - h)``, a body inertia ``M_b z_b''``.
 3. **Normalization.**  ``p_i(delta) = (a + b delta) / (1 + c delta)``
-   (:func:`symsusp.model.params.normalization`, applied here to symbols) gives
+   (:func:`symsusp.models.params.normalization`, applied here to symbols) gives
    ``p_i - a = kappa delta / (1 + c delta)`` with ``kappa = b - a c = 2 m p / (m + p)`` for
    the range ``(minus = m, plus = p)``: the 1 x 1 LFT ``[[-c, 1], [kappa, 0]]`` of
    ``delta``.  Per parameter: perturbation output ``zeta_i = v_i^T xi - c_i pi_i`` and input
    ``pi_i = delta_i zeta_i``, entering the rows as ``u_i kappa_i pi_i``.
-4. **Explicit form.**  The mass rows are solved for ``Q`` with the *nominal* (diagonal)
-   mass matrix, which gives ``[A B; C D]`` of the augmented plant with inputs
+4. **Explicit form.**  The mass rows are solved for ``Q`` with the *nominal* mass matrix
+   (diagonal: row by row; coupled: its inverse), which gives ``[A B; C D]`` of the augmented plant with inputs
    ``(pi, w, u)`` and outputs ``(zeta, z, y, m)``; closing ``pi = diag(delta) zeta`` gives
    the plant at ``p(delta)`` exactly (a rational identity, no truncation).
 
@@ -45,27 +45,39 @@ from dataclasses import dataclass
 
 import sympy as sp
 
-from symsusp.model import names
-from symsusp.model.params import normalization
+from symsusp.ranges import normalization
 
-from . import halfcar, models
-from .symbols import P, signal, t
-
-#: The uncertain parameters of Table 3.1, in the order of the LFT blocks.
-UNCERTAIN: tuple[str, ...] = ("M_b", "k_wf", "k_wr", "c_bf", "c_br")
-
-#: Symbols of the uncertainty range of parameter ``name``: deviation below / above nominal.
-RANGES: dict[str, tuple[sp.Symbol, sp.Symbol]] = {
-    n: (sp.Symbol(f"minus_{n}", nonnegative=True), sp.Symbol(f"plus_{n}", nonnegative=True))
-    for n in UNCERTAIN
-}
+from . import lagrange, registry
+from .lagrange import MATRIX_BLOCKS
 
 
-#: Symbols ``(kappa, c)`` of the normalization of each parameter (see
-#: :func:`normalization_terms`); the augmented matrices are written in these.
-COEFFICIENTS: dict[str, tuple[sp.Symbol, sp.Symbol]] = {
-    n: (sp.Symbol(f"kappa_{n}", real=True), sp.Symbol(f"c_{n}", real=True)) for n in UNCERTAIN
-}
+def uncertain_names(model) -> tuple[str, ...]:
+    """The parameters ``model`` declares uncertain, in the order of the LFT blocks."""
+    return tuple(_derived(model).model.uncertain_parameters)
+
+
+def range_symbols(name: str) -> tuple[sp.Symbol, sp.Symbol]:
+    """Symbols of the uncertainty range of parameter ``name``: deviation below / above."""
+    return sp.Symbol(f"minus_{name}", nonnegative=True), sp.Symbol(f"plus_{name}", nonnegative=True)
+
+
+def coefficient_symbols(name: str) -> tuple[sp.Symbol, sp.Symbol]:
+    """Symbols ``(kappa, c)`` of the normalization of parameter ``name`` (see
+    :func:`normalization_terms`); the augmented matrices are written in these."""
+    return sp.Symbol(f"kappa_{name}", real=True), sp.Symbol(f"c_{name}", real=True)
+
+
+def _derived(model):
+    """The derivation of ``model`` (a name of a built-in model, a declaration or a derivation)."""
+    if isinstance(model, lagrange.Derived):
+        return model
+    if isinstance(model, str):
+        model = registry.declaration(model)
+    return lagrange.derive(model)
+
+
+def _symbols(model) -> dict[str, sp.Symbol]:
+    return {p.name: p.symbol for p in _derived(model).model.parameters}
 
 
 @dataclass(frozen=True)
@@ -85,16 +97,16 @@ class Block:
     @property
     def symbols(self) -> tuple[sp.Symbol, sp.Symbol]:
         """The symbols standing for ``(kappa, c)`` in :class:`SymbolicLFT` matrices."""
-        return COEFFICIENTS[self.name]
+        return coefficient_symbols(self.name)
 
 
 @dataclass(frozen=True)
 class SymbolicLFT:
     """Augmented plant ``[A B; C D]``: inputs ``(pi, w, u)``, outputs ``(zeta, z, y, m)``.
 
-    Symbolic in the model parameters (:data:`derivations.symbols.PARAMS`, nominal values)
-    and the normalization symbols :data:`COEFFICIENTS` (``kappa_i, c_i``; their values in
-    the range symbols :data:`RANGES` are ``Block.kappa``, ``Block.c``).
+    Symbolic in the model parameters (nominal values) and the normalization symbols
+    (:func:`coefficient_symbols` ``kappa_i, c_i``; their values in the range symbols
+    :func:`range_symbols` are ``Block.kappa``, ``Block.c``).
     """
 
     model: str
@@ -105,30 +117,28 @@ class SymbolicLFT:
     D: sp.Matrix
 
 
-def accelerations() -> tuple[sp.Symbol, ...]:
-    """Symbols of the coordinate accelerations ``Q``, in ``names.COORDINATES`` order."""
-    return tuple(signal("dd" + n) for n in names.COORDINATES)
+def accelerations(model) -> tuple[sp.Symbol, ...]:
+    """Symbols of the coordinate accelerations ``Q`` (``dd`` + coordinate name)."""
+    return tuple(sp.Symbol("dd" + n, real=True) for n in _derived(model).coordinate_names)
 
 
-def mass_matrix() -> sp.Matrix:
-    """``d^2 T / dq'^2`` of the half car's kinetic energy (inputs do not enter ``T``)."""
-    q = halfcar.coordinates()
-    zero = sp.Integer(0)
-    T, _, _, _ = halfcar.lagrangian_terms(q, halfcar.HalfCarInputs(*[zero] * 8))
-    qd = [sp.diff(qi, t) for qi in q]
-    return sp.hessian(T, qd)
+def mass_matrix(model) -> sp.Matrix:
+    """``d^2 T / dq'^2`` of the model's kinetic energy (inputs do not enter ``T``)."""
+    d = _derived(model)
+    velocities = [sp.Symbol(c.velocity_name, real=True) for c in d.model.coordinate_list]
+    return sp.hessian(d.kinetic, velocities)
 
 
-def normalization_terms(name: str) -> tuple[sp.Expr, sp.Expr]:
+def normalization_terms(model, name: str) -> tuple[sp.Expr, sp.Expr]:
     """``(kappa, c)`` with ``p(delta) - p0 = kappa delta / (1 + c delta)``, in range symbols.
 
-    Obtained by applying :func:`symsusp.model.params.normalization` to symbols (one source of
+    Obtained by applying :func:`symsusp.ranges.normalization` to symbols (one source of
     truth for the map); ``kappa = b - a c`` simplifies to ``2 minus plus / (minus + plus)``.
     A zero-width range (``minus + plus = 0``) means ``kappa = c = 0``; the CasADi export
     guards that case.
     """
-    minus, plus = RANGES[name]
-    a, b, c = normalization(P[name], minus, plus)
+    minus, plus = range_symbols(name)
+    a, b, c = normalization(_symbols(model)[name], minus, plus)
     return sp.factor(sp.cancel(b - a * c)), sp.factor(sp.cancel(c))
 
 
@@ -139,13 +149,14 @@ def implicit_form(model: str):
     state rows (``= x'``) and the output rows (``= (z, y, m)``).  ``rows`` and ``cols``
     give the sizes ``(n_mass, n_x, n_out)`` and ``(n_x, n_w, n_u, n_Q)``.
     """
-    sym = models.build(model)
-    Q = accelerations()
-    acc_rows = [names.states(model).index(v) for v in ("dz_b", "dtheta", "dz_wf", "dz_wr")]
+    sym = _derived(model)
+    Q = accelerations(sym)
+    n_q = len(Q)
+    acc_rows = [sym.state_names.index(c.velocity_name) for c in sym.model.coordinate_list]
     acc = [sym.f[i] for i in acc_rows]
     to_q = dict(zip(acc, Q, strict=True))
-    mass = mass_matrix()
-    mass_res = mass * sp.Matrix([Q[k] - acc[k] for k in range(4)])
+    mass = mass_matrix(sym)
+    mass_res = mass * sp.Matrix([Q[k] - acc[k] for k in range(n_q)])
     state_rows = sp.Matrix([Q[acc_rows.index(i)] if i in acc_rows else sym.f[i]
                             for i in range(len(sym.x))])
     outputs = sp.Matrix(list(sym.z) + list(sym.y) + list(sym.m)).xreplace(to_q)
@@ -156,9 +167,9 @@ def implicit_form(model: str):
     # (the preload terms cancel at the equilibrium); without it 1/M_b * M_b stays unexpanded
     J = stacked.jacobian(xi).xreplace(at).applyfunc(lambda e: sp.expand(sp.cancel(e)))
     if any(s in J.free_symbols for s in sym.x + sym.w + sym.u + sym.e + Q):
-        raise AssertionError(f"{model}: implicit form is not linear at the operating point")
-    rows = (4, len(sym.x), outputs.shape[0])
-    cols = (len(sym.x), len(sym.w), len(sym.u), 4)
+        raise AssertionError(f"{sym.model.name}: implicit form is not linear at the operating point")
+    rows = (n_q, len(sym.x), outputs.shape[0])
+    cols = (len(sym.x), len(sym.w), len(sym.u), n_q)
     return J, rows, cols
 
 
@@ -181,31 +192,34 @@ def rank_one_factors(matrix: sp.Matrix) -> tuple[sp.Matrix, sp.Matrix]:
     return u, v
 
 
-def affine_derivatives(J: sp.Matrix) -> dict[str, sp.Matrix]:
+def affine_derivatives(model, J: sp.Matrix) -> dict[str, sp.Matrix]:
     """``dJ/dp_i`` for each uncertain ``p_i``, after checking ``J`` is exactly affine in them.
 
     Affine with no cross products means every second derivative vanishes, which makes
     ``J(p) = J(p0) + sum (p_i - p0_i) dJ/dp_i`` an identity.
     """
     out = {}
-    for n in UNCERTAIN:
+    P = _symbols(model)
+    names = uncertain_names(model)
+    for n in names:
         d = J.diff(P[n])
-        for m in UNCERTAIN:
+        for m in names:
             if d.diff(P[m]).applyfunc(sp.simplify) != sp.zeros(*J.shape):
                 raise AssertionError(f"the model is not affine in {n} (term with {m})")
         out[n] = d
     return out
 
 
-@functools.lru_cache(maxsize=None)
-def build(model: str) -> SymbolicLFT:
+@functools.lru_cache(maxsize=32)
+def build(model) -> SymbolicLFT:
     """The augmented plant of ``model`` (cached; takes a few seconds)."""
-    J, (n_mass, n_x, n_out), (nx, nw, nu, nq) = implicit_form(model)
-    derivatives = affine_derivatives(J)
+    sym = _derived(model)
+    J, (n_mass, n_x, n_out), (nx, nw, nu, nq) = implicit_form(sym)
+    derivatives = affine_derivatives(sym, J)
     blocks = []
-    for n in UNCERTAIN:
+    for n in uncertain_names(sym):
         u, v = rank_one_factors(derivatives[n])
-        kappa, c = normalization_terms(n)
+        kappa, c = normalization_terms(sym, n)
         blocks.append(Block(n, u, v, kappa, c))
     n_p = len(blocks)
     U = sp.Matrix.hstack(*[b.rows * b.symbols[0] for b in blocks])  # rows x pi
@@ -216,9 +230,10 @@ def build(model: str) -> SymbolicLFT:
     mass_rows = slice(0, n_mass)
     R = J[mass_rows, :]
     R_q = R[:, nx + nw + nu:]
-    if not R_q.is_diagonal():
-        raise AssertionError("mass matrix is expected to be diagonal")
-    R_inv = sp.diag(*[1 / R_q[k, k] for k in range(nq)])
+    if R_q.is_diagonal():
+        R_inv = sp.diag(*[1 / R_q[k, k] for k in range(nq)])
+    else:  # a coupled mass matrix: its inverse, entry by entry as adjugate / determinant
+        R_inv = R_q.adjugate() / R_q.det()
     # Q = -R_q^{-1} (R_xwu [x; w; u] + U_mass pi): the map [x; pi; w; u] -> xi
     R_xwu = R[:, : nx + nw + nu]
     U_mass = U[mass_rows, :]
@@ -242,24 +257,25 @@ def build(model: str) -> SymbolicLFT:
     simplify = lambda m: m.applyfunc(lambda e: sp.factor(sp.cancel(e)) if e != 0 else e)  # noqa: E731
     top = simplify(explicit[:n_x, :])
     bottom = simplify(sp.Matrix.vstack(zeta, explicit[n_x:, :]))
-    return SymbolicLFT(model, tuple(blocks), top[:, :nx], top[:, nx:], bottom[:, :nx],
+    return SymbolicLFT(sym.model.name, tuple(blocks), top[:, :nx], top[:, nx:], bottom[:, :nx],
                        bottom[:, nx:])
 
 
 def closure_residual(model: str, values: dict, ranges: dict, delta: dict) -> sp.Matrix:
     """Exact ``F_u(LFT, diag(delta)) - [A B; C D](p(delta))`` at rational numbers.
 
-    ``values`` maps every parameter name to a number, ``ranges`` maps each name of
-    :data:`UNCERTAIN` to ``(minus, plus)``, ``delta`` each of them to a number; pass
+    ``values`` maps every parameter name to a number, ``ranges`` maps each uncertain
+    parameter to ``(minus, plus)``, ``delta`` each of them to a number; pass
     :class:`sympy.Rational` values and the result is computed in exact arithmetic, so a
     zero matrix proves the identity at that point (not merely to round-off).
     """
     lft = build(model)
-    subs = {P[n]: values[n] for n in names.PARAMETERS}
+    P = _symbols(model)
+    subs = {P[n]: values[n] for n in P}
     perturbed = dict(values)
     for b in lft.blocks:
         minus, plus = ranges[b.name]
-        rng = dict(zip(RANGES[b.name], (minus, plus), strict=True))
+        rng = dict(zip(range_symbols(b.name), (minus, plus), strict=True))
         kappa_sym, c_sym = b.symbols
         subs[kappa_sym], subs[c_sym] = b.kappa.subs(rng), b.c.subs(rng)
         a, bb, c = normalization(values[b.name], minus, plus)
@@ -272,22 +288,22 @@ def closure_residual(model: str, values: dict, ranges: dict, delta: dict) -> sp.
         sp.Matrix.hstack(A + B[:, :k] * gain * C[:k, :], B[:, k:] + B[:, :k] * gain * D[:k, k:]),
         sp.Matrix.hstack(C[k:, :] + D[k:, :k] * gain * C[:k, :],
                          D[k:, k:] + D[k:, :k] * gain * D[:k, k:]))
-    reference = explicit_plant(model).subs({P[n]: perturbed[n] for n in names.PARAMETERS})
+    reference = explicit_plant(model).subs({P[n]: perturbed[n] for n in P})
     return (closed - reference).applyfunc(sp.cancel)
 
 
-def explicit_plant(model: str) -> sp.Matrix:
+def explicit_plant(model) -> sp.Matrix:
     """The stacked symbolic ``[A B; C D]`` of ``model`` (rows ``x', z, y, m``; columns
-    ``x, w, u``) from :func:`derivations.models.jacobians`."""
-    jac = models.jacobians(models.build(model))
+    ``x, w, u``) from :func:`derivations.lagrange.jacobians`."""
+    jac = lagrange.jacobians(_derived(model))
     groups = {"states": 0, "performance": 1, "measured": 2, "monitor": 3}
     rows = [[None, None, None] for _ in range(4)]
-    for block, (rg, cg) in names.MATRIX_BLOCKS.items():
+    for block, (rg, cg) in MATRIX_BLOCKS.items():
         rows[groups[rg]][("states", "disturbances", "controls").index(cg)] = jac[block]
     return sp.Matrix.vstack(*[sp.Matrix.hstack(*r) for r in rows])
 
 
-def derivative_ranks(model: str) -> dict[str, int]:
+def derivative_ranks(model) -> dict[str, int]:
     """Exact rank of ``d[A B; C D]/dp_i`` of the explicit plant, for each uncertain ``p_i``.
 
     A block ``delta_i I_r`` in any LFT of the plant makes this derivative (times the
@@ -296,14 +312,15 @@ def derivative_ranks(model: str) -> dict[str, int]:
     all parameter values where the entries are defined); raises if it is not rank one.
     """
     S = explicit_plant(model)
+    P = _symbols(model)
     out = {}
-    for n in UNCERTAIN:
+    for n in uncertain_names(model):
         rank_one_factors(S.diff(P[n]))  # raises unless the derivative is exactly rank one
         out[n] = 1
     return out
 
 
-def block_sizes(model: str) -> dict[str, int]:
+def block_sizes(model) -> dict[str, int]:
     """Size of each repeated real block of :func:`build` (the rows of ``delta_i``).
 
     Each is 1, equal to :func:`derivative_ranks`, hence minimal.
@@ -311,13 +328,14 @@ def block_sizes(model: str) -> dict[str, int]:
     return {b.name: b.cols.shape[1] for b in build(model).blocks}
 
 
-def expressions(model: str) -> list[sp.Matrix]:
+def expressions(model) -> list[sp.Matrix]:
     """The augmented matrices ``[A, B, C, D]`` (for hashing and export)."""
     lft = build(model)
     return [lft.A, lft.B, lft.C, lft.D]
 
 
-__all__ = ["UNCERTAIN", "RANGES", "COEFFICIENTS", "Block", "SymbolicLFT", "accelerations",
+__all__ = ["uncertain_names", "range_symbols", "coefficient_symbols", "Block", "SymbolicLFT",
+           "accelerations",
            "mass_matrix", "normalization_terms", "implicit_form", "rank_one_factors",
            "affine_derivatives", "build", "closure_residual", "explicit_plant",
            "derivative_ranks", "block_sizes", "expressions"]

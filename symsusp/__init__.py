@@ -11,8 +11,8 @@ stays fast.
 Examples
 --------
 >>> import symsusp
->>> P = symsusp.plant("slow-active")
->>> P.input_labels
+>>> car = symsusp.model("slow-active")
+>>> car.plant().input_labels
 ['h_f', 'h_r', 'u_f', 'u_r']
 """
 
@@ -22,18 +22,21 @@ import importlib
 
 from .errors import SymsuspError
 
-__all__ = ["SymsuspError", "names", "VehicleParams", "load_params", "plant", "matrices",
-           "casadi_function"]
+__all__ = ["SymsuspError", "model", "model_names", "Model", "Parameters", "VehicleParams",
+           "load_params", "plant", "matrices", "casadi_function"]
 __version__ = "0.1.0"
 
 #: public name -> (module, attribute); resolved on first access (PEP 562)
 _LAZY = {
-    "names": ("symsusp.model.names", None),
-    "VehicleParams": ("symsusp.model.params", "VehicleParams"),
-    "load_params": ("symsusp.model.params", "load"),
-    "plant": ("symsusp.model.plants", "plant"),
-    "matrices": ("symsusp.model.plants", "matrices"),
-    "casadi_function": ("symsusp.model.plants", "casadi_function"),
+    "model": ("symsusp.models.model", "model"),
+    "model_names": ("symsusp.models.model", "model_names"),
+    "Model": ("symsusp.models.model", "Model"),
+    "Parameters": ("symsusp.models.params", "Parameters"),
+    "VehicleParams": ("symsusp.models.params", "VehicleParams"),
+    "load_params": ("symsusp.models.params", "load"),
+    "plant": ("symsusp.models.plants", "plant"),
+    "matrices": ("symsusp.models.plants", "matrices"),
+    "casadi_function": ("symsusp.models.plants", "casadi_function"),
 }
 
 

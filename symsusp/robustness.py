@@ -2,12 +2,13 @@
 
 The loops
 ---------
-The uncertain plant :func:`symsusp.model.uncertainty.uncertain_plant` (Table 3.1 parameters, and
-optionally the unmodelled actuator dynamics of eq. 3.8) is closed with the default
-H-infinity controller of :func:`symsusp.study.designs.synthesize` (from the seven measurements
-``y_*`` to ``u_f, u_r``); the passive car has no controller.  ``M(s)``, from the
-perturbation inputs ``unc_in_*`` to the outputs ``unc_out_*``, sees the loop
-``pi = Delta zeta`` with ``Delta = diag(delta_M_b, ..., delta_c_br[, Delta_act_f, Delta_act_r])``.
+Every analysis takes a :class:`symsusp.design.genplant.ClosedLoop` (a model with its
+controller ``K`` and parameters, or an open-loop plant): the uncertain plant
+(:func:`uncertain_plant`, the model's uncertain parameters -- the half car: Table 3.1 -- and
+optionally the unmodelled actuator dynamics of eq. 3.8) is closed with the loop's ``K``.
+``M(s)``, from the perturbation inputs ``unc_in_*`` to the outputs ``unc_out_*``, sees the
+loop ``pi = Delta zeta`` with ``Delta = diag(delta_<parameter>, ...[, Delta_act_<actuator>,
+...])``.
 
 Robust stability margin
 -----------------------
@@ -22,7 +23,7 @@ pole ``1 + c delta = 0`` of the bilinear parameter map: the LFT's *validity limi
 * ``1 / max mu_lower`` is a level at which a destabilizing ``Delta`` exists; the certificate
   ``Delta`` is checked by :func:`verify_worst_case` (plant re-derived at the parameters).
 * ``margin x`` box translates into per-parameter deviations through the bilinear map
-  :func:`symsusp.model.params.normalized_value` (:func:`tolerated_deviations`).
+  :func:`symsusp.ranges.normalized_value` (:func:`tolerated_deviations`).
 
 Robust performance
 ------------------
@@ -38,9 +39,11 @@ Examples
 --------
 >>> import numpy as np
 >>> from symsusp import robustness
->>> rs = robustness.stability("passive", omega=np.logspace(0, 3, 40))   # doctest: +SKIP
->>> round(rs.margin, 2)                                                  # doctest: +SKIP
-2.01
+>>> from symsusp.design import genplant
+>>> loop = genplant.closed_loop("passive")
+>>> rs = robustness.stability(loop, omega=np.linspace(80.0, 90.0, 6))
+>>> round(rs.margin, 2), round(rs.critical_frequency, 1)
+(2.01, 85.5)
 """
 
 from __future__ import annotations
@@ -55,15 +58,15 @@ import numpy as np
 
 from . import hinf, mu
 from .design import genplant, weights
-from .errors import SymsuspError
-from .model import names, uncertainty
-from .model.params import VehicleParams, normalization, normalized_value
+from .design.genplant import ClosedLoop
+from .errors import ModelError, SymsuspError
+from .models import uncertainty
+from .models.model import Model, as_model
+from .models.params import Parameters
+from .ranges import normalization, normalized_value
 from .sim import SAMPLE_TIME
-from .sim.linear import stationary_rms
+from .sim.stationary import stationary_rms
 
-#: Models with a robustness analysis (the full-active-ideal loop has no actuator lag to
-#: perturb and no stored design of its own in the thesis comparison).
-MODELS: tuple[str, ...] = ("passive", "slow-active", "full-active")
 #: Default frequency grid [rad/s]: the body modes (~1-10), wheel hop (~60-90), actuator
 #: and controller poles (up to ~1e3) lie well inside.
 DEFAULT_OMEGA = np.logspace(-1, 4, 600)
@@ -74,28 +77,34 @@ SHRINK = 1e-3
 
 
 # --------------------------------------------------------------------------- loops
-def _check_model(model: str) -> str:
-    names.check_model(model)
-    if model not in MODELS:
-        raise SymsuspError(f"model {model!r} is not allowed for the robustness analysis; "
-                           f"use one of {', '.join(MODELS)}")
-    return model
+def analysable(model) -> bool:
+    """Whether ``model`` has uncertain parameters to analyse."""
+    return bool(as_model(model).uncertain)
 
 
-def _params(params: VehicleParams | None) -> VehicleParams:
-    return VehicleParams() if params is None else params
+def _check_loop(loop) -> ClosedLoop:
+    if not isinstance(loop, ClosedLoop):
+        raise SymsuspError(f"loop is a {type(loop).__name__}; give a symsusp closed loop "
+                           "(symsusp.design.genplant.closed_loop(model, K, params))")
+    if not loop.model.uncertain:
+        raise ModelError(f"model {loop.model.name!r} declares no uncertain parameter; there "
+                         "is nothing to analyse")
+    return loop
 
 
-def unmodelled_weight(model: str, params: VehicleParams | None = None) -> control.StateSpace:
+def unmodelled_weight(model, params: Parameters | None = None) -> control.StateSpace:
     """The unmodelled-dynamics weight (3.9) times ``params.unmodelled_gain``, per control."""
-    return weights.unmodelled(_params(params).unmodelled_gain, list(names.controls(model)))
+    model = as_model(model)
+    params = model.default_params() if params is None else params
+    return weights.unmodelled(params.unmodelled_gain, list(model.controls))
 
 
-def uncertain_plant(model: str, params: VehicleParams | None = None, *,
+def uncertain_plant(model, params: Parameters | None = None, *,
                     unmodelled: bool = False, monitor: bool = True) -> control.StateSpace:
-    """:func:`symsusp.model.uncertainty.uncertain_plant`, with the complex actuator blocks of
+    """:func:`symsusp.models.uncertainty.uncertain_plant`, with the complex actuator blocks of
     eq. (3.8) weighted by :func:`unmodelled_weight` if ``unmodelled``."""
-    params = _params(params)
+    model = as_model(model)
+    params = model.default_params() if params is None else params
     P = uncertainty.uncertain_plant(model, params, monitor=monitor)
     if not unmodelled:
         return P
@@ -103,21 +112,16 @@ def uncertain_plant(model: str, params: VehicleParams | None = None, *,
     return uncertainty.with_input_uncertainty(P, model, unmodelled_weight(model, params))
 
 
-def uncertain_loop(model: str, K: control.StateSpace | None,
-                   params: VehicleParams | None = None, *, unmodelled: bool = False
-                   ) -> control.StateSpace:
-    """Closed loop of the uncertain plant with ``K``: inputs ``unc_in_*, h_f, h_r``,
-    outputs ``unc_out_*``, ``z`` and the (clean) measurements ``y``."""
-    _check_model(model)
-    P = uncertain_plant(model, _params(params), unmodelled=unmodelled, monitor=False)
-    if model == "passive":
-        if K is not None:
-            raise SymsuspError("the passive car takes no controller; pass K=None")
-        return P
+def uncertain_loop(loop: ClosedLoop, *, unmodelled: bool = False) -> control.StateSpace:
+    """The uncertain plant closed with the loop's ``K``: inputs ``unc_in_*`` and the road
+    tracks, outputs ``unc_out_*``, ``z`` and the (clean) measurements ``y``."""
+    loop = _check_loop(loop)
+    model, K = loop.model, loop.K
+    P = uncertain_plant(model, loop.parameters, unmodelled=unmodelled, monitor=False)
     if K is None:
-        raise SymsuspError(f"model {model!r} needs a controller K")
+        return P
     n_y, n_u = genplant.sizes(model)
-    y = list(names.measured(model))
+    y = list(model.measured)
     # keep y as outputs of the loop: append a copy of the measurement rows before closing
     Py = control.ss(P.A, P.B, np.vstack([P.C, P.C[-n_y:]]), np.vstack([P.D, P.D[-n_y:]]),
                     states=list(P.state_labels), inputs=list(P.input_labels),
@@ -142,13 +146,14 @@ def perturbation_system(loop: control.StateSpace) -> control.StateSpace:
 
 
 # --------------------------------------------------------------------------- parameters
-def map_limits(params: VehicleParams | None = None) -> dict[str, dict[str, float]]:
+def map_limits(model, params: Parameters | None = None) -> dict[str, dict[str, float]]:
     """Per parameter, the ``|delta|`` where the bilinear map fails (pole ``1 + c delta = 0``)
     and where the parameter reaches zero (``a + b delta = 0``): the LFT's validity and the
     physical range, as ``{name: {"pole": |delta| or inf, "zero": delta or nan}}``."""
-    params = _params(params)
+    model = as_model(model)
+    params = model.default_params() if params is None else params
     out = {}
-    for n in uncertainty.parametric_names(params):
+    for n in uncertainty.parametric_names(model, params):
         minus, plus = params.uncertainty[n]
         a, b, c = normalization(getattr(params, n), minus, plus)
         pole = math.inf if c == 0 else 1.0 / abs(c)
@@ -157,7 +162,7 @@ def map_limits(params: VehicleParams | None = None) -> dict[str, dict[str, float
     return out
 
 
-def tolerated_deviations(params: VehicleParams | None, margin: float) -> list[dict]:
+def tolerated_deviations(model, params: Parameters | None, margin: float) -> list[dict]:
     """Rows ``parameter, unit, nominal, table (minus, plus), tolerated (minus, plus)``.
 
     ``tolerated`` are the deviations ``p(-margin) - nominal`` and ``p(+margin) - nominal``
@@ -165,10 +170,12 @@ def tolerated_deviations(params: VehicleParams | None, margin: float) -> list[di
     parameter may then go to infinity on that side).  ``reaches_zero`` marks a parameter
     that reaches zero inside ``margin x`` its range (the edge of the physical range).
     """
-    params = _params(params)
-    limits = map_limits(params)
+    model = as_model(model)
+    params = model.default_params() if params is None else params
+    limits = map_limits(model, params)
+    units = {p.name: p.unit for p in model.parameters}
     rows = []
-    for n in uncertainty.parametric_names(params):
+    for n in uncertainty.parametric_names(model, params):
         nominal = getattr(params, n)
         minus, plus = params.uncertainty[n]
         side = []
@@ -178,7 +185,7 @@ def tolerated_deviations(params: VehicleParams | None, margin: float) -> list[di
             except SymsuspError:
                 side.append(None)
         zero = limits[n]["zero"]
-        rows.append({"parameter": n, "unit": names.UNITS[n], "nominal": nominal,
+        rows.append({"parameter": n, "unit": units[n], "nominal": nominal,
                      "table_minus": -minus, "table_plus": plus,
                      "tolerated_minus": side[0], "tolerated_plus": side[1],
                      "reaches_zero": bool(np.isfinite(zero) and abs(zero) <= margin)})
@@ -202,6 +209,7 @@ class RobustStability:
     worst_frequency: float
     worst_delta: dict[str, complex]
     nominal_max_real: float
+    closed_loop: ClosedLoop = field(repr=False)
     loop: control.StateSpace = field(repr=False)
     M: control.StateSpace = field(repr=False)
 
@@ -211,21 +219,19 @@ def _peak_lower(sw: mu.MuSweep):
     return k, float(sw.omega[k])
 
 
-def stability(model: str, K: control.StateSpace | None = None,
-              params: VehicleParams | None = None, *, omega=None, unmodelled: bool = False,
-              refine: bool = True, lower="peak") -> RobustStability:
+def stability(loop: ClosedLoop, *, omega=None, unmodelled: bool = False, refine: bool = True,
+              lower="peak") -> RobustStability:
     """mu robust-stability analysis of one closed loop.
 
     Parameters
     ----------
-    model : {'passive', 'slow-active', 'full-active'}
-    K : control.StateSpace, optional
-        Controller ``y -> u`` (required for an active model); ``None`` for passive.
-    params : VehicleParams, optional
+    loop : ClosedLoop
+        The model with its controller (or an open-loop plant) and parameters
+        (:func:`symsusp.design.genplant.closed_loop`).
     omega : array_like, optional
         Frequency grid [rad/s] (default :data:`DEFAULT_OMEGA`).
     unmodelled : bool
-        Include the two complex actuator blocks of eq. (3.8) (active models only).
+        Include the complex actuator blocks of eq. (3.8) (models with actuators only).
     refine : bool
         Refine the peak between grid points (:func:`symsusp.mu.sweep`).
     lower : True or 'peak'
@@ -237,12 +243,12 @@ def stability(model: str, K: control.StateSpace | None = None,
     SymsuspError
         If the nominal loop is unstable (mu says nothing then).
     """
-    _check_model(model)
-    params = _params(params)
-    loop = uncertain_loop(model, K, params, unmodelled=unmodelled)
+    closed = _check_loop(loop)
+    model, params = closed.model, closed.parameters
+    loop = uncertain_loop(closed, unmodelled=unmodelled)
     max_real = float(np.linalg.eigvals(loop.A).real.max()) if loop.nstates else -math.inf
     if not max_real < 0:
-        raise SymsuspError(f"the nominal {model} loop is unstable (largest pole real part "
+        raise SymsuspError(f"the nominal {model.name} loop is unstable (largest pole real part "
                            f"{max_real:g}); robust stability needs a stabilizing controller")
     M = perturbation_system(loop)
     blocks = uncertainty.blocks(model, params, unmodelled=unmodelled)
@@ -256,33 +262,22 @@ def stability(model: str, K: control.StateSpace | None = None,
     worst = {} if Delta is None else {
         n: complex(Delta[i, i]) for i, n in enumerate(labels)}
     return RobustStability(
-        model=model, unmodelled=unmodelled, block_names=labels, blocks=blocks, sweep=sw,
+        model=model.name, unmodelled=unmodelled, block_names=labels, blocks=blocks, sweep=sw,
         mu_infinity=float(at_inf), margin=1.0 / peak if peak > 0 else math.inf,
         destabilizing_level=1.0 / sw.peak_lower if sw.peak_lower > 0 else math.inf,
         critical_frequency=sw.peak_frequency if sw.peak_upper >= at_inf else math.inf,
-        worst_frequency=w_low, worst_delta=worst, nominal_max_real=max_real, loop=loop, M=M)
+        worst_frequency=w_low, worst_delta=worst, nominal_max_real=max_real,
+        closed_loop=closed, loop=loop, M=M)
 
 
-class _RawParameters:
-    """A parameter vector without the physical validation of :class:`VehicleParams`.
-
-    The worst case of a loop can sit just outside the physical range (e.g. a damper a few
-    N s/m below zero); the CasADi ``linear`` function is valid there, so the re-derivation
-    uses the raw vector (:func:`symsusp.model.plants.matrices` only calls ``vector()``).
-    """
-
-    def __init__(self, values):
-        self._values = list(values)
-
-    def vector(self):
-        return list(self._values)
-
-
-def perturbed_vector(delta: Mapping[str, float], params: VehicleParams | None = None
+def perturbed_vector(model, delta: Mapping[str, float], params: Parameters | None = None
                      ) -> tuple[list[float], list[str]]:
-    """``params.vector()`` at normalized ``delta`` (no range check) and the names of the
-    parameters that end up ``< 0`` (outside the physical range)."""
-    params = _params(params)
+    """``model``'s parameter vector at normalized ``delta`` (no range check: the worst case of a
+    loop can sit just outside the physical range, e.g. a damper a few N s/m below zero, where
+    the CasADi ``linear`` function is still valid) and the names of the parameters that end
+    up ``< 0``."""
+    model = as_model(model)
+    params = model.default_params() if params is None else params
     values = params.as_dict()
     bad = []
     for n, d in delta.items():
@@ -294,28 +289,41 @@ def perturbed_vector(delta: Mapping[str, float], params: VehicleParams | None = 
         values[n] = (a + b * d) / (1 + c * d)
         if values[n] < 0:
             bad.append(n)
-    return [values[k] for k in names.PARAMETERS], bad
+    return [values[k] for k in model.parameter_names], bad
 
 
-def rederived_loop(model: str, K, delta: Mapping[str, float],
-                   params: VehicleParams | None = None) -> tuple[control.StateSpace, list[str]]:
-    """Plant re-derived (CasADi ``linear``) at ``delta``, closed with ``K``; and the names
-    of parameters outside the physical range there."""
-    from .model.plants import plant
+def _plant_at(model: Model, vector, *, monitor: bool = False) -> control.StateSpace:
+    """The plant at a raw parameter vector (no physical validation)."""
+    values = model.function("linear")(np.asarray(vector, dtype=float))
+    m = {}
+    for block, value in zip(uncertainty.MATRIX_BLOCKS, values, strict=True):
+        rows, cols = (len(model.group(g)) for g in uncertainty.MATRIX_BLOCKS[block])
+        m[block] = np.asarray(value, dtype=float).reshape(rows, cols)
+    rows = [("C1", "D11", "D12"), ("C2", "D21", "D22")] + ([("Cm", "Dm1", "Dm2")] if monitor else [])
+    C = np.vstack([m[c] for c, _, _ in rows])
+    D = np.vstack([np.hstack([m[d1], m[d2]]) for _, d1, d2 in rows])
+    outputs = model.performance + model.measured + (model.monitor if monitor else ())
+    return control.ss(m["A"], np.hstack([m["B1"], m["B2"]]), C, D, states=list(model.states),
+                      inputs=list(model.inputs), outputs=list(outputs), name=model.name)
 
-    vector, bad = perturbed_vector(delta, params)
-    G = plant(model, _RawParameters(vector), monitor=False)
-    if K is None:
+
+def rederived_loop(loop: ClosedLoop, delta: Mapping[str, float]
+                   ) -> tuple[control.StateSpace, list[str]]:
+    """Plant re-derived (CasADi ``linear``) at ``delta``, closed with the loop's ``K``; and
+    the names of parameters outside the physical range there."""
+    vector, bad = perturbed_vector(loop.model, delta, loop.parameters)
+    G = _plant_at(loop.model, vector)
+    if loop.K is None:
         return G, bad
-    n_y, n_u = genplant.sizes(model)
-    return hinf.closed_loop(G, K, n_y, n_u), bad
+    n_y, n_u = genplant.sizes(loop.model)
+    return hinf.closed_loop(G, loop.K, n_y, n_u), bad
 
 
 def _nearest(eigs: np.ndarray, omega: float) -> complex:
     return complex(eigs[np.argmin(np.abs(eigs - 1j * omega))])
 
 
-def verify_worst_case(rs: RobustStability, K=None, params: VehicleParams | None = None) -> dict:
+def verify_worst_case(rs: RobustStability) -> dict:
     """Check the lower-bound certificate ``Delta`` independently.
 
     Real (parametric) ``delta``: the plant is re-derived at those parameters and closed
@@ -330,25 +338,25 @@ def verify_worst_case(rs: RobustStability, K=None, params: VehicleParams | None 
     "max_real", "method", "unphysical"}``; ``relative_distance = |lambda - j omega| /
     max(omega, 1)``.
     """
-    params = _params(params)
+    closed = rs.closed_loop
+    model, params, K = closed.model, closed.parameters, closed.K
     if not rs.worst_delta:
         return {"delta": None, "method": "no destabilizing Delta found"}
-    if K is None and rs.model != "passive":
-        raise SymsuspError(f"model {rs.model!r} needs the controller K of the analysed loop")
-    real = {n: float(v.real) for n, v in rs.worst_delta.items()
-            if n not in uncertainty.ACTUATOR_BLOCKS}
-    act = {n: v for n, v in rs.worst_delta.items() if n in uncertainty.ACTUATOR_BLOCKS}
+    acts = uncertainty.actuator_blocks(model)
+    real = {n: float(v.real) for n, v in rs.worst_delta.items() if n not in acts}
+    act = {n: v for n, v in rs.worst_delta.items() if n in acts}
     if not act:
-        loop, bad = rederived_loop(rs.model, K, real, params)
+        loop, bad = rederived_loop(closed, real)
         A = np.asarray(loop.A)
         method = "re-derived plant (CasADi linear)" + ("" if K is None else " closed with K")
     else:
-        vector, bad = perturbed_vector(real, params)
-        P = _unmodelled_plant_at(rs.model, vector, params)
-        n_y, n_u = genplant.sizes(rs.model)
-        n_a = len(uncertainty.ACTUATOR_BLOCKS)
+        vector, bad = perturbed_vector(model, real, params)
+        P = uncertainty.with_input_uncertainty(_plant_at(model, vector), model,
+                                               unmodelled_weight(model, params))
+        n_y, n_u = genplant.sizes(model)
+        n_a = len(acts)
         L = hinf.closed_loop(P, K, n_y, n_u)
-        Delta = np.diag([act[n] for n in uncertainty.ACTUATOR_BLOCKS])
+        Delta = np.diag([act[n] for n in acts])
         A0, B1, C1 = L.A, L.B[:, :n_a], L.C[:n_a]
         D11 = L.D[:n_a, :n_a]
         A = A0 + B1 @ np.linalg.solve(np.eye(n_a) - Delta @ D11, Delta @ C1)
@@ -361,20 +369,12 @@ def verify_worst_case(rs: RobustStability, K=None, params: VehicleParams | None 
             "omega": rs.worst_frequency, "eigenvalue": [lam.real, lam.imag],
             "distance": dist, "relative_distance": dist / max(rs.worst_frequency, 1.0),
             "max_real": float(eigs.real.max()), "method": method, "unphysical": bad,
-            "parameters": _values_at(real, params)}
+            "parameters": _values_at(model, real, params)}
 
 
-def _values_at(delta: Mapping[str, float], params: VehicleParams) -> dict[str, float]:
-    vector, _ = perturbed_vector(delta, params)
-    return {n: vector[names.PARAMETERS.index(n)] for n in delta}
-
-
-def _unmodelled_plant_at(model: str, vector, params: VehicleParams) -> control.StateSpace:
-    """Plant re-derived at ``vector`` with only the actuator channels of eq. (3.8)."""
-    from .model.plants import plant
-
-    G = plant(model, _RawParameters(vector), monitor=False)
-    return uncertainty.with_input_uncertainty(G, model, unmodelled_weight(model, params))
+def _values_at(model: Model, delta: Mapping[str, float], params) -> dict[str, float]:
+    vector, _ = perturbed_vector(model, delta, params)
+    return {n: vector[model.parameter_names.index(n)] for n in delta}
 
 
 def _jsonable(v):
@@ -424,17 +424,16 @@ def _map_level(rs: RobustStability) -> float:
 
 
 # --------------------------------------------------------------------------- RMS
-def worst_case_rms(model: str, K=None, params: VehicleParams | None = None,
-                   road: str = "smooth") -> dict:
-    """Stationary RMS of heave acceleration and tyre compressions at the nominal and at
-    every vertex of the Table 3.1 box (plant re-derived there); the maximum and its vertex."""
-    _check_model(model)
-    params = _params(params)
-    if K is None and model != "passive":
-        raise SymsuspError(f"model {model!r} needs a controller K")
-    labels = uncertainty.parametric_names(params)
-    noise = None if model == "passive" else genplant.noise_inputs(model, params)
-    keys = ("heave_acc", "tyre_f", "tyre_r")
+def worst_case_rms(loop: ClosedLoop, road: str = "smooth") -> dict:
+    """Stationary RMS of the heave comfort output and the road-holding outputs at the nominal
+    and at every vertex of the uncertainty box (plant re-derived there); the maximum and
+    its vertex."""
+    loop = _check_loop(loop)
+    model, params, K = loop.model, loop.parameters, loop.K
+    labels = uncertainty.parametric_names(model, params)
+    noise = None if K is None else genplant.noise_inputs(model, params)
+    heave = [s.name for s in model.outputs_with_role("comfort") if s.comfort == "heave"][:1]
+    keys = tuple(heave + [s.name for s in model.outputs_with_role("road-holding")])
 
     def rms(p):
         loop = genplant.closed_loop(model, K, p)
@@ -460,32 +459,33 @@ def worst_case_rms(model: str, K=None, params: VehicleParams | None = None,
 
 
 # --------------------------------------------------------------------------- performance
-def uncertain_generalized_plant(model: str, spec: genplant.WeightSpec,
-                                params: VehicleParams | None = None, *,
+def uncertain_generalized_plant(model, spec: genplant.WeightSpec,
+                                params: Parameters | None = None, *,
                                 unmodelled: bool = False) -> control.StateSpace:
     """:func:`symsusp.design.genplant.generalized_plant` built around the uncertain plant:
     inputs ``unc_in_*``, ``w`` (road and sensor noise), ``u``; outputs ``unc_out_*``,
     ``e_*``, ``y``.  With every ``delta = 0`` it is the generalized plant."""
-    params = _params(params)
+    model = as_model(model)
+    params = model.default_params() if params is None else params
     G = uncertain_plant(model, params, unmodelled=unmodelled, monitor=False)
-    measured = list(names.measured(model))
+    measured = list(model.measured)
     clean = [f"clean_{n}" for n in measured]
     outs = [f"clean_{n}" if n in measured else n for n in G.output_labels]
     G = control.ss(G.A, G.B, G.C, G.D, states=list(G.state_labels),
                    inputs=list(G.input_labels), outputs=outs, name="G_unc")
-    road = genplant.road_input(spec, params)
+    road = genplant.road_input(spec, model, params)
     noise = weights.noise(params, measured)
     W = genplant.performance_weights(model, spec)
     sums = [control.summing_junction(inputs=[c, f"noise_{m}"], output=m, name=f"sum_{m}")
             for c, m in zip(clean, measured)]
     unc_in = [n for n in G.input_labels if n.startswith(uncertainty.IN_PREFIX)]
     unc_out = [n for n in G.output_labels if n.startswith(uncertainty.OUT_PREFIX)]
-    inputs = unc_in + road.input_labels + noise.input_labels + list(names.controls(model))
+    inputs = unc_in + road.input_labels + noise.input_labels + list(model.controls)
     outputs = unc_out + W.output_labels + measured
     P = control.interconnect([road, G, noise, W, *sums], inplist=inputs, outlist=outputs,
-                             name=f"Punc_{model}")
+                             name=f"Punc_{model.name}")
     return control.ss(P.A, P.B, P.C, P.D, inputs=inputs, outputs=outputs,
-                      states=P.state_labels, name=f"Punc_{model}")
+                      states=P.state_labels, name=f"Punc_{model.name}")
 
 
 @dataclass(frozen=True)
@@ -501,18 +501,19 @@ class RobustPerformance:
     N: control.StateSpace = field(repr=False)
 
 
-def robust_performance(model: str, design, params: VehicleParams | None = None, *,
-                       omega=None, unmodelled: bool = False, refine: bool = True,
+def robust_performance(design, *, omega=None, unmodelled: bool = False, refine: bool = True,
                        lower="peak") -> RobustPerformance:
     """mu of ``[perturbations; e/gamma] <- [pi; w]`` with a full ``n_w x n_z`` performance
-    block (see the module docs for the reading of ``peak_upper``)."""
-    _check_model(model)
-    if model == "passive":
-        raise SymsuspError("robust performance needs a design (weights and gamma); the "
+    block (see the module docs for the reading of ``peak_upper``).
+
+    ``design`` is an H-infinity design: its ``closed_loop`` (model, ``K``, parameters),
+    ``spec`` (the weights) and ``result.gamma`` (e.g. :class:`symsusp.study.designs.Design`).
+    """
+    if design is None or getattr(design, "closed_loop", None) is None:
+        raise SymsuspError("robust performance needs a design (weights, K and gamma); a "
                            "passive car has none")
-    params = _params(params)
-    if design is None:
-        raise SymsuspError("robust performance needs the design (weights, K and gamma)")
+    loop = _check_loop(design.closed_loop)
+    model, params = loop.model, loop.parameters
     P = uncertain_generalized_plant(model, design.spec, params, unmodelled=unmodelled)
     n_y, n_u = genplant.sizes(model)
     N = hinf.closed_loop(P, design.K, n_y, n_u)
@@ -530,7 +531,7 @@ def robust_performance(model: str, design, params: VehicleParams | None = None, 
     nominal = channels(N, N.input_labels[n_unc:], N.output_labels[n_unc:])
     nominal_peak = float(control.linfnorm(nominal)[0])
     sw = mu.sweep(N, blocks, omega, refine=refine, lower=lower)
-    return RobustPerformance(model, unmodelled, gamma, blocks, sw, nominal_peak, N)
+    return RobustPerformance(model.name, unmodelled, gamma, blocks, sw, nominal_peak, N)
 
 
 # --------------------------------------------------------------------------- report
@@ -540,8 +541,9 @@ def sweep_summary(sw: mu.MuSweep) -> dict:
             "upper": np.asarray(sw.upper).tolist(), "lower": np.asarray(sw.lower).tolist()}
 
 
-def stability_summary(rs: RobustStability, params, check) -> dict:
-    limits = map_limits(params)
+def stability_summary(rs: RobustStability, check) -> dict:
+    model, params = rs.closed_loop.model, rs.closed_loop.parameters
+    limits = map_limits(model, params)
     validity = min(v["pole"] for v in limits.values())
     return {
         "blocks": rs.block_names, "margin": rs.margin,
@@ -551,12 +553,13 @@ def stability_summary(rs: RobustStability, params, check) -> dict:
         "worst_frequency": rs.worst_frequency, "nominal_max_real": rs.nominal_max_real,
         "map_validity": validity, "margin_exceeds_map_validity": rs.margin >= validity,
         "map_limits": limits,
-        "deviations": tolerated_deviations(params, min(rs.margin, validity * (1 - 1e-12))),
+        "deviations": tolerated_deviations(model, params, min(rs.margin, validity * (1 - 1e-12))),
         "worst_case": check, "sweep": sweep_summary(rs.sweep),
     }
 
 
-__all__ = ["MODELS", "DEFAULT_OMEGA", "unmodelled_weight", "uncertain_plant", "uncertain_loop",
+__all__ = ["DEFAULT_OMEGA", "analysable", "unmodelled_weight", "uncertain_plant",
+           "uncertain_loop",
            "channels", "perturbation_system", "map_limits", "tolerated_deviations",
            "RobustStability", "stability", "perturbed_vector", "rederived_loop",
            "verify_worst_case", "closed_poles_batch", "monte_carlo", "worst_case_rms",

@@ -21,6 +21,7 @@ import numpy as np  # noqa: E402
 
 import symsusp  # noqa: E402
 from symsusp import files as fileio  # noqa: E402
+from symsusp.design import genplant  # noqa: E402
 from symsusp.study import designs as design  # noqa: E402
 from symsusp.study import evaluation  # noqa: E402
 
@@ -44,10 +45,9 @@ def main(argv=None) -> dict:
     print(f"certified gamma {d.result.gamma:.4g}, controller order {d.K.nstates}")
 
     # 4. simulate passive and slow-active on the smooth road and compare
-    runs = {"passive": evaluation.run_road(symsusp.plant("passive", params), "passive",
-                                           "smooth", duration=20.0, params=params),
-            "slow-active": evaluation.run_road(d.closed_loop, "slow-active", "smooth",
-                                               duration=20.0, params=params)}
+    passive = genplant.closed_loop("passive", params=params)
+    runs = {"passive": evaluation.run_road(passive, "smooth", duration=20.0),
+            "slow-active": evaluation.run_road(d.closed_loop, "smooth", duration=20.0)}
     rms = {m: float(np.sqrt(np.mean(np.square(r["heave_acc"])))) for m, r in runs.items()}
     print("heave acceleration RMS [m/s^2]:", {m: round(v, 4) for m, v in rms.items()})
 

@@ -3,7 +3,8 @@
 :data:`COMMANDS` is the one table of the commands: their module and one-line help, in the
 order ``symsusp --help`` lists them.  ``symsusp --help`` imports no command module (so it
 does not pay for python-control); ``symsusp CMD ...`` imports only ``CMD``'s module, whose
-``configure(parser)`` adds the arguments and sets ``func``.  Errors of type
+``configure(parser, context)`` adds the arguments and sets ``func`` (``context`` says which
+generated folder the model choices come from, :func:`symsusp.cli.options.context_from`).  Errors of type
 :class:`~symsusp.errors.SymsuspError` are printed as ``symsusp: error: <message>`` (exit
 status 2) without a traceback; progress goes to stderr through :mod:`logging` (``-q``:
 warnings only, ``-v``: debug).
@@ -25,6 +26,7 @@ COMMANDS: dict[str, tuple[str, str]] = {
     "generate": ("symsusp.cli.generate", "regenerate generated/ from derivations/"),
     "models": ("symsusp.cli.models", "list models with their signals and open-loop modes"),
     "show": ("symsusp.cli.show", "print a symbolic Jacobian (whole matrix or one entry)"),
+    "plant": ("symsusp.cli.plant", "print a model's numeric linear plant (named blocks)"),
     "params": ("symsusp.cli.params", "print the default parameter file, or validate one"),
     "appendix": ("symsusp.cli.appendix", "the thesis appendix against the derivation: errata"),
     "simulate": ("symsusp.cli.simulate", "simulate a model on roads; RMS/PSD tables and plots"),
@@ -46,7 +48,8 @@ def _verbosity_options(parser: argparse.ArgumentParser, default) -> None:
                        dest="log_level", default=default, help="show debug messages too")
 
 
-def build_parser(command: str | None = None) -> argparse.ArgumentParser:
+def build_parser(command: str | None = None, argv: list[str] | None = None
+                 ) -> argparse.ArgumentParser:
     """The parser; only ``command``'s own arguments are configured (its module imported)."""
     parser = argparse.ArgumentParser(
         prog="symsusp",
@@ -59,7 +62,9 @@ def build_parser(command: str | None = None) -> argparse.ArgumentParser:
         # repeated after the command too; SUPPRESS keeps a value given before it
         _verbosity_options(p, argparse.SUPPRESS)
         if name == command:
-            importlib.import_module(module).configure(p)
+            from .options import context_from
+
+            importlib.import_module(module).configure(p, context_from(argv or []))
     return parser
 
 
@@ -78,9 +83,14 @@ def _configure_logging(level: int) -> None:
 def main(argv: list[str] | None = None) -> int:
     """Run ``symsusp`` with ``argv`` (default ``sys.argv[1:]``); returns the exit status."""
     argv = sys.argv[1:] if argv is None else list(argv)
+    # "--entry -1,0": a value that starts with "-" would be taken for an option
+    for i in range(len(argv) - 1):
+        if argv[i] == "--entry" and argv[i + 1].startswith("-"):
+            argv[i:i + 2] = [f"--entry={argv[i + 1]}", ""]
+    argv = [a for a in argv if a != ""]
     command = next((a for a in argv if a in COMMANDS), None)
     try:
-        args = build_parser(command).parse_args(argv)
+        args = build_parser(command, argv).parse_args(argv)
     except SystemExit as exc:  # --help (0) or a usage error argparse printed (2)
         return int(exc.code or 0)
     _configure_logging(args.log_level)
@@ -92,4 +102,9 @@ def main(argv: list[str] | None = None) -> int:
     except KeyboardInterrupt:
         print("symsusp: interrupted", file=sys.stderr)
         return 130
+    except BrokenPipeError:  # `symsusp plant ... | head`: the reader left, not an error
+        import os
+
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        return 0
 

@@ -22,11 +22,11 @@ from pathlib import Path
 from .. import files, resources
 from ..errors import SymsuspError
 from ..log import logger, stage
-from ..model.params import load as load_params
+from ..models.params import load as load_params
 from .options import add_params
 
 
-def configure(p) -> None:
+def configure(p, context) -> None:
     p.description = ("Compare the thesis' appendix 6.1/6.2 matrices and chapter-2 equations of "
                      "motion with the derivation; print the errata table and the consequences. "
                      "--write-docs writes docs/errata.md of the source checkout (at the thesis "

@@ -17,7 +17,7 @@ PAGE_ORDER = ("getting-started", "derivation", "roads", "simulation", "synthesis
               "robustness", "errata")
 
 
-def configure(p) -> None:
+def configure(p, context) -> None:
     p.add_argument("--out", default="docs/_build", help="output folder (default docs/_build)")
     p.add_argument("--source", default=None, metavar="DIR",
                    help="folder of the Markdown pages (default: docs/ of the source checkout)")

@@ -4,15 +4,67 @@ from __future__ import annotations
 
 import argparse
 import math
+from dataclasses import dataclass
 from pathlib import Path
 
 from ..sim import SAMPLE_TIME
 
-__all__ = ["add_params", "add_run_options", "seed", "duration", "integer_at_least",
-           "MAX_DURATION"]
+__all__ = ["Context", "context_from", "add_params", "params_for", "add_generated",
+           "add_model_option",
+           "add_run_options", "seed", "duration", "integer_at_least", "MAX_DURATION"]
 
 #: Longest record a command simulates [s] (a day); longer ones are refused up front.
 MAX_DURATION = 86400.0
+
+
+@dataclass(frozen=True)
+class Context:
+    """What a command's parser depends on before parsing: the generated folder in use."""
+
+    generated: str | None = None
+
+
+def context_from(argv: list[str]) -> Context:
+    """The :class:`Context` of a command line (``--generated DIR`` or ``--generated=DIR``)."""
+    for i, arg in enumerate(argv):
+        if arg == "--generated" and i + 1 < len(argv):
+            return Context(argv[i + 1])
+        if arg.startswith("--generated="):
+            return Context(arg.split("=", 1)[1])
+    return Context()
+
+
+def add_generated(parser: argparse.ArgumentParser) -> None:
+    """``--generated DIR``: a folder of generated models (``symsusp generate --generated``)."""
+    parser.add_argument("--generated", metavar="DIR", default=None,
+                        help="folder of generated models (default: the built-in generated/; "
+                             "`symsusp generate --models M --generated DIR` makes one)")
+
+
+def add_model_option(parser: argparse.ArgumentParser, context: Context, *, default=None,
+                     capability: str | None = None, positional: bool = False) -> None:
+    """``--model NAME`` (or a positional ``MODEL``) with the models of the generated folder
+    as choices, optionally only those with a capability (``linear_control``, ``uncertain``)."""
+    from ..errors import SymsuspError
+    from ..models.model import model as load_model
+    from ..models.model import model_names
+
+    try:
+        names = list(model_names(context.generated))
+    except SymsuspError:  # a bad --generated: the option itself reports it when parsed
+        names = []
+    if capability is not None:
+        names = [n for n in names if load_model(n, context.generated).capabilities.get(capability)]
+    if default is not None and default not in names:
+        default = names[0] if names else None
+    what = {None: "", "linear_control": " with linear actuators",
+            "uncertain": " with uncertain parameters"}[capability]
+    text = f"one of{what}: {', '.join(names)}" + (f" (default {default})" if default else "")
+    if positional:
+        parser.add_argument("model", choices=names, metavar="MODEL", help=text)
+    else:
+        parser.add_argument("--model", default=default, choices=names, metavar="MODEL",
+                            required=default is None, help=text)
 
 
 def add_params(parser: argparse.ArgumentParser) -> None:
@@ -20,6 +72,23 @@ def add_params(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--params", metavar="FILE", default=None,
                         help="TOML parameter file (default: thesis values; "
                              "`symsusp params` prints a complete file)")
+
+
+def params_for(args, model):
+    """The parameters of ``--params`` for ``model`` (its family's defaults without the option).
+
+    A file of another family is refused, naming both families."""
+    from ..errors import ParameterError
+    from ..models.params import load
+
+    if getattr(args, "params", None) is None:
+        return model.default_params()
+    params = load(args.params, getattr(args, "generated", None))
+    if params.family.name != model.family:
+        raise ParameterError(f"--params {args.params!r} is a {params.family.name!r} parameter "
+                             f"file; model {model.name!r} is of the family {model.family!r} "
+                             f"(`symsusp params --family {model.family}` prints its file)")
+    return params
 
 
 def seed(text: str) -> int:

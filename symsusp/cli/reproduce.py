@@ -5,11 +5,11 @@ from __future__ import annotations
 from pathlib import Path
 
 from ..log import stage
-from ..model.params import load as load_params
+from ..models.params import load as load_params
 from .options import add_params, seed
 
 
-def configure(p) -> None:
+def configure(p, context) -> None:  # noqa: ARG001 - the study is the thesis' half car
     p.description = ("Check generated/, cross-check the thesis appendix, simulate the passive "
                      "car, design and certify both H-infinity controllers, simulate all roads, "
                      "run the mu-analysis, and write report.md, report.html, figures and "

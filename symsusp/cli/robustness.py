@@ -9,21 +9,21 @@ import numpy as np
 
 from .. import files, robustness
 from ..errors import SymsuspError
-from ..model.params import load as load_params
+from ..models.model import model as symsusp_model
 from ..study import margins, plots
-from .options import add_params, integer_at_least, seed
+from .options import add_generated, add_model_option, add_params, integer_at_least, params_for, seed
 
 #: Largest frequency grid accepted (100x the default).
 MAX_POINTS = 60000
 
 
-def configure(p) -> None:
+def configure(p, context) -> None:
     p.description = ("mu analysis of a closed loop over the Table 3.1 uncertainty (and the "
                      "unmodelled actuator dynamics of eq. 3.8 for active models): certified "
                      "margin, bounds, critical frequency, tolerated deviation per parameter, "
                      "re-derived worst case, Monte-Carlo check, worst-case RMS, robust "
                      "performance. Writes the mu plot to --out.")
-    p.add_argument("--model", required=True, choices=robustness.MODELS)
+    add_model_option(p, context, capability="uncertain")
     p.add_argument("--json", action="store_true", help="print everything as JSON")
     p.add_argument("--out", metavar="DIR", default="out/robustness",
                    help="folder of the mu plot (default: out/robustness)")
@@ -37,6 +37,7 @@ def configure(p) -> None:
                    help="compute the mu lower bound at every frequency (default: only at the "
                         "peak, where the margin's certificate is; several times faster)")
     add_params(p)
+    add_generated(p)
     p.set_defaults(func=run)
 
 
@@ -48,8 +49,9 @@ def _grid(points: int) -> np.ndarray:
 
 
 def run(args) -> int:
-    params = load_params(args.params)
-    result = margins.analyze(args.model, params, omega=_grid(args.points),
+    model = symsusp_model(args.model, args.generated)
+    params = params_for(args, model)
+    result = margins.analyze(model, params, omega=_grid(args.points),
                              samples=args.samples, seed=args.seed,
                              lower=True if args.lower_everywhere else "peak")
     written = plots.mu_plot(result, Path(args.out) / f"mu_{args.model}")

@@ -3,20 +3,23 @@
 from __future__ import annotations
 
 from ..errors import SymsuspError
-from ..model import names
-from ..model.params import load as load_params
-from .options import add_params
+from ..models.model import MATRIX_BLOCKS
+from ..models.model import model as load_model
+from .options import add_generated, add_model_option, add_params, params_for
 
 
-def configure(p) -> None:
-    p.add_argument("model", choices=names.MODELS, metavar="MODEL",
-                   help=f"one of: {', '.join(names.MODELS)}")
-    p.add_argument("--matrix", default="A", choices=tuple(names.MATRIX_BLOCKS), metavar="M",
-                   help=f"one of: {', '.join(names.MATRIX_BLOCKS)} (default A)")
+def configure(p, context) -> None:
+    add_model_option(p, context, positional=True)
+    p.add_argument("--matrix", default="A", choices=tuple(MATRIX_BLOCKS), metavar="M",
+                   help=f"one of: {', '.join(MATRIX_BLOCKS)} (default A)")
     p.add_argument("--entry", metavar="ROW,COL", default=None,
-                   help="one entry: row and column by name or 0-based index, e.g. dz_b,z_wf")
+                   help="one entry: row and column by name or 0-based index, e.g. dz_b,z_wf "
+                        "(write --entry=-1,0 for a value that starts with -)")
     p.add_argument("--latex", action="store_true", help="print LaTeX instead of text")
+    p.add_argument("--models", metavar="DIR", default=None,
+                   help="the folder of the model files (needed with --generated for user models)")
     add_params(p)
+    add_generated(p)
     p.set_defaults(func=run)
 
 
@@ -37,30 +40,30 @@ def _resolve(label: str, token: str, candidates: tuple[str, ...]) -> int:
 def run(args) -> int:
     import sympy as sp
 
-    from derivations import models
+    from derivations import lagrange, registry
 
-    from ..model.plants import matrices
-
-    model = names.check_model(args.model)
-    block = names.check_matrix(args.matrix)
-    params = load_params(args.params)
-    symbolic = models.jacobians(models.build(model))[block]
-    numeric = matrices(model, params)[block]
-    rows, cols = (names.group(model, g) for g in names.MATRIX_BLOCKS[block])
-    render = sp.latex if args.latex else str
-    if args.entry is not None:
+    model = load_model(args.model, args.generated)
+    block = args.matrix
+    params = params_for(args, model)
+    rows, cols = (model.group(g) for g in MATRIX_BLOCKS[block])
+    if args.entry is not None:  # validate before the derivation
         parts = args.entry.split(",")
         if len(parts) != 2:
             raise SymsuspError(f"--entry {args.entry!r} must be ROW,COLUMN")
         i = _resolve("row", parts[0], rows)
         j = _resolve("column", parts[1], cols)
-        print(f"{model} {block}[{rows[i]}, {cols[j]}] = {render(symbolic[i, j])}")
+    symbolic = lagrange.jacobians(lagrange.derive(registry.declaration(model.name,
+                                                                       args.models)))[block]
+    numeric = model.matrices(params)[block]
+    render = sp.latex if args.latex else str
+    if args.entry is not None:
+        print(f"{model.name} {block}[{rows[i]}, {cols[j]}] = {render(symbolic[i, j])}")
         print(f"  value at the parameters: {numeric[i, j]:.10g}")
         return 0
     if args.latex:
         print(sp.latex(symbolic))
         return 0
-    print(f"{model} {block}: {len(rows)} x {len(cols)} (rows {', '.join(rows)}; "
+    print(f"{model.name} {block}: {len(rows)} x {len(cols)} (rows {', '.join(rows)}; "
           f"columns {', '.join(cols)})")
     for i, r in enumerate(rows):
         for j, c in enumerate(cols):

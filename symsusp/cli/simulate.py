@@ -12,83 +12,99 @@ import sys
 from pathlib import Path
 
 from .. import files
+from ..design.genplant import closed_loop
+from ..errors import SymsuspError
 from ..log import logger, stage
-from ..model import names
-from ..model.params import load as load_params
+from ..models.model import model as symsusp_model
 from ..sim import SAMPLE_TIME
 from ..sim.roads import ROAD_NAMES
 from ..study import evaluation as ev
+from ..study import semiactive
+from ..study import tables as tb
 from ..study.designs import default_design
-from .options import add_params, add_run_options
+from .options import add_generated, add_model_option, add_params, add_run_options, params_for
 
 DEFAULT_OUT = Path("out") / "simulate"
 
 
-def configure(p) -> None:
+def configure(p, context) -> None:
     p.description = ("Simulate the passive car or an H-infinity closed loop (default design, "
                      "Table 3.1 sensor noise) on roads; print the thesis-layout tables (one "
                      "per quantity, one row per road) and write time-series and PSD plots.")
-    p.add_argument("--model", default="passive", choices=names.MODELS, metavar="MODEL",
-                   help=f"one of: {', '.join(names.MODELS)} (default passive)")
+    add_model_option(p, context, default="passive")
     p.add_argument("--road", action="append", default=None, metavar="ROAD",
                    choices=ROAD_NAMES + ("all",),
                    help=f"one of: {', '.join(ROAD_NAMES)}, or all; may be repeated "
                         f"(default: {', '.join(ev.THESIS_ROADS)})")
+    p.add_argument("--law", action="append", default=None, metavar="LAW",
+                   choices=semiactive.LAWS,
+                   help=f"semi-active models: one of {', '.join(semiactive.LAWS)}; may be "
+                        "repeated (default: both); the run compares them with the passive "
+                        "and the full-active car (nonlinear simulation)")
     add_run_options(p, DEFAULT_OUT, ev.DURATION)
     add_params(p)
+    add_generated(p)
     p.set_defaults(func=run)
 
 
-def tables_for_model(data: dict, model: str) -> list[ev.Table]:
-    """RMS / PSD-maximum table per quantity, the comfort table and the effort rows."""
-    out = [ev.model_table(data, model, q.name) for q in ev.quantities(model)]
-    out.append(ev.model_table(data, model, "heave_acc", ("wk_rms", "vdv")))
-    out[-1].title = f"{model}: heave acceleration, ISO 2631-1 Wk weighted"
-    if model != "passive":
-        out.append(ev.model_effort_table(data, model))
+def tables_for_model(data: dict, model) -> list[tb.Table]:
+    """RMS / PSD-maximum table per quantity, the comfort tables and the effort rows."""
+    out = [tb.model_table(data, model.name, q.name) for q in ev.quantities(model)]
+    for q in ev.quantities(model):
+        if q.weighting == "Wk":
+            out.append(tb.model_table(data, model.name, q.name, ("wk_rms", "vdv")))
+            out[-1].title = f"{model.name}: {q.label}, ISO 2631-1 Wk weighted"
+    if model.actuators:
+        out.append(tb.model_effort_table(data, model.name))
     return out
 
 
 def run(args) -> int:
-    model, duration, seed = args.model, args.duration, args.seed
+    duration, seed = args.duration, args.seed
+    model = symsusp_model(args.model, args.generated)
     roads = ev.check_roads(args.road)
-    params = load_params(args.params)
+    params = params_for(args, model)
     out_dir = Path(args.out)
+    if model.capabilities.get("semi_active"):
+        return _semi_active(args, model, roads, params, out_dir)
+    if args.law:
+        raise SymsuspError(f"--law is for semi-active models; {model.name!r} has no "
+                           "commanded damper")
     design_info = None
-    with stage(f"preparing {model}"):
-        if model == "passive":
-            loop = ev.default_loop("passive", params)
+    with stage(f"preparing {model.name}"):
+        design = default_design(model, params)
+        if design is None:
+            loop = closed_loop(model, None, params)
         else:
-            design = default_design(model, params)
             loop, design_info = design.closed_loop, ev.design_summary(design)
     with stage(f"simulating {len(roads)} road(s), {duration:g} s each"):
-        results = ev.run_all({model: loop}, roads, duration=duration, seed=seed, params=params,
+        results = ev.run_all({model.name: loop}, roads, duration=duration, seed=seed,
                              on_run=lambda m, r: logger.info(f"road {r}"))
     with stage("evaluating"):
-        data = ev.evaluate(results, params=params)
+        data = ev.evaluate(results)
     tables = tables_for_model(data, model)
     figures = []
     if not args.no_plots:
         with stage(f"writing plots to {out_dir}"):
             for road in roads:
-                figures += ev_figures(results[model], model, road, out_dir)
+                figures += ev_figures(results[model.name], model.name, road, out_dir)
     if args.json:
-        doc = {"command": "simulate", "model": model, "roads": roads, "duration": duration,
+        doc = {"command": "simulate", "model": model.name, "roads": roads, "duration": duration,
                "dt": SAMPLE_TIME, "seed": seed, "noise_seed": ev.noise_seed(seed),
-               "design": design_info, "metrics": data["metrics"][model],
+               "design": design_info, "metrics": data["metrics"][model.name],
                "tables": [t.as_dict() for t in tables],
                "figures": [str(p) for p in figures]}
         sys.stdout.write(files.dumps_json(doc))
         return 0
-    noise = "no sensor noise" if model == "passive" else \
-        f"Table 3.1 sensor noise seed {ev.noise_seed(seed)}"
-    print(f"symsusp simulate: {model}, roads {', '.join(roads)}; {duration:g} s at "
+    noise = "no sensor noise" if design is None else \
+        f"sensor noise seed {ev.noise_seed(seed)}"
+    print(f"symsusp simulate: {model.name}, roads {', '.join(roads)}; {duration:g} s at "
           f"dt = {SAMPLE_TIME:g} s, road seed {seed}, {noise}")
     if design_info:
         print(f"default design: gamma = {design_info['gamma']:.4g}, controller order "
               f"{design_info['controller_order']}")
     print()
-    ev.print_tables(tables)
+    tb.print_tables(tables)
     print(f"wrote {len(figures)} figure files to {out_dir}")
     return 0
 
@@ -98,3 +114,40 @@ def ev_figures(results_by_road: dict, model: str, road: str, out_dir: Path):
     from ..study import plots
 
     return plots.road_figures({model: results_by_road[road]}, road, out_dir, f"{model}_")
+
+
+def _semi_active(args, model, roads, params, out_dir: Path) -> int:
+    """A semi-active model: each law next to the passive and the full-active car."""
+    laws = list(dict.fromkeys(args.law or semiactive.LAWS))
+    with stage(f"simulating passive, {', '.join(laws)} and full-active on {len(roads)} "
+               f"road(s), {args.duration:g} s each (nonlinear)"):
+        results = semiactive.compare(model, roads, duration=args.duration, seed=args.seed,
+                                     params=params, laws=laws)
+    with stage("evaluating"):
+        data = ev.evaluate(results)
+    shared = [q for q in tb.quantity_names(data)
+              if all(q in data["metrics"][s][roads[0]]["quantities"] for s in results)]
+    tables = [tb.table(data, q, "rms") for q in shared]
+    tables += [tb.percent_table(data, q, "rms") for q in shared]
+    figures = []
+    if not args.no_plots:
+        from ..study import plots
+
+        with stage(f"writing plots to {out_dir}"):
+            for road in roads:
+                figures += plots.road_figures({s: results[s][road] for s in results}, road,
+                                              out_dir, f"{model.name}_")
+    if args.json:
+        doc = {"command": "simulate", "model": model.name, "systems": list(results),
+               "laws": laws, "roads": roads, "duration": args.duration, "dt": SAMPLE_TIME,
+               "seed": args.seed, "noise_seed": ev.noise_seed(args.seed),
+               "metrics": data["metrics"], "tables": [t.as_dict() for t in tables],
+               "figures": [str(p) for p in figures]}
+        sys.stdout.write(files.dumps_json(doc))
+        return 0
+    print(f"symsusp simulate: {model.name} ({', '.join(laws)}) against {', '.join(results)}; "
+          f"roads {', '.join(roads)}; {args.duration:g} s, road seed {args.seed}, sensor "
+          f"noise seed {ev.noise_seed(args.seed)}; nonlinear simulation\n")
+    tb.print_tables(tables)
+    print(f"wrote {len(figures)} figure files to {out_dir}")
+    return 0

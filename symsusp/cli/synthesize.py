@@ -19,28 +19,28 @@ import sys
 from pathlib import Path
 
 from .. import files, resources
+from ..design.genplant import closed_loop
 from ..errors import SymsuspError
 from ..log import logger, stage
-from ..model.params import load as load_params
+from ..models.model import model as symsusp_model
 from ..sim import SAMPLE_TIME
 from ..study import designs as design_mod
 from ..study import evaluation as ev
+from ..study import tables as tb
 from ..study.designs import default_design
-from .options import add_params, add_run_options
+from ..study.spectra import command_spectrum_vs_lpf, singular_values
+from .options import add_generated, add_model_option, add_params, add_run_options, params_for
 
 DEFAULT_OUT = Path("out") / "synthesize"
-MODELS = ("slow-active", "full-active")
-COMPARED = ("passive", "slow-active", "full-active")
 
 
-def configure(p) -> None:
+def configure(p, context) -> None:
     p.description = ("Design the certified H-infinity controller of a model (stored weights), "
                      "simulate it with sensor noise on the smooth, rough and bump roads "
                      "against the passive car and the other active model, and print the "
                      "thesis' H-infinity result tables; write overlays, sigma-plots and the "
                      "slow-active command spectrum.")
-    p.add_argument("--model", default="slow-active", choices=MODELS, metavar="MODEL",
-                   help=f"one of: {', '.join(MODELS)} (default slow-active)")
+    add_model_option(p, context, default="slow-active", capability="linear_control")
     p.add_argument("--tune", action="store_true",
                    help="re-run the weight search for --model first (print it; --save stores it)")
     p.add_argument("--tune-variant", metavar="NAME", default=None,
@@ -52,6 +52,7 @@ def configure(p) -> None:
                         "the stored designs of a source checkout, symsusp/data/designs.json)")
     add_run_options(p, DEFAULT_OUT, ev.DURATION)
     add_params(p)
+    add_generated(p)
     p.set_defaults(func=run)
 
 
@@ -82,32 +83,58 @@ def retune(name: str, params, save: Path | None) -> dict:
     return record
 
 
-def result_tables(data: dict) -> list[ev.Table]:
+def result_tables(data: dict) -> list[tb.Table]:
     """Thesis H-infinity layout: per quantity RMS and PSD max, then changes and effort."""
+    names = tb.quantity_names(data)
+    weighted = [q for q in names if any("wk_rms" in r["quantities"].get(q, {})
+                                        for m in data["models"]
+                                        for r in data["metrics"][m].values())]
     tables = []
-    for q in ev.QUANTITY_ORDER:
-        tables += [ev.table(data, q, "rms"), ev.table(data, q, "psd_max")]
-    tables += [ev.table(data, "heave_acc", "wk_rms"), ev.table(data, "heave_acc", "vdv")]
-    for q in ev.QUANTITY_ORDER:
-        if not q.startswith("cmd_"):
-            tables += [ev.percent_table(data, q, "rms"), ev.percent_table(data, q, "psd_max")]
-    tables += [ev.percent_table(data, "heave_acc", "wk_rms"),
-               ev.percent_table(data, "heave_acc", "vdv")]
-    tables += [ev.effort_table(data, m) for m in ev.EFFORT_MEASURES]
+    for q in names:
+        tables += [tb.table(data, q, "rms"), tb.table(data, q, "psd_max")]
+    for q in weighted:
+        tables += [tb.table(data, q, "wk_rms"), tb.table(data, q, "vdv")]
+    for q in names:
+        if tb.percent_table(data, q, "rms").header[1:]:
+            tables += [tb.percent_table(data, q, "rms"), tb.percent_table(data, q, "psd_max")]
+    for q in weighted:
+        tables += [tb.percent_table(data, q, "wk_rms"), tb.percent_table(data, q, "vdv")]
+    tables += [tb.effort_table(data, m) for m in ev.EFFORT_MEASURES
+               if m != "spring_force_rms" or _has(data, m)]
     return tables
 
 
-def _figures(results, loops, spectra, out_dir: Path, params) -> list[Path]:
+def _has(data: dict, measure: str) -> bool:
+    return any(measure in row for m in data["models"] for r in data["metrics"][m].values()
+               for k, row in r["effort"].items() if k != "cmd_unit")
+
+
+def _figures(results, loops, spectra, out_dir: Path) -> list[Path]:
     from ..study import plots
 
     written = []
-    for road in ev.THESIS_ROADS:
+    roads = next(iter(results.values())).keys()
+    for road in roads:
         written += plots.road_figures({m: results[m][road] for m in results}, road, out_dir)
-    sigmas = {m: ev.singular_values(loop) for m, loop in loops.items()}
-    written += plots.sigma_plot(sigmas, out_dir / "sigma")
+    sigmas = {m: singular_values(loop) for m, loop in loops.items()}
+    written += plots.sigma_plot(sigmas, out_dir / "sigma",
+                                models={m: loop.model for m, loop in loops.items()})
     for road, spec in spectra.items():
         written += plots.command_spectrum(spec, out_dir / f"command_spectrum_{road}", road)
     return written
+
+
+def compared_models(model) -> list:
+    """The designed model, the passive reference of its family and every other model of the
+    family with a stored design of its own (the thesis: passive, slow- and full-active)."""
+    stored = design_mod.load_designs()
+    family = model.default_params().family
+    others = [m for m in family.models if m.has_linear_control and m.name != model.name
+              and stored.get(m.name, {}).get("record", {}).get("model", m.name) == m.name
+              and m.name in stored]
+    ref = design_mod.reference(model)
+    ordered = [ref] + [m for m in family.models if m is model or m in others]
+    return list(dict.fromkeys(ordered))
 
 
 def _print_design(info: dict, main: bool) -> None:
@@ -123,67 +150,74 @@ def _print_design(info: dict, main: bool) -> None:
     print(f"  synthesis time           {info['synthesis_time_s']:.3f} s "
           f"({info['iterations']} bisection steps)")
     w = info["weights"]
-    print(f"  weights                  heave {w['heave']:g}, pitch {w['pitch']:g}, tyre "
-          f"{w['tyre']:.4g}, travel {w['travel']:.4g}, effort {w['effort']:.4g}")
+    print(f"  weights                  heave {w['heave']:g}, pitch {w['pitch']:g}, roll "
+          f"{w['roll']:g}, tyre {w['tyre']:.4g}, travel {w['travel']:.4g}, effort "
+          f"{w['effort']:.4g}")
 
 
 def run(args) -> int:
-    model, duration, seed = args.model, args.duration, args.seed
-    params = load_params(args.params)
+    duration, seed = args.duration, args.seed
+    model = symsusp_model(args.model, args.generated)
+    params = params_for(args, model)
     out_dir = Path(args.out)
     if args.save is not None and not (args.tune or args.tune_variant):
         raise SymsuspError("--save stores a tuned record; give it with --tune or --tune-variant")
     save = None if args.save is None else _designs_target(args.save)
-    tuned = retune(model, params, save) if args.tune else None
+    tuned = retune(model.name, params, save) if args.tune else None
     if args.tune_variant is not None:
         retune(args.tune_variant, params, save)
-    designs = {}
-    for m in MODELS:
-        with stage(f"synthesizing {m}"):
-            designs[m] = default_design(m, params)
-    loops = {"passive": ev.default_loop("passive", params),
-             **{m: d.closed_loop for m, d in designs.items()}}
+    compared = compared_models(model)
+    designs, loops = {}, {}
+    for m in compared:
+        with stage(f"synthesizing {m.name}" if m.has_linear_control else f"preparing {m.name}"):
+            d = default_design(m, params)
+        if d is not None:
+            designs[m.name] = d
+        loops[m.name] = closed_loop(m, None, params) if d is None else d.closed_loop
     roads = list(ev.THESIS_ROADS)
-    with stage(f"simulating {len(loops)} models x {len(roads)} roads, "
-                        f"{duration:g} s each"):
-        results = ev.run_all(loops, roads, duration=duration, seed=seed, params=params,
+    with stage(f"simulating {len(loops)} models x {len(roads)} roads, {duration:g} s each"):
+        results = ev.run_all(loops, roads, duration=duration, seed=seed,
                              on_run=lambda m, r: logger.info(f"{m}, {r}"))
     with stage("evaluating"):
-        data = ev.evaluate(results, params=params)
-        spectra = {r: ev.command_spectrum_vs_lpf(results["slow-active"][r], params)
-                   for r in roads}
+        data = ev.evaluate(results, reference=compared[0].name)
+        low_pass = [m for m in compared if any(a.dynamics == "low-pass" for a in m.actuators)]
+        spectra = {r: command_spectrum_vs_lpf(results[low_pass[0].name][r]) for r in roads} \
+            if low_pass else {}
     tables = result_tables(data)
     figures = []
     if not args.no_plots:
         with stage(f"writing plots to {out_dir}"):
-            figures = _figures(results, loops, spectra, out_dir, params)
+            figures = _figures(results, loops, spectra, out_dir)
     info = {m: ev.design_summary(d) for m, d in designs.items()}
     fractions = {r: s["fraction_above_cutoff"] for r, s in spectra.items()}
     passed = {r: s["fraction_passed"] for r, s in spectra.items()}
     if args.json:
-        doc = {"command": "synthesize", "model": model, "design": info[model],
+        doc = {"command": "synthesize", "model": model.name, "design": info[model.name],
                "designs": info, "roads": roads, "duration": duration, "dt": SAMPLE_TIME,
                "seed": seed, "noise_seed": ev.noise_seed(seed), "tuned": tuned is not None,
                "metrics": data["metrics"],
-               "slow_active_command": {"cutoff_hz": spectra[roads[0]]["cutoff_hz"],
-                                       "fraction_above_cutoff": fractions,
-                                       "fraction_passed_by_lpf": passed},
+               "slow_active_command": ({"cutoff_hz": spectra[roads[0]]["cutoff_hz"],
+                                        "fraction_above_cutoff": fractions,
+                                        "fraction_passed_by_lpf": passed} if spectra else None),
                "tables": [t.as_dict() for t in tables],
                "figures": [str(p) for p in figures]}
         sys.stdout.write(files.dumps_json(doc))
         return 0
-    _print_design(info[model], True)
-    for m in MODELS:
-        if m != model:
-            _print_design(info[m], False)
-    print(f"\nclosed loops with Table 3.1 sensor noise; roads {', '.join(roads)}; {duration:g} s "
+    _print_design(info[model.name], True)
+    for m, d in info.items():
+        if m != model.name:
+            _print_design(d, False)
+    print(f"\nclosed loops with sensor noise; roads {', '.join(roads)}; {duration:g} s "
           f"at dt = {SAMPLE_TIME:g} s; road seed {seed}, noise seed {ev.noise_seed(seed)}\n")
-    ev.print_tables(tables)
-    cutoff = spectra[roads[0]]["cutoff_hz"]["f"]
-    print(f"slow-active command power above the actuator LPF bandwidth ({cutoff:.2f} Hz):")
-    for r in roads:
-        print(f"  {r:7s} front {100 * fractions[r]['f']:5.1f} %, rear "
-              f"{100 * fractions[r]['r']:5.1f} %   (power passed by the LPF: front "
-              f"{100 * passed[r]['f']:.1f} %, rear {100 * passed[r]['r']:.1f} %)")
+    tb.print_tables(tables)
+    if spectra:
+        first = next(iter(spectra[roads[0]]["cutoff_hz"]))
+        cutoff = spectra[roads[0]]["cutoff_hz"][first]
+        print(f"{low_pass[0].name} command power above the actuator LPF bandwidth "
+              f"({cutoff:.2f} Hz):")
+        for r in roads:
+            parts = ", ".join(f"{a} {100 * fractions[r][a]:5.1f} %" for a in fractions[r])
+            kept = ", ".join(f"{a} {100 * passed[r][a]:.1f} %" for a in passed[r])
+            print(f"  {r:7s} {parts}   (power passed by the LPF: {kept})")
     print(f"\nwrote {len(figures)} figure files to {out_dir}")
     return 0

@@ -1,33 +1,40 @@
-"""Generalized plants for H-infinity synthesis, and the closed loops they lead to.
+"""Generalized plants for H-infinity synthesis, and the one closed loop they lead to.
 
 A :class:`WeightSpec` names the weight gains of thesis section 3.5; :func:`generalized_plant`
-assembles, from a derived plant (``slow-active``, ``full-active`` or ``full-active-ideal``),
+assembles, from any model with actuators that have linear authority, a
+:class:`GeneralizedPlant` (a named :class:`control.StateSpace` that carries ``nmeas`` and
+``ncon``):
 
-* inputs ``w``: unit-intensity road noise (``xi_f, xi_r`` or, with the Padé road, ``xi``),
-  unit sensor noises ``n_y_*`` (scaled by the Table 3.1 levels), then ``u = (u_f, u_r)``;
-* outputs ``z``: the weighted performance outputs of eq. (2.25a) ``e_tyre_f, ...,
-  e_cmd_r``, then ``y``: the noisy measurements of eq. (2.25b) ``y_heave_acc, ...``.
+* inputs ``w``: unit-intensity road noise per track (``xi_<track>``; with the Padé road one
+  per lane), unit sensor noises ``n_y_*`` (scaled by the declared noise levels), then the
+  controls ``u``;
+* outputs ``z``: the weighted performance outputs ``e_<output>``, each weighted by its
+  *role* -- comfort (the ISO 2631 fit, gain per axis), road holding (3.13), travel (3.15),
+  effort (3.14) -- then ``y``: the noisy measurements.
 
-So ``K`` (from the last 7 outputs to the last 2 inputs) is what
+So ``K`` (from the last ``nmeas`` outputs to the last ``ncon`` inputs) is what
 :func:`symsusp.hinf.synthesize` designs, and :func:`closed_loop` wires it to the physical
-plant for simulation.
+plant: a :class:`ClosedLoop`, the one meaning of "closed loop" in symsusp (road and
+sensor-noise inputs, every physical output).
 
 Road models (``WeightSpec.road``)
 ---------------------------------
 ``'independent'``
-    front and rear road heights are independent shaped noises with the same spectrum
-    (ignores that the rear wheel follows the front; the usual, conservative choice).
+    every track is an independent shaped noise with the same spectrum (ignores that the
+    rear wheel follows the front; the usual, conservative choice).
 ``'pade'``
-    one shaped noise drives the front; the rear sees it delayed by ``t_d = (l_f + l_r)/V``
-    through a Padé approximation of order ``pade_order`` (``control.pade``): the controller
-    may then use preview of the rear input from the front wheel's response.
+    one shaped noise per lane drives its first track; a track ``d`` metres behind sees it
+    delayed by ``d / V`` through a Padé approximation of order ``pade_order``
+    (``control.pade``): the controller may then use preview.
 
 Examples
 --------
+>>> import symsusp
 >>> from symsusp.design.genplant import WeightSpec, generalized_plant
->>> P = generalized_plant("full-active", WeightSpec.thesis_like("full-active"))
->>> P.output_labels[-7:][:2], P.input_labels[-2:]
-(['y_heave_acc', 'y_pitch_acc'], ['u_f', 'u_r'])
+>>> car = symsusp.model("full-active")
+>>> P = generalized_plant(car, WeightSpec.thesis_like(car))
+>>> P.output_labels[-7:][:2], P.input_labels[-2:], (P.nmeas, P.ncon)
+(['y_heave_acc', 'y_pitch_acc'], ['u_f', 'u_r'], (7, 2))
 """
 
 from __future__ import annotations
@@ -38,24 +45,25 @@ from dataclasses import asdict, dataclass
 import control
 import numpy as np
 
-from ..errors import SymsuspError
-from ..model import names
-from ..model.params import VehicleParams
-from ..model.plants import plant
+from ..errors import ModelError, SymsuspError
+from ..models.model import Model, as_model
+from ..models.params import Parameters
 from ..sim import roads
 from . import weights
 
-ACTIVE_MODELS = ("slow-active", "full-active", "full-active-ideal")
+__all__ = ["WeightSpec", "GeneralizedPlant", "ClosedLoop", "generalized_plant", "closed_loop",
+           "road_input", "performance_weights", "noise_inputs", "sizes", "closed_loop_poles"]
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, kw_only=True)
 class WeightSpec:
     """Gains of the thesis' weighting filters (section 3.5) and the road model.
 
     Attributes
     ----------
-    heave, pitch : float
-        ``w_zs`` of the ISO 2631 fit (3.12) on heave and pitch acceleration.
+    heave, pitch, roll : float
+        ``w_zs`` of the ISO 2631 fit (3.12) on the comfort outputs of each axis (default 1;
+        the weights scale together, so one comfort gain can stay fixed).
     tyre : float
         ``w_zt`` of the tyre-compression weight (3.13), front and rear.
     travel : float
@@ -73,11 +81,12 @@ class WeightSpec:
         the thesis' ratio 200/30 above it.
     """
 
-    heave: float
-    pitch: float
     tyre: float
     travel: float
     effort: float
+    heave: float = 1.0
+    pitch: float = 1.0
+    roll: float = 1.0
     iso_order: int = 2
     road: str = "independent"
     pade_order: int = 2
@@ -85,7 +94,7 @@ class WeightSpec:
     effort_corner_hz: float = weights.EFFORT_CORNER_HZ
 
     def __post_init__(self):
-        for key in ("heave", "pitch", "tyre", "travel", "effort"):
+        for key in ("heave", "pitch", "roll", "tyre", "travel", "effort"):
             value = getattr(self, key)
             if isinstance(value, bool) or not isinstance(value, (int, float)) \
                     or not math.isfinite(value) or value < 0:
@@ -121,18 +130,63 @@ class WeightSpec:
         return cls(**data)
 
     @classmethod
-    def thesis_like(cls, model: str) -> "WeightSpec":
-        """A starting point: unit comfort weights, tyre/travel scaled to mm, effort to units."""
-        effort = 1.0 if model == "slow-active" else 1e-3
-        return cls(heave=1.0, pitch=1.0, tyre=100.0, travel=10.0, effort=effort * 10.0)
+    def thesis_like(cls, model) -> "WeightSpec":
+        """A starting point: unit comfort weights, tyre/travel scaled to mm, the effort to the
+        unit of the model's commands (m: 10, N: 0.01)."""
+        units = {a.unit for a in as_model(model).actuators}
+        effort = 1.0 if units == {"m"} else 1e-3
+        return cls(tyre=100.0, travel=10.0, effort=effort * 10.0)
 
 
-def _check_active(model: str) -> str:
-    names.check_model(model)
-    if model not in ACTIVE_MODELS:
-        raise SymsuspError(f"model {model!r} has no actuator to control; choose one of "
-                           f"{', '.join(ACTIVE_MODELS)}")
+class GeneralizedPlant(control.StateSpace):
+    """A generalized plant: a named :class:`control.StateSpace` that also carries ``nmeas``,
+    ``ncon``, the ``model``, the weights ``spec`` and the ``parameters`` it was built from
+    (not ``params``: python-control keeps its own ``params`` dict on every system)."""
+
+    def __init__(self, system, *, nmeas: int, ncon: int, model: Model, spec: WeightSpec,
+                 params: Parameters):
+        super().__init__(system)
+        self.nmeas, self.ncon = int(nmeas), int(ncon)
+        self.model, self.spec, self.parameters = model, spec, params
+
+
+class ClosedLoop(control.StateSpace):
+    """The physical closed loop of a model (with a controller ``K``, or the passive plant).
+
+    Inputs: the road tracks, then (with ``K``) the additive measurement noises
+    ``noise_y_*`` [signal units]; outputs: every output of the model's plant (``z``, the clean
+    ``y``, monitor).  It carries the ``model``, ``K`` (or None) and ``parameters``.
+    """
+
+    def __init__(self, system, *, model: Model, K, params: Parameters):
+        super().__init__(system)
+        self.model, self.K, self.parameters = model, K, params
+
+    @property
+    def noise_inputs(self) -> list[str]:
+        """The sensor-noise inputs (``noise_y_*``), empty for an open-loop plant."""
+        return [n for n in self.input_labels if n.startswith("noise_")]
+
+
+def _check_active(model: Model) -> Model:
+    if not model.has_linear_control:
+        why = ("it has no actuator" if not model.controls else
+               "its actuators have no linear authority at the equilibrium (B2 = 0: a "
+               "commanded damper), so H-infinity synthesis does not apply; use a semi-active "
+               "control law (symsusp.sim.laws)")
+        raise ModelError(f"model {model.name!r} cannot have an H-infinity controller: {why}")
     return model
+
+
+def _params(model: Model, params: Parameters | None) -> Parameters:
+    params = model.default_params() if params is None else params
+    if not isinstance(params, Parameters):
+        raise SymsuspError(f"params is a {type(params).__name__}; give symsusp Parameters "
+                           "(e.g. symsusp.VehicleParams(M_b=1100) or model.default_params())")
+    if params.family.name != model.family:
+        raise SymsuspError(f"params are of the family {params.family.name!r}; model "
+                           f"{model.name!r} is of {model.family!r}")
+    return params
 
 
 def _renamed(sys: control.StateSpace, outputs=None, inputs=None, name=None):
@@ -141,119 +195,147 @@ def _renamed(sys: control.StateSpace, outputs=None, inputs=None, name=None):
                       states=sys.state_labels if sys.nstates else None, name=name or sys.name)
 
 
-def road_input(spec: WeightSpec, params: VehicleParams) -> control.StateSpace:
-    """Shaped road: unit-intensity noise -> ``h_f, h_r`` for the chosen road model."""
+def _lanes(model: Model, delays: dict[str, float]) -> dict[str, list[str]]:
+    """Tracks per lane, the first (least delayed) first."""
+    out: dict[str, list[str]] = {}
+    for track in sorted(model.disturbances, key=lambda n: (model.tracks[n], delays[n])):
+        out.setdefault(model.tracks[track], []).append(track)
+    return {lane: out[lane] for lane in dict.fromkeys(model.tracks[n] for n in model.disturbances)}
+
+
+def road_input(spec: WeightSpec, model, params: Parameters | None = None) -> control.StateSpace:
+    """Shaped road: unit-intensity noise -> the model's road tracks, per ``spec.road``."""
+    model = as_model(model)
+    params = _params(model, params)
     base = roads.shaping_filter(spec.design_road)
     if spec.road == "independent":
-        front = control.ss(base.A, base.B, base.C, base.D, inputs=["xi_f"], outputs=["h_f"],
-                           states=["road_f.h"], name="road_f")
-        rear = control.ss(base.A, base.B, base.C, base.D, inputs=["xi_r"], outputs=["h_r"],
-                          states=["road_r.h"], name="road_r")
-        return weights.diag(front, rear, name="road")
+        parts = [control.ss(base.A, base.B, base.C, base.D, inputs=[f"xi_{t}"], outputs=[t],
+                            states=[f"road_{t}.h"], name=f"road_{t}") for t in model.disturbances]
+        return weights.diag(*parts, name="road")
     speed = roads.default_speed(spec.design_road)
-    delay = (params.l_f + params.l_r) / speed
-    num, den = control.pade(delay, spec.pade_order)
-    pade = control.ss(control.tf(num, den))
-    front = control.ss(base.A, base.B, base.C, base.D, inputs=["xi"], outputs=["h_f"],
-                       states=["road.h"], name="road_f")
-    delayed = control.ss(pade.A, pade.B, pade.C, pade.D, inputs=["h_f"], outputs=["h_r"],
-                         states=[f"pade.x{i}" for i in range(pade.nstates)], name="pade")
-    return control.interconnect([front, delayed], inplist=["xi"], outlist=["h_f", "h_r"],
-                                inputs=["xi"], outputs=["h_f", "h_r"], name="road")
+    delays = model.track_delays(params)
+    systems, inputs = [], []
+    for _lane, tracks in _lanes(model, delays).items():
+        first = tracks[0]
+        inputs.append(f"xi_{first}")
+        systems.append(control.ss(base.A, base.B, base.C, base.D, inputs=[f"xi_{first}"],
+                                  outputs=[first], states=[f"road_{first}.h"],
+                                  name=f"road_{first}"))
+        for track in tracks[1:]:
+            num, den = control.pade((delays[track] - delays[first]) / speed, spec.pade_order)
+            pade = control.ss(control.tf(num, den))
+            systems.append(control.ss(pade.A, pade.B, pade.C, pade.D, inputs=[first],
+                                      outputs=[track],
+                                      states=[f"pade_{track}.x{i}" for i in range(pade.nstates)],
+                                      name=f"pade_{track}"))
+    return control.interconnect(systems, inplist=inputs, outlist=list(model.disturbances),
+                                inputs=inputs, outputs=list(model.disturbances), name="road")
 
 
-def performance_weights(model: str, spec: WeightSpec) -> control.StateSpace:
-    """Diagonal weights on ``z`` (eq. 2.25a), outputs named ``e_<z>``."""
+def performance_weights(model, spec: WeightSpec) -> control.StateSpace:
+    """Diagonal weights on the performance outputs by their role, outputs named ``e_<z>``."""
+    model = as_model(model)
     iso = weights.iso2631_second if spec.iso_order == 2 else weights.iso2631_fifth
-    parts = [
-        weights.tyre(spec.tyre, ["tyre_f", "tyre_r"]),
-        iso(spec.heave, "heave_acc"),
-        iso(spec.pitch, "pitch_acc"),
-        weights.travel(spec.travel, ["travel_f", "travel_r"]),
-        weights.effort(spec.effort, ["cmd_f", "cmd_r"], corner_hz=spec.effort_corner_hz,
-                       rolloff_hz=spec.effort_rolloff_hz),
-    ]
-    W = weights.diag(*parts, name="W_perf")
-    order = [f"e_{n}" for n in names.performance(model)]
-    if W.output_labels != order:  # the stacking above follows eq. (2.25a)
-        raise AssertionError(f"weight order {W.output_labels} != {order}")
-    return W
+    parts = []
+    for name in model.performance:
+        sig = model.signal(name)
+        if sig.role == "comfort":
+            parts.append(iso(getattr(spec, sig.comfort), name))
+        elif sig.role == "road-holding":
+            parts.append(weights.tyre(spec.tyre, name))
+        elif sig.role == "travel":
+            parts.append(weights.travel(spec.travel, name))
+        elif sig.role == "effort":
+            parts.append(weights.effort(spec.effort, name, corner_hz=spec.effort_corner_hz,
+                                        rolloff_hz=spec.effort_rolloff_hz))
+        else:
+            raise ModelError(f"performance output {name!r} of {model.name!r} has role "
+                             f"{sig.role!r}, which no design weight covers")
+    return weights.diag(*parts, name="W_perf")
 
 
-def generalized_plant(model: str, spec: WeightSpec, params: VehicleParams | None = None
-                      ) -> control.StateSpace:
-    """The generalized plant ``P`` of ``model`` with weights ``spec`` (see module docs)."""
-    _check_active(model)
-    params = VehicleParams() if params is None else params
-    G = plant(model, params, monitor=False)
-    clean = [f"clean_{n}" for n in names.measured(model)]
-    G = _renamed(G, outputs=list(names.performance(model)) + clean)
-    road = road_input(spec, params)
-    noise = weights.noise(params, names.measured(model))
+def generalized_plant(model, spec: WeightSpec, params: Parameters | None = None
+                      ) -> GeneralizedPlant:
+    """The generalized plant of ``model`` with weights ``spec`` (see module docs)."""
+    model = _check_active(as_model(model))
+    params = _params(model, params)
+    G = model.plant(params, monitor=False)
+    measured = list(model.measured)
+    clean = [f"clean_{n}" for n in measured]
+    G = _renamed(G, outputs=list(model.performance) + clean)
+    road = road_input(spec, model, params)
+    noise = weights.noise(params, measured)
     W = performance_weights(model, spec)
     sums = [control.summing_junction(inputs=[c, f"noise_{m}"], output=m, name=f"sum_{m}")
-            for c, m in zip(clean, names.measured(model))]
+            for c, m in zip(clean, measured)]
     w_in = road.input_labels + noise.input_labels
-    inputs = w_in + list(names.controls(model))
-    outputs = W.output_labels + list(names.measured(model))
+    inputs = w_in + list(model.controls)
+    outputs = W.output_labels + measured
     P = control.interconnect([road, G, noise, W, *sums], inplist=inputs, outlist=outputs,
-                             name=f"P_{model}")
+                             name=f"P_{model.name}")
     P = control.ss(P.A, P.B, P.C, P.D, inputs=inputs, outputs=outputs, states=P.state_labels,
-                   name=f"P_{model}")
-    return P
+                   name=f"P_{model.name}")
+    return GeneralizedPlant(P, nmeas=len(measured), ncon=len(model.controls), model=model,
+                            spec=spec, params=params)
 
 
-def noise_inputs(model: str, params: VehicleParams) -> dict[str, float]:
-    """Per-sample RMS of the sensor-noise inputs ``noise_y_*`` of the closed loop (Table 3.1)."""
-    return {f"noise_{m}": params.noise[m] for m in names.measured(model)}
+def noise_inputs(model, params: Parameters | None = None) -> dict[str, float]:
+    """Per-sample RMS of the sensor-noise inputs ``noise_y_*`` of the closed loop."""
+    model = as_model(model)
+    params = _params(model, params)
+    return {f"noise_{m}": params.noise[m] for m in model.measured}
 
 
-def sizes(model: str) -> tuple[int, int]:
+def sizes(model) -> tuple[int, int]:
     """``(nmeas, ncon)`` of the generalized plant of ``model``."""
-    return len(names.measured(model)), len(names.controls(model))
+    model = as_model(model)
+    return len(model.measured), len(model.controls)
 
 
-def closed_loop(model: str, K: control.StateSpace | None, params: VehicleParams | None = None
-                ) -> control.StateSpace:
-    """The physical closed loop for simulation.
+def closed_loop(model, K: control.StateSpace | None = None, params: Parameters | None = None
+                ) -> ClosedLoop:
+    """The physical closed loop of ``model`` with controller ``K`` (see :class:`ClosedLoop`).
 
-    Inputs: ``h_f, h_r`` then the additive measurement noises ``noise_y_*`` [signal
-    units]; outputs: every output of ``symsusp.plant(model)`` (``z``, ``y`` clean,
-    monitor) and, for active models, the commands are the ``cmd_*`` outputs.  With
-    ``model == 'passive'`` (``K`` must be ``None``) the noise inputs are absent.
+    ``K`` maps the measurements (the model's ``y_*``) to its controls; without ``K`` the
+    loop is the open-loop plant (the passive car, or an active model at zero command).
     """
-    params = VehicleParams() if params is None else params
-    G = plant(model, params)
-    if model == "passive":
-        if K is not None:
-            raise SymsuspError("the passive car takes no controller; pass K=None")
-        return G
-    _check_active(model)
+    model = as_model(model)
+    params = _params(model, params)
+    G = model.plant(params)
     if K is None:
-        raise SymsuspError(f"model {model!r} needs a controller K")
-    expected = (len(names.controls(model)), len(names.measured(model)))
+        return ClosedLoop(G, model=model, K=None, params=params)
+    _check_active(model)
+    if not isinstance(K, control.StateSpace):
+        raise SymsuspError(f"K is a {type(K).__name__}; give the controller as a "
+                           "control.StateSpace")
+    measured, controls = list(model.measured), list(model.controls)
+    expected = (len(controls), len(measured))
     if (K.noutputs, K.ninputs) != expected:
         raise SymsuspError(f"controller K has {K.ninputs} inputs and {K.noutputs} outputs; "
-                           f"{model!r} needs {expected[1]} inputs (the measurements "
-                           f"{', '.join(names.measured(model))}) and {expected[0]} outputs")
-    measured = list(names.measured(model))
-    if list(K.input_labels) != measured or list(K.output_labels) != list(names.controls(model)):
-        K = control.ss(K.A, K.B, K.C, K.D, inputs=measured, outputs=list(names.controls(model)),
+                           f"{model.name!r} needs {expected[1]} inputs (the measurements "
+                           f"{', '.join(measured)}) and {expected[0]} outputs "
+                           f"({', '.join(controls)})")
+    if not K.isctime(strict=True) and not (K.nstates == 0 and K.dt is None):
+        raise SymsuspError(f"K has dt = {K.dt!r}; the closed loop needs a continuous "
+                           "controller (simulate a discrete one with symsusp.sim)")
+    if list(K.input_labels) != measured or list(K.output_labels) != controls:
+        K = control.ss(K.A, K.B, K.C, K.D, inputs=measured, outputs=controls,
                        states=[f"K.x{i}" for i in range(K.nstates)] or None, name="K")
     clean = [f"clean_{n}" for n in measured]
     outs = list(G.output_labels)
     G2 = _renamed(G, outputs=[f"clean_{n}" if n in measured else n for n in outs])
     sums = [control.summing_junction(inputs=[c, f"noise_{m}"], output=m, name=f"sum_{m}")
             for c, m in zip(clean, measured)]
-    inputs = list(names.disturbances(model)) + [f"noise_{m}" for m in measured]
+    inputs = list(model.disturbances) + [f"noise_{m}" for m in measured]
     # the measured outputs of the closed loop are the clean (noise-free) plant outputs
     outlist = [f"clean_{n}" if n in measured else n for n in outs]
     CL = control.interconnect([G2, K, *sums], inplist=inputs, outlist=outlist,
-                              inputs=inputs, outputs=outs, name=f"CL_{model}")
-    return control.ss(CL.A, CL.B, CL.C, CL.D, inputs=inputs, outputs=outs,
-                      states=CL.state_labels, name=f"CL_{model}")
+                              inputs=inputs, outputs=outs, name=f"CL_{model.name}")
+    system = control.ss(CL.A, CL.B, CL.C, CL.D, inputs=inputs, outputs=outs,
+                        states=CL.state_labels, name=f"CL_{model.name}")
+    return ClosedLoop(system, model=model, K=K, params=params)
 
 
-def closed_loop_poles(model: str, K, params: VehicleParams | None = None) -> np.ndarray:
+def closed_loop_poles(model, K, params: Parameters | None = None) -> np.ndarray:
     """Eigenvalues of the physical closed loop."""
     return np.linalg.eigvals(closed_loop(model, K, params).A)

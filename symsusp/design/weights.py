@@ -42,8 +42,7 @@ import numpy as np
 import scipy.linalg
 
 from ..errors import SymsuspError
-from ..model import names
-from ..model.params import VehicleParams
+from ..models.params import Parameters, VehicleParams
 from ..sim.metrics import ISO2631_2_DEN, ISO2631_2_NUM, ISO2631_5_DEN, ISO2631_5_NUM
 
 TWO_PI = 2.0 * math.pi
@@ -101,7 +100,7 @@ NOTES: tuple[str, ...] = (
     "above 30 Hz'.",
     "Table 3.1: noise levels are printed as '+-x RMS'; an RMS is non-negative, so x is "
     "taken as the RMS. The table has no pitch-rate sensor although eq. (2.25b) measures "
-    "it; its level comes from VehicleParams().noise.",
+    "it; its level is declared with the measurement (derivations/models/half_car.py).",
 )
 
 
@@ -306,12 +305,12 @@ def unmodelled(gain: float | Sequence[float] = 1.0,
     return _weight(num, den, gain, signals, outputs, "d_")
 
 
-def noise(params: VehicleParams | None = None,
-          signals: str | Sequence[str] = names.MEASURED, outputs=None
-          ) -> control.StateSpace:
+def noise(params: Parameters | None = None, signals: str | Sequence[str] | None = None,
+          outputs=None) -> control.StateSpace:
     """Sensor-noise weights (Table 3.1): static gains = noise RMS per measurement.
 
-    Input ``'n_<y>'`` (unit-intensity white noise), output ``'noise_<y>'``.
+    Input ``'n_<y>'`` (unit-intensity white noise), output ``'noise_<y>'``; ``signals``
+    defaults to every measurement of ``params``' family.
 
     Examples
     --------
@@ -320,7 +319,7 @@ def noise(params: VehicleParams | None = None,
     ('n_y_heave_acc', 'noise_y_heave_acc', 0.024)
     """
     params = VehicleParams() if params is None else params
-    ins = _as_names(signals, "signals")
+    ins = _as_names(list(params.noise) if signals is None else signals, "signals")
     unknown = [s for s in ins if s not in params.noise]
     if unknown:
         raise SymsuspError(

@@ -38,7 +38,6 @@ import numpy as np
 import scipy.linalg
 
 from ..errors import SymsuspError
-from ..model import names
 
 #: Longest stretch of samples processed at once (outer chunk).
 MAX_CHUNK = 2**12
@@ -108,13 +107,21 @@ class SimulationResult(Mapping):
         State name -> array, if states were requested (else empty).
     x_final : ndarray
         State after the last sample (for continuing a run).
+    dt : float
+        Sampling time [s].
+    meta : dict
+        What the run was (model, road, seed, ...), set by the caller that made it.
     """
 
-    def __init__(self, t, outputs, states=None, x_final=None):
+    def __init__(self, t, outputs, states=None, x_final=None, dt=None, meta=None):
         self.t = t
         self.outputs = outputs
         self.states = states or {}
         self.x_final = x_final
+        if dt is None and t is not None and len(t) > 1:
+            dt = float(t[1] - t[0])
+        self.dt = dt
+        self.meta = dict(meta or {})
 
     def __getitem__(self, name):
         if name in self.outputs:
@@ -549,217 +556,4 @@ def simulate_batch(systems, inputs, dt: float, x0=None, *, reduce: str | None = 
         return BatchStatistics({o: rms[:, i] for i, o in enumerate(labels_out)}, peaks, N)
     out = {o: Y[:, i] for i, o in enumerate(labels_out)}
     st = {x: Y[:, p + i] for i, x in enumerate(labels_x)} if states else {}
-    return SimulationResult(np.arange(N) * dt, out, st, xN)
-
-
-# ----------------------------------------------------------------------------- sensor noise
-def sensor_noise(names_, n_samples: int, dt: float, params=None, seed: int = 0):
-    """Seeded white sensor noise with the Table 3.1 RMS levels (``params.noise``).
-
-    Each sample is independent with standard deviation ``params.noise[name]`` (the RMS
-    per sample, held over ``dt``); as continuous white noise its two-sided intensity is
-    ``rms^2 dt``.
-
-    Parameters
-    ----------
-    names_ : iterable of str
-        Measured outputs (:data:`symsusp.model.names.MEASURED`).
-    n_samples : int
-    dt : float
-    params : VehicleParams, optional
-    seed : int
-
-    Returns
-    -------
-    dict name -> (n_samples,) array
-
-    Examples
-    --------
-    >>> n = sensor_noise(["y_travel_f"], 100000, 0.0025, seed=1)
-    >>> round(float(n["y_travel_f"].std()), 4)
-    0.002
-    """
-    from ..model.params import VehicleParams
-
-    _check_dt(dt)
-    params = VehicleParams() if params is None else params
-    if isinstance(n_samples, bool) or not isinstance(n_samples, (int, np.integer)) \
-            or n_samples < 1:
-        raise SymsuspError(f"n_samples = {n_samples!r} is not allowed; it must be an integer >= 1")
-    names_ = list(names_)
-    for name in names_:
-        if name not in names.MEASURED:
-            raise SymsuspError(f"no sensor noise for {name!r}; measured outputs: "
-                               f"{', '.join(names.MEASURED)}")
-    rng = np.random.default_rng(seed)
-    draws = rng.standard_normal((len(names.MEASURED), n_samples))  # fixed order: reproducible
-    return {name: params.noise[name] * draws[names.MEASURED.index(name)] for name in names_}
-
-
-# ----------------------------------------------------------------------------- Lyapunov statistics
-def _road_inputs(sys):
-    labels = list(sys.input_labels)
-    missing = [h for h in names.DISTURBANCES if h not in labels]
-    if missing:
-        raise SymsuspError(f"system has no input(s) {', '.join(missing)}; its inputs are "
-                           f"{', '.join(labels)}")
-    return [labels.index(h) for h in names.DISTURBANCES]
-
-
-def _continuous_road_generator(f, delay, method, pade_order):
-    """(Ag, Bg, Cg) with outputs (h_f, h_r) driven by unit-intensity white noise."""
-    import control
-
-    if method == "independent":
-        Ag = np.diag([-f.a, -f.a])
-        Bg = np.diag([f.b, f.b])
-        return Ag, Bg, np.eye(2)
-    if method != "pade":
-        raise SymsuspError(f"delay = {method!r} is not allowed in continuous time; "
-                           "use 'pade' or 'independent' ('exact' needs dt)")
-    num, den = control.pade(delay, pade_order)
-    P = control.tf2ss(control.tf(num, den))
-    npd = P.nstates
-    Ag = np.zeros((1 + npd, 1 + npd))
-    Ag[0, 0] = -f.a
-    Ag[1:, 0] = P.B[:, 0]
-    Ag[1:, 1:] = P.A
-    Bg = np.zeros((1 + npd, 1))
-    Bg[0, 0] = f.b
-    Cg = np.zeros((2, 1 + npd))
-    Cg[0, 0] = 1.0
-    Cg[1, 0] = P.D[0, 0]
-    Cg[1, 1:] = P.C[0]
-    return Ag, Bg, Cg
-
-
-def _discrete_road_generator(f, delay, dt, method):
-    """(Ag, Bg, Cg, noise variance) of the sampled road exactly as :func:`roads.make_road`.
-
-    State: front sample h_k, rear filter g_k = h_{k-m-1}, and a delay line of the held drive
-    v_{k-1}, ..., v_{k-m-1} (m = floor(delay/dt)); h_r[k] = c1 g_k + c2 v_{k-m-1}.
-    """
-    phi = math.exp(-f.a * dt)
-    gam = (1.0 - phi) / f.a
-    var_v = f.b**2 / dt
-    if method == "independent":
-        return np.diag([phi, phi]), np.diag([gam, gam]), np.eye(2), var_v
-    if method != "exact":
-        raise SymsuspError(f"delay = {method!r} is not allowed in discrete time; "
-                           "use 'exact' or 'independent'")
-    m = int(math.floor(delay / dt + 1e-12))
-    tau = (m + 1) * dt - delay
-    c1, c2 = math.exp(-f.a * tau), (1.0 - math.exp(-f.a * tau)) / f.a
-    nl = m + 1
-    ns = 2 + nl
-    Ag = np.zeros((ns, ns))
-    Ag[0, 0] = phi
-    Ag[1, 1] = phi
-    Ag[1, 2 + m] = gam
-    for i in range(1, nl):
-        Ag[2 + i, 2 + i - 1] = 1.0
-    Bg = np.zeros((ns, 1))
-    Bg[0, 0] = gam
-    Bg[2, 0] = 1.0
-    Cg = np.zeros((2, ns))
-    Cg[0, 0] = 1.0
-    Cg[1, 1] = c1
-    Cg[1, 2 + m] = c2
-    return Ag, Bg, Cg, var_v
-
-
-def stationary_rms(sys, road: str = "smooth", *, params=None, speed: float | None = None,
-                   dt: float | None = None, delay: str | None = None, pade_order: int = 8,
-                   noise: Mapping[str, float] | None = None) -> dict[str, float]:
-    """Exact stationary RMS of every output of ``sys`` driven by a random road.
-
-    Parameters
-    ----------
-    sys : control.StateSpace
-        Continuous plant or closed loop with inputs ``h_f`` and ``h_r`` (other inputs
-        are zero unless listed in ``noise``).
-    road : str
-        A random road of :mod:`symsusp.sim.roads` (smooth, rough, iso-A ... iso-H).
-    params : VehicleParams, optional
-        Wheelbase for the rear delay.
-    speed : float, optional
-        Road speed (the road's default if omitted).
-    dt : float, optional
-        If given, the discrete Lyapunov equation of the ZOH simulation at this ``dt``
-        (matches :func:`simulate` on :func:`roads.make_road` exactly in distribution);
-        otherwise the continuous Lyapunov equation.
-    delay : {'exact', 'pade', 'independent'}, optional
-        Rear-road model.  ``'exact'`` (default with ``dt``): the fractional delay as a
-        delay line of held noise samples, exactly as the road generator does.  ``'pade'``
-        (default without ``dt``): Pade approximation of order ``pade_order``.
-        ``'independent'``: rear road an independent realization (ignores the
-        front/rear correlation).
-    pade_order : int
-        Order of the Pade delay.
-    noise : dict, optional
-        ``{input name: RMS per sample}`` of extra white inputs (e.g. sensor noise),
-        discrete mode only.
-
-    Returns
-    -------
-    dict output name -> RMS
-
-    Examples
-    --------
-    >>> import control
-    >>> G = control.ss([[-1.0]], [[1.0, 0.0]], [[1.0]], [[0.0, 1.0]],
-    ...                inputs=["h_f", "h_r"], outputs=["y"])
-    >>> r = stationary_rms(G, "smooth", dt=0.0025)
-    >>> round(r["y"] * 1e3, 2)
-    3.39
-    """
-    from ..model.params import VehicleParams
-    from .roads import default_speed, road_filter
-
-    if not sys.isctime():
-        raise SymsuspError("stationary_rms needs the continuous system (it discretizes itself)")
-    params = VehicleParams() if params is None else params
-    f = road_filter(road, speed)
-    speed = default_speed(road) if speed is None else speed
-    t_delay = (params.l_f + params.l_r) / speed
-    cols = _road_inputs(sys)
-    noise = dict(noise or {})
-    labels = list(sys.input_labels)
-    for name in noise:
-        if name not in labels or name in names.DISTURBANCES:
-            raise SymsuspError(f"noise input {name!r} is not a non-road input of the system "
-                               f"({', '.join(labels)})")
-    n = sys.nstates
-    C, D = np.asarray(sys.C, float), np.asarray(sys.D, float)
-    if dt is None:
-        if noise:
-            raise SymsuspError("noise inputs need dt (white noise has infinite variance in "
-                               "continuous time)")
-        Ag, Bg, Cg = _continuous_road_generator(f, t_delay, delay or "pade", pade_order)
-        A, Bh = np.asarray(sys.A, float), np.asarray(sys.B, float)[:, cols]
-    else:
-        dt = _check_dt(dt)
-        Ag, Bg, Cg, var_v = _discrete_road_generator(f, t_delay, dt, delay or "exact")
-        A, B = zoh_matrices(sys.A, sys.B, dt)
-        Bh = B[:, cols]
-    ng = Ag.shape[0]
-    Dh = D[:, cols]
-    At = np.block([[A, Bh @ Cg], [np.zeros((ng, n)), Ag]])
-    Ct = np.hstack([C, Dh @ Cg])
-    Bt = np.vstack([np.zeros((n, Bg.shape[1])), Bg])
-    if dt is None:
-        P = scipy.linalg.solve_continuous_lyapunov(At, -Bt @ Bt.T)
-        var = np.einsum("ij,jk,ik->i", Ct, P, Ct)
-    else:
-        Q = var_v * Bt @ Bt.T
-        Dn = np.zeros((C.shape[0], 0))
-        if noise:
-            nc = [labels.index(k) for k in noise]
-            Bn = np.vstack([B[:, nc], np.zeros((ng, len(nc)))])
-            S = np.diag([noise[k] ** 2 for k in noise])
-            Q = Q + Bn @ S @ Bn.T
-            Dn = D[:, nc]
-            var_n = np.einsum("ij,jk,ik->i", Dn, S, Dn)
-        P = scipy.linalg.solve_discrete_lyapunov(At, Q)
-        var = np.einsum("ij,jk,ik->i", Ct, P, Ct) + (var_n if noise else 0.0)
-    return {o: float(np.sqrt(max(v, 0.0))) for o, v in zip(sys.output_labels, var, strict=True)}
+    return SimulationResult(np.arange(N) * dt, out, st, xN, dt=dt)

@@ -212,49 +212,59 @@ def _get(result, name):
                            "component)") from None
 
 
-def effort_metrics(result, model: str, params=None, dt: float | None = None) -> dict:
-    """Actuator effort comparable across actuator types, per axle (``'f'``, ``'r'``).
+def _output_of(model, role: str, actuator: str) -> str | None:
+    for sig in model.outputs_with_role(role):
+        if sig.actuator == actuator:
+            return sig.name
+    return None
 
-    Reports for each axle: ``cmd_rms`` (raw command in its unit: m slow-active, N
-    full-active), ``force_rms`` [N] (``act_force``), ``speed_rms`` [m/s], mechanical power
-    ``P = F v``: ``power_mean_positive`` (mean of max(P, 0)) and ``power_rms`` [W], and
-    energy over the run ``energy_positive = int max(P, 0) dt`` and ``energy_abs = int |P| dt``
-    [J].  Slow-active also gets ``spring_force_rms`` = RMS of ``k_b u'`` (the spring force
-    the actuator displacement produces), from the state ``s_f``/``s_r`` if present, else
-    ``act_force + k_b travel`` (since ``act_force = k_b (u' - travel)``).
+
+def effort_metrics(result, model, params=None, dt: float | None = None) -> dict:
+    """Actuator effort comparable across actuator types, per actuator (the half car: ``'f'``,
+    ``'r'``).
+
+    Reports for each actuator: ``cmd_rms`` (raw command in its unit: m for a displacement,
+    N for a force, N s/m for a commanded damper), ``force_rms`` [N] (its actuator-force
+    output), ``speed_rms`` [m/s], mechanical power ``P = F v``: ``power_mean_positive``
+    (mean of max(P, 0)) and ``power_rms`` [W], and energy over the run
+    ``energy_positive = int max(P, 0) dt`` and ``energy_abs = int |P| dt`` [J].  A
+    displacement actuator also gets ``spring_force_rms`` = RMS of ``k s`` (the spring force
+    its displacement produces), from its state if recorded, else ``force + k travel`` (since
+    the transmitted force is ``k (s - travel)``).
 
     Parameters
     ----------
     result : mapping
-        Signals by name (``cmd_*``, ``act_force_*``, ``act_speed_*``; ``travel_*`` or
-        states ``s_*`` for slow-active).  A :class:`SimulationResult` works.
-    model : str
-        ``'slow-active'``, ``'full-active'`` or ``'full-active-ideal'``.
-    params : VehicleParams, optional
-        For ``k_bf``/``k_br`` (defaults if omitted).
+        Signals by name (commands, actuator forces and speeds; travel or states for a
+        displacement actuator).  A :class:`SimulationResult` works.
+    model : Model or str
+        A model with actuators.
+    params : Parameters, optional
+        For the spring stiffness of displacement actuators (defaults if omitted).
     dt : float, optional
-        Sampling time; taken from ``result.t`` if omitted.
+        Sampling time; taken from ``result.dt`` or ``result.t`` if omitted.
     """
-    from ..model import names
-    from ..model.params import VehicleParams
+    from ..models.model import as_model
 
-    names.check_model(model)
-    if model == "passive":
-        raise SymsuspError("model 'passive' has no actuator; effort metrics need an active model")
-    params = VehicleParams() if params is None else params
+    model = as_model(model)
+    if not model.actuators:
+        raise SymsuspError(f"model {model.name!r} has no actuator; effort metrics need one")
+    params = model.default_params() if params is None else params
     if dt is None:
+        dt = getattr(result, "dt", None)
         t = getattr(result, "t", None)
-        if t is None or len(t) < 2:
+        if dt is None and (t is None or len(t) < 2):
             raise SymsuspError("dt is required when the result has no time vector")
-        dt = float(t[1] - t[0])
+        dt = float(t[1] - t[0]) if dt is None else dt
     dt = _dt(dt)
-    out = {"cmd_unit": "m" if model == "slow-active" else "N"}
-    for axle in ("f", "r"):
-        force = _get(result, f"act_force_{axle}")
-        speed = _get(result, f"act_speed_{axle}")
+    out = {"cmd_unit": " | ".join(dict.fromkeys(a.unit for a in model.actuators))}
+    for act in model.actuators:
+        force = _get(result, _output_of(model, "actuator-force", act.name) or f"{act.name} force")
+        speed = _get(result, _output_of(model, "actuator-speed", act.name) or f"{act.name} speed")
         power = force * speed
+        command = _output_of(model, "effort", act.name)
         row = {
-            "cmd_rms": rms(_get(result, f"cmd_{axle}")),
+            "cmd_rms": rms(_get(result, command)) if command else math.nan,
             "force_rms": rms(force),
             "speed_rms": rms(speed),
             "power_mean_positive": float(np.mean(np.maximum(power, 0.0))),
@@ -262,12 +272,12 @@ def effort_metrics(result, model: str, params=None, dt: float | None = None) -> 
             "energy_positive": float(np.sum(np.maximum(power, 0.0)) * dt),
             "energy_abs": float(np.sum(np.abs(power)) * dt),
         }
-        if model == "slow-active":
-            k_b = params.k_bf if axle == "f" else params.k_br
+        if act.kind == "displacement" and act.spring_stiffness in params.values:
+            k = params.values[act.spring_stiffness]
             try:
-                spring = k_b * np.asarray(result[f"s_{axle}"], dtype=float)
+                spring = k * np.asarray(result[act.states[0]], dtype=float)
             except KeyError:
-                spring = force + k_b * _get(result, f"travel_{axle}")
+                spring = force + k * _get(result, act.travel_output or f"{act.name} travel")
             row["spring_force_rms"] = rms(spring)
-        out[axle] = row
+        out[act.name] = row
     return out

@@ -11,9 +11,14 @@ What the linear path (:mod:`symsusp.sim.linear`) cannot do:
 * **command saturation** ``|u| <= u_max`` (m for slow-active, N for full-active).
 
 All are written in CasADi (``fmax``/``fmin``, no Python branching on symbols) and enter the
-generated ``dynamics(x, w, u, e, p)`` as the element forces ``e`` of
-:data:`symsusp.model.plants.ELEMENT_FORCES`; the geometry is the exact one of the generated model
-(``sin(theta)`` pitch kinematics, gravity, preloads).
+generated ``dynamics(x, w, u, e, p)`` as the element forces ``e`` the model declares (end
+stops on springs, lift-off on tyres; what they need -- strut extension, tyre deflection,
+stiffness, preload -- comes from the generated ``elements(x, w, p)``); the geometry is the
+exact one of the generated model (kinematics, gravity, preloads).
+
+A controller is either a continuous state-space ``K`` from the measurements to the controls
+(an H-infinity design) or a *control law* (:mod:`symsusp.sim.laws`): the hook for
+semi-active dampers, whose command has no linear authority at the equilibrium.
 
 What the thesis' 0.05 m limit applies to
 ----------------------------------------
@@ -39,9 +44,9 @@ impulse response's lobes shrink by ``r``; their signed sum is 1).  For ``zeta = 
 
 Closed loop and sampling
 ------------------------
-A continuous controller ``K`` (state space from the 7 measured outputs to ``u_f, u_r``)
-is appended to the ODE; its input is the measured outputs of the ``outputs`` function
-plus the sensor noise.  Road and noise are held over each sample (as in the linear ZOH
+A continuous controller ``K`` (state space from the measured outputs to the controls) is
+appended to the ODE; its input is the measured outputs of the ``outputs`` function plus the
+sensor noise.  Road and noise are held over each sample (as in the linear ZOH
 path), so every sample is one CVODES call with the held values as parameters, chained
 with ``Function.mapaccum``.  Outputs are evaluated at the sample times, like
 ``y[k] = C x[k] + D u[k]`` in the linear path.
@@ -52,7 +57,7 @@ Examples
 >>> from symsusp.sim.nonlinear import Limits, simulate_nonlinear
 >>> road = make_road("bump", duration=1.0)
 >>> r = simulate_nonlinear("passive", road, limits=Limits(tyre_lift_off=True))
->>> bool(r["tyre_force_f"].min() >= 0.0)
+>>> bool(r["tyre_f_force"].min() >= 0.0)
 True
 """
 
@@ -65,32 +70,21 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..errors import SymsuspError
-from ..model import names
-from ..model.params import VehicleParams
-from ..model.plants import ELEMENT_FORCES, STATIC_FORCES, casadi_function
+from ..models.model import Model, as_model
 from .linear import SimulationResult
 from .roads import Road
 
+__all__ = ["Limits", "simulate_nonlinear", "element_forces", "mechanical_energy",
+           "low_pass_peak_gain", "FULL_ACTIVE_STROKE", "tyre_force_names", "demand_names"]
+
 #: Stroke of the full-active actuator [m] (thesis section 2.2.2), applied to the travel.
 FULL_ACTIVE_STROKE = 0.05
-#: Actuator command range [m slow-active, N full-active]: 0.05 m is the displacement range the
-#: thesis quotes; 2 kN is our choice, the order of a tubular permanent-magnet suspension
-#: actuator's continuous force.  The design search keeps 3 sigma of the rough-road command
-#: inside it.
-COMMAND_LIMIT: dict[str, float] = {"slow-active": 0.05, "full-active": 2000.0,
-                                   "full-active-ideal": 2000.0}
-#: Default ratio of the end-stop stiffness to the suspension spring of the same axle.
+#: Default ratio of the end-stop stiffness to the suspension spring of the same strut.
 STOP_STIFFNESS_RATIO = 10.0
-#: Total tyre force outputs [N, positive in compression, static preload included].
-TYRE_FORCES: tuple[str, ...] = ("tyre_force_f", "tyre_force_r")
-#: Controller demand before saturation (active models with a controller).
-DEMANDS: tuple[str, ...] = ("u_demand_f", "u_demand_r")
 #: Integrator tolerances; tight so that the comparison with the exact ZOH path measures
 #: the model's nonlinearity, not the integrator.
 RTOL = 1e-10
 ATOL = 1e-12
-
-_AXLES = ("f", "r")
 
 
 @dataclass(frozen=True)
@@ -100,15 +94,16 @@ class Limits:
     Attributes
     ----------
     travel_max : float or None
-        End stops at suspension travel ``+-travel_max`` [m], both axles; ``None``: no stops.
+        End stops at strut extension ``+-travel_max`` [m], every declared end stop; ``None``:
+        no stops.
     stop_stiffness_ratio : float
-        End-stop stiffness as a multiple of the axle's suspension spring ``k_b`` (default 10:
-        stiff enough that the overshoot into the stop is small, soft enough for the
-        integrator; a rubber bump stop is of this order).
+        End-stop stiffness as a multiple of the strut's spring (default 10: stiff enough
+        that the overshoot into the stop is small, soft enough for the integrator; a rubber
+        bump stop is of this order).
     tyre_lift_off : bool
         The tyre cannot pull (the wheel may leave the ground).
     u_max : float or None
-        Saturation of the actuator command ``|u| <= u_max`` [m slow-active, N full-active].
+        Saturation of the actuator command ``|u| <= u_max`` [its unit].
 
     Examples
     --------
@@ -135,11 +130,11 @@ class Limits:
                                "it must be True or False")
 
     @classmethod
-    def typical(cls, model: str) -> "Limits":
-        """Stroke 0.05 m (thesis 2.2.2), lift-off, and the command ranges :data:`COMMAND_LIMIT`."""
-        names.check_model(model)
+    def typical(cls, model) -> "Limits":
+        """Stroke 0.05 m (thesis 2.2.2), lift-off, and the actuators' declared command range."""
+        ranges = [a.command_range for a in as_model(model).actuators if a.command_range]
         return cls(travel_max=FULL_ACTIVE_STROKE, tyre_lift_off=True,
-                   u_max=COMMAND_LIMIT.get(model))
+                   u_max=min(ranges) if ranges else None)
 
 
 def _positive_number(value) -> bool:
@@ -167,44 +162,55 @@ def low_pass_peak_gain(zeta: float) -> float:
     return (1.0 + r) / (1.0 - r)
 
 
+def tyre_force_names(model) -> tuple[str, ...]:
+    """Names of the total tyre-force outputs [N, positive in compression, preload included]."""
+    model = as_model(model)
+    return tuple(f"{f['component']}_force" for f in model.meta["element_forces"]
+                 if f["kind"] == "tyre-lift-off")
+
+
+def demand_names(model) -> tuple[str, ...]:
+    """Names of the controller demands before saturation."""
+    return tuple(f"{c}_demand" for c in as_model(model).controls)
+
+
 # ----------------------------------------------------------------------------- element forces
-def element_forces(model: str, x, w, p, limits: Limits, preloads):
-    """Element forces ``e`` (:data:`ELEMENT_FORCES` order) and total tyre forces, in CasADi.
+def element_forces(model, x, w, p, limits: Limits, preloads=None):
+    """Element forces ``e`` (declaration order) and total tyre forces, in CasADi.
 
     ``x, w, p`` are CasADi expressions (or numbers) of the plant state, road and parameter
-    vector; ``preloads`` the output of ``statics(p)``.  Returns ``(e, tyre_total)``.
+    vector.  Returns ``(e, tyre_total)``.
     """
     import casadi
 
-    z, _, _ = casadi_function(model, "outputs")(x, w, casadi.DM.zeros(len(names.controls(model))),
-                                                 casadi.DM.zeros(len(ELEMENT_FORCES)), p)
-    perf = names.performance(model)
-    forces = {}
-    tyre_total = []
-    for axle in _AXLES:
-        k_b = p[names.PARAMETERS.index(f"k_b{axle}")]
-        k_w = p[names.PARAMETERS.index(f"k_w{axle}")]
-        travel = z[perf.index(f"travel_{axle}")]
-        unloading = z[perf.index(f"tyre_{axle}")]  # z_w - h (names.py): positive unloads the tyre
-        if limits.travel_max is None:
-            forces[f"F_stop_{axle}"] = 0.0
+    model = as_model(model)
+    el = model.function("elements")(x, w, p)
+    ext, k_stop, defl, k_tyre, f0 = (el[i] for i in range(5))
+    forces, tyre_total = [], []
+    i_stop = i_tyre = 0
+    for f in model.meta["element_forces"]:
+        if f["kind"] == "end-stop":
+            if limits.travel_max is None:
+                forces.append(casadi.SX(0.0) if isinstance(x, casadi.SX) else 0.0)
+            else:
+                k = limits.stop_stiffness_ratio * k_stop[i_stop]
+                beyond = casadi.fmax(ext[i_stop] - limits.travel_max, 0.0)  # over-extended
+                below = casadi.fmax(-limits.travel_max - ext[i_stop], 0.0)  # over-compressed
+                forces.append(k * (below - beyond))
+            i_stop += 1
         else:
-            k_stop = limits.stop_stiffness_ratio * k_b
-            beyond = casadi.fmax(travel - limits.travel_max, 0.0)  # over-extended
-            below = casadi.fmax(-limits.travel_max - travel, 0.0)  # over-compressed
-            forces[f"F_stop_{axle}"] = k_stop * (below - beyond)
-        linear_force = preloads[STATIC_FORCES.index(f"tyre_{axle}0")] - k_w * unloading
-        correction = casadi.fmax(-linear_force, 0.0) if limits.tyre_lift_off else 0.0
-        forces[f"F_tyre_{axle}"] = correction
-        tyre_total.append(linear_force + correction)
-    e = casadi.vertcat(*[forces[n] for n in ELEMENT_FORCES])
-    return e, casadi.vertcat(*tyre_total)
+            linear_force = f0[i_tyre] - k_tyre[i_tyre] * defl[i_tyre]  # defl > 0 unloads
+            correction = casadi.fmax(-linear_force, 0.0) if limits.tyre_lift_off else 0.0
+            forces.append(correction)
+            tyre_total.append(linear_force + correction)
+            i_tyre += 1
+    return casadi.vertcat(*forces), casadi.vertcat(*tyre_total)
 
 
 # ----------------------------------------------------------------------------- controller
-def _controller_blocks(model: str, K):
-    """(A, B, C, D) of ``K`` with inputs in :data:`names.MEASURED` and outputs in controls order."""
-    measured, controls = list(names.measured(model)), list(names.controls(model))
+def _controller_blocks(model: Model, K):
+    """(A, B, C, D) of ``K`` with inputs in measured order and outputs in controls order."""
+    measured, controls = list(model.measured), list(model.controls)
     A, B, C, D = (np.atleast_2d(np.asarray(M, dtype=float)) for M in (K.A, K.B, K.C, K.D))
     if not K.isctime():
         raise SymsuspError(f"K has dt = {K.dt!r}; simulate_nonlinear needs a continuous "
@@ -226,9 +232,9 @@ def _controller_blocks(model: str, K):
     return A, B, C, D
 
 
-def _noise_array(model: str, noise, n_samples: int) -> np.ndarray:
-    """(n_samples, 7) sensor noise in measured order; keys ``y_*`` or ``noise_y_*``."""
-    measured = list(names.measured(model))
+def _noise_array(model: Model, noise, n_samples: int) -> np.ndarray:
+    """(n_samples, number of measurements) sensor noise; keys ``y_*`` or ``noise_y_*``."""
+    measured = list(model.measured)
     out = np.zeros((n_samples, len(measured)))
     for key, values in (noise or {}).items():
         name = key[len("noise_"):] if key.startswith("noise_") else key
@@ -243,15 +249,15 @@ def _noise_array(model: str, noise, n_samples: int) -> np.ndarray:
     return out
 
 
-def _initial_state(model: str, x0) -> np.ndarray:
-    states = names.states(model)
+def _initial_state(model: Model, x0) -> np.ndarray:
+    states = model.states
     if x0 is None:
         return np.zeros(len(states))
     if isinstance(x0, Mapping):
         unknown = sorted(set(x0) - set(states))
         if unknown:
             raise SymsuspError(f"x0 has unknown state(s) {', '.join(unknown)}; states of "
-                               f"{model!r}: {', '.join(states)}")
+                               f"{model.name!r}: {', '.join(states)}")
         return np.array([float(x0.get(n, 0.0)) for n in states])
     x0 = np.asarray(x0, dtype=float)
     if x0.shape != (len(states),) or not np.all(np.isfinite(x0)):
@@ -261,30 +267,29 @@ def _initial_state(model: str, x0) -> np.ndarray:
 
 
 # ----------------------------------------------------------------------------- the closed loop
-def _closed_loop_functions(model: str, K, p: np.ndarray, limits: Limits):
+def _closed_loop_functions(model: Model, K, law, p: np.ndarray, limits: Limits):
     """CasADi ``rhs(xc, q)`` and ``sample(xc, q) -> signals`` of the closed loop.
 
-    ``xc = [plant state; controller state]``, ``q = [h_f, h_r, noise (7)]`` (held).
+    ``xc = [plant state; controller state]``, ``q = [road tracks, noise]`` (held).
     """
     import casadi
 
-    nx = len(names.states(model))
-    nu = len(names.controls(model))
-    ny = len(names.measured(model))
-    dynamics = casadi_function(model, "dynamics")
-    outputs = casadi_function(model, "outputs")
+    nx, nu, ny = len(model.states), len(model.controls), len(model.measured)
+    nw = len(model.disturbances)
+    dynamics, outputs = model.function("dynamics"), model.function("outputs")
     p = casadi.DM(p)
-    preloads = casadi_function(model, "statics")(p)
+    if law is not None:
+        K = law.controller(model)
     Ak, Bk, Ck, Dk = (_controller_blocks(model, K) if K is not None
                       else (np.zeros((0, 0)), np.zeros((0, ny)), np.zeros((nu, 0)),
                             np.zeros((nu, ny))))
     nk = Ak.shape[0]
     xc = casadi.SX.sym("xc", nx + nk)
-    q = casadi.SX.sym("q", 2 + ny)
+    q = casadi.SX.sym("q", nw + ny)
     x, xk = xc[:nx], xc[nx:]
-    w, noise = q[:2], q[2:]
-    e, tyre_total = element_forces(model, x, w, p, limits, preloads)
-    if nu:
+    w, noise = q[:nw], q[nw:]
+    e, tyre_total = element_forces(model, x, w, p, limits)
+    if nu and (K is not None or law is not None):
         # y is affine in u (accelerations are linear in the strut forces); D22 = dy/du
         u_sym = casadi.SX.sym("u", nu)
         y_of_u = outputs(x, w, u_sym, e, p)[1]
@@ -294,15 +299,18 @@ def _closed_loop_functions(model: str, K, p: np.ndarray, limits: Limits):
         y0 = outputs(x, w, casadi.DM.zeros(nu), e, p)[1]
         demand = casadi.mtimes(casadi.DM(Ck), xk) + casadi.mtimes(casadi.DM(Dk), y0 + noise)
         if np.any(loop != 0.0):
-            if limits.u_max is not None:
+            if limits.u_max is not None or law is not None:
                 raise SymsuspError("K has feedthrough (D != 0) and the plant's measurements "
                                    "depend on u: the loop through the saturation is algebraic; "
                                    "use a strictly proper K or u_max=None")
             demand = casadi.mtimes(casadi.DM(np.linalg.inv(np.eye(nu) - loop)), demand)
-        u = (demand if limits.u_max is None
-             else casadi.fmin(casadi.fmax(demand, -limits.u_max), limits.u_max))
+        if law is not None:
+            u = law.command(model, x, w, p, demand)
+        else:
+            u = (demand if limits.u_max is None
+                 else casadi.fmin(casadi.fmax(demand, -limits.u_max), limits.u_max))
     else:
-        demand = u = casadi.DM.zeros(0)
+        demand = u = casadi.DM.zeros(nu)
     z, y, m = outputs(x, w, u, e, p)
     xdot = dynamics(x, w, u, e, p)
     if nk:
@@ -313,42 +321,46 @@ def _closed_loop_functions(model: str, K, p: np.ndarray, limits: Limits):
     return rhs, sample, nk
 
 
-def simulate_nonlinear(model: str, road: Road, *, K=None, params: VehicleParams | None = None,
+def simulate_nonlinear(model, road: Road, *, K=None, law=None, params=None,
                        limits: Limits | None = None, noise: Mapping | None = None,
                        x0=None, rtol: float = RTOL, atol: float = ATOL) -> SimulationResult:
-    """Simulate the nonlinear half car (exact geometry, optional limits) on a road.
+    """Simulate a model's nonlinear equations (exact geometry, optional limits) on a road.
 
     Parameters
     ----------
-    model : str
-        One of :data:`symsusp.model.names.MODELS`.
+    model : Model or str
+        A generated model.
     road : symsusp.sim.roads.Road
-        Road under the front and rear tyre; its samples are held over ``road.dt``.
+        Road under the model's tracks; its samples are held over ``road.dt``.
     K : control.StateSpace, optional
-        Continuous controller from the measured outputs (:data:`names.MEASURED`) to
-        ``u_f, u_r`` (as for :func:`symsusp.design.genplant.closed_loop`).  Active models without
-        ``K`` run with zero command; the passive car takes none.
-    params : VehicleParams, optional
-        Thesis defaults if omitted.
+        Continuous controller from the measured outputs to the controls (as for
+        :func:`symsusp.design.genplant.closed_loop`).  Actuated models without ``K`` or a
+        law run with zero command.
+    law : optional
+        A control law of :mod:`symsusp.sim.laws` (e.g. skyhook for a semi-active damper)
+        instead of ``K``.
+    params : Parameters, optional
+        The model's defaults if omitted.
     limits : Limits, optional
         Nonlinearities to include; ``None`` is ``Limits()`` (none: exact geometry only).
     noise : dict, optional
         Additive sensor noise ``{'y_travel_f' or 'noise_y_travel_f': (N,) array}`` (held per
-        sample, signal units), e.g. from :func:`symsusp.sim.linear.sensor_noise`.  Needs ``K``.
+        sample, signal units), e.g. from :func:`symsusp.sim.stationary.sensor_noise`.  Needs
+        ``K`` or a law.
     x0 : array or dict, optional
-        Initial plant state (names of :func:`names.states`); zeros (static equilibrium)
-        if omitted.  The controller starts at rest.
+        Initial plant state (the model's state names); zeros (static equilibrium) if
+        omitted.  The controller starts at rest.
     rtol, atol : float
         CVODES tolerances.
 
     Returns
     -------
     SimulationResult
-        Outputs: every output of :func:`symsusp.plant` (``z``, clean ``y``, monitor;
-        ``cmd_*`` is the saturated command), the element forces :data:`ELEMENT_FORCES`,
-        the total tyre forces :data:`TYRE_FORCES` and, with ``K``, the demands
-        :data:`DEMANDS` before saturation.  ``states``: plant states by name and
-        controller states ``K.x0, K.x1, ...``; ``x_final`` the last full state.
+        Outputs: every output of the model's plant (``z``, clean ``y``, monitor; the
+        commands are the saturated ones), the element forces, the total tyre forces
+        (:func:`tyre_force_names`) and, with a controller, the demands before saturation
+        (:func:`demand_names`).  ``states``: plant states by name and controller states
+        ``K.x0, K.x1, ...``; ``x_final`` the last full state.
 
     Examples
     --------
@@ -359,26 +371,33 @@ def simulate_nonlinear(model: str, road: Road, *, K=None, params: VehicleParams 
     """
     import casadi
 
-    names.check_model(model)
+    model = as_model(model)
     if not isinstance(road, Road):
         raise SymsuspError(f"road is a {type(road).__name__}, not a symsusp.sim.roads.Road; "
                            "make one with symsusp.sim.roads.make_road")
+    if road.tracks != model.disturbances:
+        raise SymsuspError(f"the road has tracks {', '.join(road.tracks)}; model "
+                           f"{model.name!r} needs {', '.join(model.disturbances)} (make it with "
+                           "make_road(..., model=model))")
     limits = Limits() if limits is None else limits
     if not isinstance(limits, Limits):
         raise SymsuspError(f"limits = {limits!r} is not a symsusp.sim.nonlinear.Limits")
-    params = VehicleParams() if params is None else params
-    if model == "passive" and K is not None:
-        raise SymsuspError("the passive car takes no controller; pass K=None")
-    if model == "passive" and limits.u_max is not None:
-        raise SymsuspError("the passive car has no actuator; u_max must be None")
-    if noise and K is None:
+    params = model.default_params() if params is None else params
+    if K is not None and law is not None:
+        raise SymsuspError("give a controller K or a control law, not both")
+    if not model.controls and (K is not None or law is not None):
+        raise SymsuspError(f"model {model.name!r} has no actuator; it takes no controller")
+    if not model.controls and limits.u_max is not None:
+        raise SymsuspError(f"model {model.name!r} has no actuator; u_max must be None")
+    if noise and K is None and law is None:
         raise SymsuspError("noise enters through the controller; give K or drop noise")
     for name, tol in (("rtol", rtol), ("atol", atol)):
         if not _positive_number(tol):
             raise SymsuspError(f"{name} = {tol!r} is not allowed; it must be a number > 0")
     n_samples = len(road.t)
     Q = np.hstack([road.w, _noise_array(model, noise, n_samples)])
-    rhs, sample, nk = _closed_loop_functions(model, K, np.asarray(params.vector()), limits)
+    rhs, sample, nk = _closed_loop_functions(model, K, law, np.asarray(params.vector(model)),
+                                             limits)
     xc0 = np.concatenate([_initial_state(model, x0), np.zeros(nk)])
     X = np.empty((len(xc0), n_samples))
     X[:, 0] = xc0
@@ -388,58 +407,68 @@ def simulate_nonlinear(model: str, road: Road, *, K=None, params: VehicleParams 
         run = step.mapaccum("run", n_samples - 1, ["x0"], ["xf"], {})
         X[:, 1:] = np.asarray(run(x0=xc0, p=Q[:-1].T)["xf"])
     signals = sample.map(n_samples)(X, Q.T)
-    return _result(model, road.t, X, signals, nk, K is not None)
+    result = _result(model, road.t, X, signals, nk, K is not None or law is not None)
+    result.meta.update({"model": model, "road": road.name, "seed": road.seed,
+                        "params": params, "nonlinear": True})
+    return result
 
 
-def _result(model, t, X, signals, nk, has_controller) -> SimulationResult:
+def _result(model: Model, t, X, signals, nk, has_controller) -> SimulationResult:
     z, y, m, e, tyre, demand = (np.asarray(s, dtype=float) for s in signals)
     outputs = {}
-    for group, block in ((names.performance(model), z), (names.measured(model), y),
-                         (names.monitor(model), m), (ELEMENT_FORCES, e), (TYRE_FORCES, tyre)):
+    for group, block in ((model.performance, z), (model.measured, y), (model.monitor, m),
+                         (model.element_forces, e), (tyre_force_names(model), tyre)):
         for i, name in enumerate(group):
             outputs[name] = block[i]
-    if has_controller and names.controls(model):
-        for i, name in enumerate(DEMANDS):
+    if has_controller and model.controls:
+        for i, name in enumerate(demand_names(model)):
             outputs[name] = demand[i]
-    plant_states = names.states(model)
+    plant_states = model.states
     states = {n: X[i] for i, n in enumerate(plant_states)}
     states.update({f"K.x{i}": X[len(plant_states) + i] for i in range(nk)})
     return SimulationResult(np.asarray(t), outputs, states, X[:, -1].copy())
 
 
 # ----------------------------------------------------------------------------- energy
-def mechanical_energy(model: str, states: Mapping, h_f, h_r, *, params: VehicleParams | None
-                      = None, limits: Limits | None = None) -> np.ndarray:
-    """Stored mechanical energy ``T + V`` [J] relative to the static equilibrium on a level road.
+def mechanical_energy(model, states: Mapping, h_f, h_r, *, params=None,
+                      limits: Limits | None = None) -> np.ndarray:
+    """Stored mechanical energy ``T + V`` [J] of a *half car* relative to the static
+    equilibrium on a level road, written out independently of the derivation.
 
-    ``V``: gravity, the preloaded springs (stretched by ``travel - s`` for the slow-active
-    car), the tyres (clipped ``max(d0 - (z_w - h), 0)^2 k_w/2`` with lift-off: the tyre
+    ``V``: gravity, the preloaded springs (stretched by ``travel - s`` for a series
+    actuator), the tyres (clipped ``max(d0 - (z_w - h), 0)^2 k_w/2`` with lift-off: the tyre
     force law ``max(F0 - k_w (z_w - h), 0)`` is conservative) and the end stops
     (``k_stop max(|travel| - travel_max, 0)^2/2``).  Actuator forces are external (their
-    work is not stored).  Computed in numpy, independently of the CasADi model.
+    work is not stored).  Computed in numpy, as an oracle for the CasADi model; it is written
+    for the half-car family's coordinates and parameters.
 
     Examples
     --------
     >>> import numpy as np
-    >>> s = {n: np.zeros(1) for n in names.states("passive")}
+    >>> import symsusp
+    >>> s = {n: np.zeros(1) for n in symsusp.model("passive").states}
     >>> float(mechanical_energy("passive", s, 0.0, 0.0)[0])
     0.0
     """
-    params = VehicleParams() if params is None else params
+    model = as_model(model)
+    if model.coordinates != ("z_b", "theta", "z_wf", "z_wr"):
+        raise SymsuspError(f"mechanical_energy is written for the half car's coordinates; "
+                           f"model {model.name!r} has {', '.join(model.coordinates)}")
+    params = model.default_params() if params is None else params
     limits = Limits() if limits is None else limits
-    v = {n: float(getattr(params, n)) for n in names.PARAMETERS}
-    loads = np.asarray(casadi_function(model, "statics")(np.asarray(params.vector())),
+    v = dict(params.values)
+    loads = np.asarray(model.function("statics")(np.asarray(params.vector(model))),
                        dtype=float).ravel()
-    preload = dict(zip(STATIC_FORCES, loads))
-    s = {n: np.asarray(states[n], dtype=float) for n in names.states(model)}
+    preload = dict(zip(model.static_forces, loads))
+    s = {n: np.asarray(states[n], dtype=float) for n in model.states}
     road = {"f": np.asarray(h_f, dtype=float), "r": np.asarray(h_r, dtype=float)}
     kinetic = 0.5 * (v["M_b"] * s["dz_b"] ** 2 + v["J_y"] * s["dtheta"] ** 2
                      + v["m_wf"] * s["dz_wf"] ** 2 + v["m_wr"] * s["dz_wr"] ** 2)
     potential = v["g"] * (v["M_b"] * s["z_b"] + v["m_wf"] * s["z_wf"] + v["m_wr"] * s["z_wr"])
     arm = {"f": -v["l_f"], "r": v["l_r"]}
-    for a in _AXLES:
+    for a in ("f", "r"):
         travel = s["z_b"] + arm[a] * np.sin(s["theta"]) - s[f"z_w{a}"]
-        stretch = travel - (s[f"s_{a}"] if model == "slow-active" else 0.0)
+        stretch = travel - s.get(f"s_{a}", 0.0)
         k_b, k_w = v[f"k_b{a}"], v[f"k_w{a}"]
         spring0, tyre0 = preload[f"spring_{a}0"], preload[f"tyre_{a}0"]
         # k (e - d0)^2/2 - k d0^2/2 written as k e^2/2 - F0 e: exactly 0 at rest
@@ -453,7 +482,3 @@ def mechanical_energy(model: str, states: Mapping, h_f, h_r, *, params: VehicleP
             over = np.maximum(np.abs(travel) - limits.travel_max, 0.0)
             potential = potential + 0.5 * limits.stop_stiffness_ratio * k_b * over**2
     return kinetic + potential
-
-
-__all__ = ["Limits", "simulate_nonlinear", "element_forces", "mechanical_energy",
-           "low_pass_peak_gain", "FULL_ACTIVE_STROKE", "TYRE_FORCES", "DEMANDS"]

@@ -1,4 +1,4 @@
-"""Road profiles under the front and rear tyre, reproducible from a seed.
+"""Road profiles under every tyre of a model, reproducible from a seed.
 
 Roads
 -----
@@ -11,8 +11,15 @@ Roads
 ``iso-A`` ... ``iso-H``
     ISO 8608 classes (beyond the thesis), see :func:`iso8608_class_psd`.
 
-The rear tyre sees the front profile delayed by ``t_d = (l_f + l_r)/V``
-(eq. 2.36); fractional-sample delays are exact (no rounding, see below).
+Every model declares its road *tracks* (one per tyre) with a lane and a distance behind
+the first axle on that lane; a track sees its lane's profile delayed by ``distance / V``
+(for the half car ``t_d = (l_f + l_r)/V``, eq. 2.36); fractional-sample delays are exact
+(no rounding, see below).  Lanes are independent realizations, or -- ``lanes='coherent'``
+for a model with a left and a right lane -- correlated with the coherence
+``gamma(n) = 1 / (1 + (n / n_c)^2)`` between them (:func:`coherence`), a first-order fit
+of the isotropic road of ISO 8608's PSD exponent ``w = 2`` (Dodds & Robson: coherence
+``x K_1(x)``, ``x = 2 pi n B`` for lanes ``B`` apart; ``n_c = 1.22 / (2 pi B)`` matches its
+half-coherence point; the fit's largest error is 0.08 in coherence).
 
 Noise scaling (how we read the thesis' ``psi``)
 -----------------------------------------------
@@ -46,7 +53,7 @@ sampled variance differs from ``q a / 2`` by the factor
 ``sinc^2(f t_s)`` (< 1 % below 20 Hz at ``t_s = 2.5 ms``).
 
 The profile starts at ``h = 0`` (the car starts at rest on level road) and the
-road before the start is flat: ``h_r = 0`` for ``t < t_d``.
+road before the start is flat: a delayed track is 0 for ``t < t_d``.
 
 Shaping filter
 --------------
@@ -58,7 +65,7 @@ Examples
 --------
 >>> from symsusp.sim.roads import make_road
 >>> road = make_road("bump", duration=2.0)
->>> road.w.shape, round(float(road.h_f.max()), 4)
+>>> road.w.shape, round(float(road["h_f"].max()), 4)
 ((801, 2), 0.03)
 """
 
@@ -70,8 +77,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..errors import SymsuspError
-from ..model import names
-from ..model.params import VehicleParams
+from ..models.model import as_model
 from . import SAMPLE_TIME
 
 #: Simulink noise power in the thesis' psi = psi0 sqrt(0.001/t_s).
@@ -107,41 +113,66 @@ ROAD_NAMES: tuple[str, ...] = ("smooth", "rough", "bump") + tuple(
 
 @dataclass(frozen=True)
 class Road:
-    """A road profile sampled on a uniform grid.
+    """Road profiles of a model's tracks, sampled on a uniform grid.
 
     Attributes
     ----------
     t : ndarray (N,)
         Sample times [s], ``t[k] = k dt``.
-    h_f, h_r : ndarray (N,)
-        Road height under the front and rear tyre [m].
+    profiles : dict
+        Track name -> road height under that tyre [m], ``(N,)``, in the model's track order.
     name : str
         Road name (one of :data:`ROAD_NAMES`).
     speed : float
         Vehicle speed [m/s].
     dt : float
         Sampling time [s].
-    delay : float
-        Rear delay ``(l_f + l_r)/speed`` [s].
+    delays : dict
+        Track name -> delay [s] behind the first track of its lane.
+    lanes : str
+        ``'independent'`` or ``'coherent'``.
+    seed : int
+        The seed of the random roads.
     """
 
     t: np.ndarray
-    h_f: np.ndarray
-    h_r: np.ndarray
+    profiles: dict
     name: str
     speed: float
     dt: float
-    delay: float = 0.0
+    delays: dict
+    lanes: str = "independent"
+    seed: int = 0
+
+    def __getitem__(self, track: str) -> np.ndarray:
+        try:
+            return self.profiles[track]
+        except KeyError:
+            raise SymsuspError(f"this road has no track {track!r}; its tracks are "
+                               f"{', '.join(self.profiles)}") from None
+
+    @property
+    def tracks(self) -> tuple[str, ...]:
+        return tuple(self.profiles)
 
     @property
     def w(self) -> np.ndarray:
-        """(N, 2) disturbance array, columns in the order of :data:`names.DISTURBANCES`."""
-        columns = {"h_f": self.h_f, "h_r": self.h_r}
-        return np.column_stack([columns[n] for n in names.DISTURBANCES])
+        """(N, number of tracks) disturbance array, columns in track order."""
+        return np.column_stack(list(self.profiles.values()))
+
+    @property
+    def duration(self) -> float:
+        return float(self.t[-1])
 
     def inputs(self) -> dict[str, np.ndarray]:
-        """The profiles as ``{'h_f': ..., 'h_r': ...}`` for :func:`symsusp.sim.linear.simulate`."""
-        return {"h_f": self.h_f, "h_r": self.h_r}
+        """The profiles by track name, for :func:`symsusp.sim.linear.simulate`."""
+        return dict(self.profiles)
+
+    def scaled(self, factor: float) -> "Road":
+        """The same road with every profile times ``factor``."""
+        import dataclasses
+
+        return dataclasses.replace(self, profiles={k: v * factor for k, v in self.profiles.items()})
 
 
 @dataclass(frozen=True)
@@ -242,6 +273,110 @@ def shaping_filter(name: str, speed: float | None = None):
                       states=["h"], name=f"road_{name}")
 
 
+@dataclass(frozen=True)
+class Source:
+    """A road source: ``x' = A x + B xi``, ``h = C x`` driven by unit-intensity white noise.
+
+    In the sampled road the noise is held over each sample ``dt`` (variance ``1/dt``) and the
+    filter integrated exactly, so the profile is a known function of time between samples.
+    """
+
+    A: np.ndarray
+    B: np.ndarray
+    C: np.ndarray
+
+    def sampled(self, tau: float) -> tuple[np.ndarray, np.ndarray]:
+        """``(Phi, Gamma)`` with ``x(t + tau) = Phi x(t) + Gamma v`` for a held drive ``v``."""
+        import scipy.linalg
+
+        n = self.A.shape[0]
+        M = np.zeros((n + 1, n + 1))
+        M[:n, :n] = self.A * tau
+        M[:n, n:] = self.B * tau
+        E = scipy.linalg.expm(M)
+        return E[:n, :n], E[:n, n:]
+
+
+@dataclass(frozen=True)
+class RoadModel:
+    """How the tracks of a model are made from independent sources.
+
+    ``mix[track]`` lists ``(source index, gain)``: the track's profile is the sum of the
+    sources' outputs times the gains, each evaluated ``delays[track]`` seconds late.
+    """
+
+    sources: tuple[Source, ...]
+    mix: dict
+    delays: dict
+
+
+def coherence(n, lane_width: float) -> np.ndarray:
+    """Coherence of the two lanes of a ``'coherent'`` road at spatial frequency ``n``
+    [cycles/m]: ``1 / (1 + (n / n_c)^2)`` with ``n_c = 1.22 / (2 pi lane_width)``."""
+    n_c = COHERENCE_POINT / (2.0 * math.pi * _check_positive("lane_width", lane_width))
+    return 1.0 / (1.0 + (np.asarray(n, dtype=float) / n_c) ** 2)
+
+
+#: ``x = 2 pi n B`` where the isotropic coherence ``x K_1(x)`` of a ``w = 2`` road is 1/2.
+COHERENCE_POINT = 1.22
+
+
+def _source_first_order(f: FirstOrderRoad) -> Source:
+    return Source(np.array([[-f.a]]), np.array([[f.b]]), np.array([[1.0]]))
+
+
+def _coherent_sources(f: FirstOrderRoad, speed: float, lane_width: float):
+    """Common and difference sources: ``h_L = c + d``, ``h_R = c - d`` with
+    ``|H_c|^2 = (1 + x^2/2)/(1 + x^2)``, ``|H_d|^2 = (x^2/2)/(1 + x^2)``, ``x = n/n_c``, so
+    each lane has the road's PSD and the coherence is ``1/(1 + x^2)``."""
+    a = 2.0 * math.pi * COHERENCE_POINT / (2.0 * math.pi * lane_width) * speed  # 2 pi n_c V
+    r2 = math.sqrt(2.0)
+    # base filter (state h) in series with (1 + s/(r2 a))/(1 + s/a) resp. (s/(r2 a))/(1 + s/a)
+    A = np.array([[-f.a, 0.0], [a, -a]])
+    B = np.array([[f.b], [0.0]])
+    common = Source(A, B, np.array([[1.0 / r2, 1.0 - 1.0 / r2]]))
+    difference = Source(A, B, np.array([[1.0 / r2, -1.0 / r2]]))
+    return common, difference
+
+
+def road_model(name: str, model=None, params=None, speed: float | None = None, *,
+               lanes: str = "independent") -> RoadModel:
+    """The sources of a random road for ``model``'s tracks (see :class:`RoadModel`)."""
+    model = as_model("passive" if model is None else model)
+    params = model.default_params() if params is None else params
+    speed = default_speed(name) if speed is None else _check_positive("speed", speed)
+    f = road_filter(name, speed)
+    distance = model.track_delays(params)
+    delays = {t: distance[t] / speed for t in model.disturbances}
+    lane_of = model.tracks
+    if lanes not in ("independent", "coherent"):
+        raise SymsuspError(f"lanes = {lanes!r} is not allowed; use 'independent' or 'coherent'")
+    names = list(dict.fromkeys(lane_of[t] for t in model.disturbances))
+    sources: list[Source] = []
+    mix: dict[str, list[tuple[int, float]]] = {}
+    if lanes == "coherent":
+        if set(names) != {"left", "right"}:
+            raise SymsuspError(f"lanes = 'coherent' needs a model with a left and a right lane; "
+                               f"{model.name!r} has {', '.join(names)}")
+        common, difference = _coherent_sources(f, speed, _lane_width(model, params))
+        sources = [common, difference]
+        for t in model.disturbances:
+            mix[t] = [(0, 1.0), (1, 1.0 if lane_of[t] == "left" else -1.0)]
+    else:
+        sources = [_source_first_order(f) for _ in names]
+        for t in model.disturbances:
+            mix[t] = [(names.index(lane_of[t]), 1.0)]
+    return RoadModel(tuple(sources), mix, delays)
+
+
+def _lane_width(model, params) -> float:
+    width = model.meta.get("lane_width")
+    if width is None:
+        raise SymsuspError(f"model {model.name!r} declares no lane width (track width); "
+                           "coherent lanes need it")
+    return float(params.values[width]) if isinstance(width, str) else float(width)
+
+
 def _held_noise_profile(f: FirstOrderRoad, n_samples: int, dt: float, rng):
     """Front samples ``h_k`` and the held drive ``v_k`` (dh/dt = -a h + v_k on a sample)."""
     from scipy.signal import lfilter
@@ -266,6 +401,31 @@ def _evaluate_held(f: FirstOrderRoad, h: np.ndarray, v: np.ndarray, dt: float,
     return out
 
 
+def _source_states(src: Source, drive: np.ndarray, dt: float) -> np.ndarray:
+    """States ``x_k`` (N, n) of a source from rest under the held drive ``v_k``."""
+    Phi, Gamma = src.sampled(dt)
+    X = np.zeros((drive.size, src.A.shape[0]))
+    for k in range(1, drive.size):
+        X[k] = Phi @ X[k - 1] + Gamma[:, 0] * drive[k - 1]
+    return X
+
+
+def _source_output(src: Source, X: np.ndarray, drive: np.ndarray, dt: float, delay: float
+                   ) -> np.ndarray:
+    """The source's output ``delay`` seconds late at every sample (0 before it starts)."""
+    n = drive.size
+    out = np.zeros(n)
+    if delay == 0.0:
+        return X @ src.C[0]
+    m = int(math.floor(delay / dt + 1e-12))
+    tau = (m + 1) * dt - delay  # the delayed time lies tau after sample k - m - 1
+    Phi, Gamma = src.sampled(tau)
+    k = np.arange(m + 1, n)
+    x = X[k - m - 1] @ Phi.T + np.outer(drive[k - m - 1], Gamma[:, 0])
+    out[m + 1:] = x @ src.C[0]
+    return out
+
+
 def bump_profile(t, start: float = 0.0) -> np.ndarray:
     """Eq. (2.35) at times ``t``: one 0.25 s cosine bump 0.03 m high beginning at ``start``."""
     tau = np.asarray(t, dtype=float) - start
@@ -273,10 +433,15 @@ def bump_profile(t, start: float = 0.0) -> np.ndarray:
     return np.where(inside, BUMP_HALF_HEIGHT * (1.0 - np.cos(BUMP_OMEGA * tau)), 0.0)
 
 
+def _stream(seed: int, index: int):
+    # source 0 uses default_rng(seed) itself (the half car's one lane, as before lanes existed)
+    return np.random.default_rng(seed if index == 0 else [seed, index])
+
+
 def make_road(name: str, duration: float, dt: float = SAMPLE_TIME, seed: int = 0,
-              params: VehicleParams | None = None, speed: float | None = None, *,
+              params=None, speed: float | None = None, *, model=None, lanes: str = "independent",
               bump_start: float = 0.0) -> Road:
-    """Generate road ``name`` on ``t = 0, dt, ..., <= duration``.
+    """Generate road ``name`` under every track of ``model`` on ``t = 0, dt, ..., <= duration``.
 
     Parameters
     ----------
@@ -287,35 +452,67 @@ def make_road(name: str, duration: float, dt: float = SAMPLE_TIME, seed: int = 0
     dt : float
         Sampling time [s], > 0 (thesis: 0.0025).
     seed : int
-        Seed of the random roads (``numpy.random.default_rng(seed)``).
-    params : VehicleParams, optional
-        Supplies the wheelbase ``l_f + l_r`` for the rear delay; defaults if omitted.
+        Seed of the random roads (``numpy.random.default_rng(seed)`` for the first lane).
+    params : Parameters, optional
+        Supplies the geometry (track distances); the model's defaults if omitted.
     speed : float, optional
         Vehicle speed [m/s]; the road's default (:func:`default_speed`) if omitted.
+    model : Model or str, optional
+        Whose tracks (default: a model of ``params``' family, else the passive half car).
+    lanes : {'independent', 'coherent'}
+        Lanes as independent realizations or correlated (see the module docs).
     bump_start : float
         Start time of the bump [s] (``bump`` only).
 
     Examples
     --------
     >>> r = make_road("smooth", duration=1.0, seed=3)
-    >>> r.speed, len(r.t), round(r.delay, 5)
+    >>> r.speed, len(r.t), round(r.delays["h_r"], 5)
     (30.0, 401, 0.09813)
     """
     _check_name(name)
     duration = _check_positive("duration", duration)
     dt = _check_positive("dt", dt)
+    if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
+        raise SymsuspError(f"seed = {seed!r} is not allowed; it must be an integer >= 0")
+    if model is None:
+        model = params.family.models[0] if params is not None else "passive"
+    model = as_model(model)
+    params = model.default_params() if params is None else params
     speed = default_speed(name) if speed is None else _check_positive("speed", speed)
-    params = VehicleParams() if params is None else params
-    delay = (params.l_f + params.l_r) / speed
     n_samples = int(math.floor(duration / dt + 1e-9)) + 1
     t = np.arange(n_samples) * dt
+    distance = model.track_delays(params)
+    delays = {tr: distance[tr] / speed for tr in model.disturbances}
+    profiles = {}
     if name == "bump":
-        h_f = bump_profile(t, bump_start)
-        h_r = bump_profile(t - delay, bump_start)
+        for tr in model.disturbances:
+            profiles[tr] = bump_profile(t - delays[tr], bump_start)
     else:
+        rm = road_model(name, model, params, speed, lanes=lanes)
         f = road_filter(name, speed)
-        h_f, v = _held_noise_profile(f, n_samples, dt, np.random.default_rng(seed))
-        h_r = _evaluate_held(f, h_f, v, dt, t - delay)
-    for a in (t, h_f, h_r):
+        drives, states = [], []
+        for i, src in enumerate(rm.sources):
+            if src.A.shape == (1, 1):  # first order: the closed-form recursion
+                h, v = _held_noise_profile(f, n_samples, dt, _stream(int(seed), i))
+                drives.append(v)  # here the drive carries the gain b (dh/dt = -a h + v)
+                states.append(h[:, None])
+            else:
+                v = _stream(int(seed), i).standard_normal(n_samples) / math.sqrt(dt)
+                drives.append(v)
+                states.append(_source_states(src, v, dt))
+        for tr in model.disturbances:
+            total = np.zeros(n_samples)
+            for i, gain in rm.mix[tr]:
+                src = rm.sources[i]
+                if src.A.shape == (1, 1):
+                    out = (states[i][:, 0] if delays[tr] == 0 else
+                           _evaluate_held(f, states[i][:, 0], drives[i], dt, t - delays[tr]))
+                else:
+                    out = _source_output(src, states[i], drives[i], dt, delays[tr])
+                total = total + gain * out
+            profiles[tr] = total
+    for a in [t, *profiles.values()]:
         a.setflags(write=False)
-    return Road(t=t, h_f=h_f, h_r=h_r, name=name, speed=speed, dt=dt, delay=delay)
+    return Road(t=t, profiles=profiles, name=name, speed=speed, dt=dt, delays=delays,
+                lanes=lanes, seed=int(seed))

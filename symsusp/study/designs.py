@@ -2,21 +2,27 @@
 
 The procedure (:func:`tune`) is a scripted grid search; everything it uses is exact
 stationary statistics (discrete Lyapunov equations of the ZOH closed loop at the
-simulation sample time, :func:`symsusp.sim.linear.stationary_rms`), so it is deterministic.
+simulation sample time, :func:`symsusp.sim.stationary.stationary_rms`), so it is
+deterministic.  Outputs are addressed by their *role* (comfort, road holding, travel,
+effort), so the same procedure tunes any model with linear actuators.
 
 * **Weights varied**: ``effort`` (w_Fact), ``tyre`` (w_zt), ``travel`` (w_z), searched in
   ``log10`` by a compass (pattern) search from :data:`START`: try one step up and down in
   each gain, move to the best improvement, halve the step (1 -> 0.5 -> 0.25 decades) when
-  no move improves.  The comfort gains ``heave = pitch = 1`` are fixed (scaling all weights
-  together does not change the H-infinity optimal controller, so one gain can be fixed).
-* **Objective** (smooth road, with Table 3.1 sensor noise): minimize
-  ``RMS(heave_acc)/RMS_passive + RMS(pitch_acc)/RMS_passive``.
-* **Constraints**: on the smooth road, each tyre-compression RMS <= passive
-  (handling not worse than the passive car) and each suspension-travel RMS <= 1.5 x
-  passive (travel clearance); on the rough road, ``3 sigma`` of each actuator command
-  within the actuator's range: 0.05 m for the slow-active displacement (the stroke limit
-  the thesis quotes) and 2 kN for the full-active force (our choice: the order of a
-  tubular permanent-magnet suspension actuator's continuous force).
+  no move improves.  The comfort gains (``heave = pitch = roll = 1``) are fixed (scaling all
+  weights together does not change the H-infinity optimal controller, so one gain can be
+  fixed).  The start is (10, 100, 10) for displacement commands [m] and (1e-3, 100, 10) for
+  forces [N].
+* **Objective** (smooth road, with the declared sensor noise): minimize the sum over the
+  comfort outputs of ``RMS / RMS_passive`` (the half car: heave and pitch acceleration).
+* **Constraints**: on the smooth road, each road-holding (tyre) RMS <= passive (handling
+  not worse than the passive car) and each suspension-travel RMS <= 1.5 x passive (travel
+  clearance); on the rough road, ``3 sigma`` of each actuator command within the
+  actuator's declared ``command_range`` (the half car: 0.05 m for the slow-active
+  displacement, the stroke the thesis quotes, and 2 kN for the full-active force, our
+  choice: the order of a tubular permanent-magnet suspension actuator's continuous force).
+* **Passive reference**: the model of the same family without actuators (the half car:
+  ``passive``), else the model's own plant at zero command.
 * Merit: the objective if all constraints hold, else ``10 + total violation`` (so any
   feasible point beats any infeasible one).
 
@@ -31,37 +37,29 @@ import math
 from dataclasses import dataclass
 from pathlib import Path
 
-import numpy as np
-
 from .. import files, hinf, resources
 from ..design.genplant import (
-    ACTIVE_MODELS,
+    ClosedLoop,
     WeightSpec,
     closed_loop,
     generalized_plant,
     noise_inputs,
-    sizes,
 )
-from ..errors import SymsuspError
+from ..errors import ModelError, SymsuspError
 from ..log import logger
-from ..model import names
-from ..model.params import DEFAULT_VEHICLE, VehicleParams
-from ..model.plants import plant
+from ..models.model import Model, as_model
+from ..models.params import Parameters
 from ..sim import SAMPLE_TIME
-from ..sim.linear import stationary_rms
-from ..sim.nonlinear import COMMAND_LIMIT
+from ..sim.stationary import stationary_rms
 
 TRAVEL_LIMIT_RATIO = 1.5
 TYRE_LIMIT_RATIO = 1.0
 #: Designs beyond the thesis: name -> (model, fixed WeightSpec fields).  The slow-active
-#: actuator sits behind a 0.92 Hz low-pass, so command content above it is filtered away;
-#: this variant moves the rise of the effort weight (3.14) from 30 Hz to that bandwidth.
-VARIANTS = {"slow-active-lpf-effort": (
-    "slow-active", {"effort_corner_hz": round(DEFAULT_VEHICLE["omega_lpf_f"] / (2 * math.pi), 4)})}
-
-#: Starting weights of the search (log10 of effort, tyre, travel).
-START = {"slow-active": (1.0, 2.0, 1.0), "full-active": (-3.0, 2.0, 1.0),
-         "full-active-ideal": (-3.0, 2.0, 1.0)}
+#: actuator sits behind a 0.92 Hz low-pass (omega_lpf = 5.8 rad/s, Table 2.1), so command
+#: content above it is filtered away; this variant moves the rise of the effort weight
+#: (3.14) from 30 Hz to that bandwidth.
+VARIANTS = {"slow-active-lpf-effort": ("slow-active",
+                                       {"effort_corner_hz": round(5.8 / (2 * math.pi), 4)})}
 STEPS = (1.0, 0.5, 0.25)
 #: Bisection tolerance while searching (the final design uses :data:`FINAL_GAMMA_TOL`).
 SEARCH_GAMMA_TOL = 1e-2
@@ -70,53 +68,81 @@ FINAL_GAMMA_TOL = 1e-5
 
 @dataclass(frozen=True)
 class Design:
-    """A certified design: the weights, the H-infinity result and the closed loop."""
+    """A certified design: the weights, the H-infinity result and the physical closed loop."""
 
     model: str
     spec: WeightSpec
     result: hinf.HinfResult
-    closed_loop: object  # control.StateSpace, physical loop (see genplant.closed_loop)
+    closed_loop: ClosedLoop
 
     @property
     def K(self):
         return self.result.K
 
 
-def synthesize(model: str, spec: WeightSpec | None = None, params: VehicleParams | None = None,
-               *, gamma_tol: float = FINAL_GAMMA_TOL) -> Design:
-    """Certified H-infinity design of ``model`` (default: the stored weights)."""
-    params = VehicleParams() if params is None else params
-    if spec is None:
-        stored = load_designs()
-        if model not in stored:
-            raise SymsuspError(f"no stored design for model {model!r}; stored: "
-                               f"{', '.join(stored)} (run `symsusp synthesize --tune --model {model}`)")
-        spec = stored[model]["spec"]
+def start(model) -> tuple[float, float, float]:
+    """The search's start, log10 of (effort, tyre, travel), by the unit of the commands."""
+    units = {a.unit for a in as_model(model).actuators}
+    return (1.0, 2.0, 1.0) if units == {"m"} else (-3.0, 2.0, 1.0)
+
+
+def command_limits(model) -> dict[str, float]:
+    """The declared command range of each command (effort output) of ``model``."""
+    model = as_model(model)
+    out = {}
+    for s in model.outputs_with_role("effort"):
+        limit = model.actuator(s.actuator).command_range
+        if limit is None:
+            raise ModelError(f"actuator {s.actuator!r} of {model.name!r} declares no "
+                             "command_range; the design search needs one")
+        out[s.name] = float(limit)
+    return out
+
+
+def synthesize(model, spec: WeightSpec | None = None, params: Parameters | None = None, *,
+               gamma_tol: float = FINAL_GAMMA_TOL) -> Design:
+    """Certified H-infinity design of ``model`` (default: its stored weights)."""
+    model = as_model(model)
+    params = model.default_params() if params is None else params
+    spec = stored_spec(model) if spec is None else spec
     P = generalized_plant(model, spec, params)
-    nmeas, ncon = sizes(model)
-    result = hinf.synthesize(P, nmeas, ncon, gamma_tol=gamma_tol)
-    return Design(model, spec, result, closed_loop(model, result.K, params))
+    result = hinf.synthesize(P, P.nmeas, P.ncon, gamma_tol=gamma_tol)
+    return Design(model.name, spec, result, closed_loop(model, result.K, params))
 
 
-def default_design(model: str, params: VehicleParams | None = None) -> Design | None:
-    """The default design of ``model`` with the stored weights; ``None`` for the passive car.
-
-    ``full-active-ideal`` has no stored record of its own; it takes the ``full-active``
-    weights (same command unit, N).
-    """
-    names.check_model(model)
-    if model == "passive":
-        return None
+def stored_spec(model) -> WeightSpec:
+    """The stored weights of ``model``; a model without a record of its own takes one of a
+    model of its family with the same command units, else :meth:`WeightSpec.thesis_like`."""
+    model = as_model(model)
     stored = load_designs()
-    key = model if model in stored else "full-active"
-    return synthesize(model, stored[key]["spec"], params)
+    if model.name in stored:
+        return stored[model.name]["spec"]
+    units = {a.unit for a in model.actuators}
+    for name, entry in stored.items():
+        other = entry["record"].get("model", name)
+        try:
+            candidate = as_model(other, model.folder)
+        except SymsuspError:
+            continue
+        if candidate.family == model.family and {a.unit for a in candidate.actuators} == units \
+                and name == other:
+            return entry["spec"]
+    logger.info(f"{model.name}: no stored design; using WeightSpec.thesis_like")
+    return WeightSpec.thesis_like(model)
 
 
-def synthesize_named(name: str, params: VehicleParams | None = None, *,
+def default_design(model, params: Parameters | None = None) -> Design | None:
+    """The default design of ``model`` (stored weights); ``None`` for a model without
+    actuators of linear authority (the passive car, a semi-active car)."""
+    model = as_model(model)
+    if not model.has_linear_control:
+        return None
+    return synthesize(model, None, params)
+
+
+def synthesize_named(name: str, params: Parameters | None = None, *,
                      gamma_tol: float = FINAL_GAMMA_TOL) -> Design:
     """The stored design ``name``: a model (its default design) or a :data:`VARIANTS` key."""
-    if name in ACTIVE_MODELS:
-        return synthesize(name, params=params, gamma_tol=gamma_tol)
     stored = load_designs()
     if name not in stored:
         raise SymsuspError(f"no stored design {name!r}; stored: {', '.join(stored)}")
@@ -124,28 +150,40 @@ def synthesize_named(name: str, params: VehicleParams | None = None, *,
     return synthesize(model, stored[name]["spec"], params, gamma_tol=gamma_tol)
 
 
-def score(model: str, loop, params: VehicleParams, passive: dict | None = None) -> dict:
+def reference(model) -> Model:
+    """The passive reference of ``model``: the model of its family without actuators."""
+    model = as_model(model)
+    for m in model.default_params().family.models:
+        if not m.actuators:
+            return m
+    return model
+
+
+def _reference_rms(model: Model, params: Parameters) -> dict:
+    ref = reference(model)
+    loop = closed_loop(ref, None, params)
+    return {r: stationary_rms(loop, r, params=params, dt=SAMPLE_TIME) for r in ("smooth", "rough")}
+
+
+def score(model, loop, params: Parameters, passive: dict | None = None) -> dict:
     """Objective, constraint margins and the RMS values behind them (see module docs)."""
-    passive = passive or {r: stationary_rms(plant("passive", params), r, params=params, dt=SAMPLE_TIME)
-                          for r in ("smooth", "rough")}
+    model = as_model(model)
+    passive = passive or _reference_rms(model, params)
     noise = noise_inputs(model, params)
     smooth = stationary_rms(loop, "smooth", params=params, dt=SAMPLE_TIME, noise=noise)
     rough = stationary_rms(loop, "rough", params=params, dt=SAMPLE_TIME, noise=noise)
-    ratio = {k: smooth[k] / passive["smooth"][k] for k in
-             ("heave_acc", "pitch_acc", "tyre_f", "tyre_r", "travel_f", "travel_r")}
-    limit = COMMAND_LIMIT[model]
-    violations = {
-        "tyre_f": ratio["tyre_f"] / TYRE_LIMIT_RATIO - 1.0,
-        "tyre_r": ratio["tyre_r"] / TYRE_LIMIT_RATIO - 1.0,
-        "travel_f": ratio["travel_f"] / TRAVEL_LIMIT_RATIO - 1.0,
-        "travel_r": ratio["travel_r"] / TRAVEL_LIMIT_RATIO - 1.0,
-        "cmd_f": 3.0 * rough["cmd_f"] / limit - 1.0,
-        "cmd_r": 3.0 * rough["cmd_r"] / limit - 1.0,
-    }
+    comfort = [s.name for s in model.outputs_with_role("comfort")]
+    holding = [s.name for s in model.outputs_with_role("road-holding")]
+    travel = [s.name for s in model.outputs_with_role("travel")]
+    ratio = {k: smooth[k] / passive["smooth"][k] for k in comfort + holding + travel}
+    limits = command_limits(model)
+    violations = {k: ratio[k] / TYRE_LIMIT_RATIO - 1.0 for k in holding}
+    violations |= {k: ratio[k] / TRAVEL_LIMIT_RATIO - 1.0 for k in travel}
+    violations |= {k: 3.0 * rough[k] / limit - 1.0 for k, limit in limits.items()}
     return {
-        "objective": ratio["heave_acc"] + ratio["pitch_acc"],
+        "objective": sum(ratio[k] for k in comfort),
         "ratios": ratio,
-        "rough_cmd_3sigma": [3.0 * rough["cmd_f"], 3.0 * rough["cmd_r"]],
+        "rough_cmd_3sigma": [3.0 * rough[k] for k in limits],
         "violation": float(sum(max(v, 0.0) for v in violations.values())),
         "feasible": all(v <= 0.0 for v in violations.values()),
     }
@@ -157,7 +195,7 @@ def _merit(trial: dict) -> float:
     return trial["objective"] if trial["feasible"] else 10.0 + trial["violation"]
 
 
-def tune(model: str, params: VehicleParams | None = None, start=None, steps=STEPS,
+def tune(model, params: Parameters | None = None, start_log10=None, steps=STEPS,
          fixed: dict | None = None) -> dict:
     """Run the compass search of the module docs; returns the record stored per model.
 
@@ -165,21 +203,21 @@ def tune(model: str, params: VehicleParams | None = None, start=None, steps=STEP
     (e.g. ``{"effort_corner_hz": 0.92}``, see :data:`VARIANTS`).
     """
     fixed = dict(fixed or {})
-    if model not in ACTIVE_MODELS:
-        raise SymsuspError(f"cannot tune {model!r}; active models: {', '.join(ACTIVE_MODELS)}")
-    params = VehicleParams() if params is None else params
-    passive = {r: stationary_rms(plant("passive", params), r, params=params, dt=SAMPLE_TIME)
-               for r in ("smooth", "rough")}
+    model = as_model(model)
+    if not model.has_linear_control:
+        raise SymsuspError(f"cannot tune {model.name!r}: it has no actuator with linear "
+                           "authority (H-infinity does not apply)")
+    params = model.default_params() if params is None else params
+    passive = _reference_rms(model, params)
     trials: dict[tuple, dict] = {}
 
     def evaluate(x: tuple) -> dict:
         key = tuple(round(v, 6) for v in x)
         if key not in trials:
             effort, tyre, travel = (10.0 ** v for v in key)
-            spec = WeightSpec(heave=1.0, pitch=1.0, tyre=tyre, travel=travel, effort=effort,
-                              **fixed)
-            logger.info(f"tuning {model}: trial {len(trials) + 1}, log10 "
-                             f"(effort, tyre, travel) = {key}")
+            spec = WeightSpec(tyre=tyre, travel=travel, effort=effort, **fixed)
+            logger.info(f"tuning {model.name}: trial {len(trials) + 1}, log10 "
+                        f"(effort, tyre, travel) = {key}")
             try:
                 design = synthesize(model, spec, params, gamma_tol=SEARCH_GAMMA_TOL)
                 trial = {"gamma": design.result.gamma,
@@ -189,7 +227,8 @@ def tune(model: str, params: VehicleParams | None = None, start=None, steps=STEP
             trials[key] = {"log10": list(key), "weights": spec.as_dict(), **trial}
         return trials[key]
 
-    x = tuple(START[model] if start is None else start)
+    first = start(model)
+    x = tuple(first if start_log10 is None else start_log10)
     best = evaluate(x)
     for step in steps:
         improved = True
@@ -202,42 +241,36 @@ def tune(model: str, params: VehicleParams | None = None, start=None, steps=STEP
             if merit < _merit(best) - 1e-9:
                 x, best, improved = c, trials[tuple(round(v, 6) for v in c)], True
     if "error" in best:
-        raise SymsuspError(f"tuning {model}: no design could be synthesized ({best['error']})")
-    return {"model": model, "fixed": fixed, "weights": best["weights"], "chosen": best,
-            "start_log10": list(START[model]),
-            "steps": list(steps), "evaluations": len(trials),
+        raise SymsuspError(f"tuning {model.name}: no design could be synthesized "
+                           f"({best['error']})")
+    return {"model": model.name, "fixed": fixed, "weights": best["weights"], "chosen": best,
+            "start_log10": list(first), "steps": list(steps), "evaluations": len(trials),
             "trials": [trials[k] for k in sorted(trials)]}
 
 
 def load_designs(path: Path | None = None) -> dict:
-    """Stored default designs: ``{model: {"spec": WeightSpec, "record": dict}}``."""
+    """Stored default designs: ``{name: {"spec": WeightSpec, "record": dict}}``."""
     path = resources.designs_file() if path is None else Path(path)
     if not path.exists():
-        raise SymsuspError(f"{path} is missing; run `symsusp synthesize --tune`")
+        raise SymsuspError(f"{path} is missing; run `symsusp synthesize --tune --save`")
     data = json.loads(path.read_text())
     return {m: {"spec": WeightSpec.from_dict(r["weights"]), "record": r}
             for m, r in data["designs"].items()}
 
 
 def save_designs(records: dict, path: Path) -> None:
-    """Write the tuned designs (deterministic JSON, atomic)."""
+    """Write the tuned designs (deterministic JSON, atomic, floats to 12 digits)."""
+    limits = {}
+    for name, r in records.items():
+        model = r.get("model", name)
+        try:
+            limits[model] = list(command_limits(model).values())[0]
+        except SymsuspError:
+            continue
     doc = {"procedure": __doc__.strip().splitlines()[0],
-           "objective": "RMS(heave_acc)/passive + RMS(pitch_acc)/passive, smooth road",
+           "objective": "sum of RMS(comfort output)/passive, smooth road",
            "constraints": {"tyre_rms_ratio_max": TYRE_LIMIT_RATIO,
                            "travel_rms_ratio_max": TRAVEL_LIMIT_RATIO,
-                           "rough_cmd_3sigma_max": COMMAND_LIMIT},
+                           "rough_cmd_3sigma_max": limits},
            "designs": records}
-    files.write_json(path, _rounded(doc))
-
-
-def _rounded(obj):
-    """Round floats to 12 significant digits so the file does not depend on last-bit noise."""
-    if isinstance(obj, float):
-        return float(f"{obj:.12g}")
-    if isinstance(obj, dict):
-        return {k: _rounded(v) for k, v in obj.items()}
-    if isinstance(obj, (list, tuple)):
-        return [_rounded(v) for v in obj]
-    if isinstance(obj, (np.bool_, bool)):
-        return bool(obj)
-    return obj
+    files.write_json(path, doc, digits=12)

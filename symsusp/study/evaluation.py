@@ -1,66 +1,68 @@
 """Evaluation engine shared by ``symsusp simulate``, ``symsusp synthesize`` and ``reproduce``.
 
-Nothing here prints; every function returns data (JSON-serializable where it is a
-result: floats, lists, str keys, insertion order = thesis order).
+Nothing here prints; every function returns data (JSON-serializable where it is a result:
+floats, lists, str keys, insertion order = the thesis' order of quantities).
 
 Flow
 ----
-1. :func:`default_loop` -- the passive plant, or the closed loop of the default design
-   (:func:`symsusp.study.designs.synthesize` with the stored weights).
-2. :func:`run_road` -- one road through one loop: road profile from ``seed``, sensor
-   noise (Table 3.1 levels) from :func:`noise_seed` ``(seed)`` on the ``noise_y_*``
-   inputs of a closed loop; the passive car gets only the road.
+1. :func:`default_loop` -- the open-loop plant, or the closed loop of the default design
+   (:func:`symsusp.study.designs.default_design`), as a
+   :class:`~symsusp.design.genplant.ClosedLoop`.
+2. :func:`run_road` -- one road through one loop: the road under every track of the loop's
+   model from ``seed``, sensor noise (the declared levels) from :func:`noise_seed` ``(seed)``
+   on the ``noise_y_*`` inputs of a controlled loop.
 3. :func:`evaluate` -- RMS, peak, Welch-PSD maximum and its frequency per quantity,
-   ISO 2631-1 Wk-weighted RMS and VDV of the heave acceleration, actuator effort
-   measures, and per-cent change against the passive car.
-4. :func:`table` / :func:`model_table` / :func:`effort_table` / :func:`percent_table`
-   -- the thesis layout (one table per quantity, one row per road), rendered by
-   :func:`format_table` (fixed-width text) or :func:`markdown_table`.
+   ISO 2631-1 Wk-weighted RMS and VDV of the comfort outputs declared with ``Wk``, actuator
+   effort, and per-cent change against the passive car of the family.
 
-Frequency-domain companions: :func:`singular_values` (σ-plots road -> performance
-output) and :func:`command_spectrum_vs_lpf` (slow-active command PSD next to the
-actuator low-pass, and the share of command power above its 0.92 Hz bandwidth).
+The quantities come from the outputs' roles, in the thesis' order: comfort, travel, road
+holding, effort (:func:`quantities`).  Tables are in :mod:`symsusp.study.tables`,
+frequency-domain companions in :mod:`symsusp.study.spectra`.
 
 Examples
 --------
->>> from symsusp import evaluation
+>>> from symsusp.study import evaluation
 >>> loop = evaluation.default_loop("passive")
->>> res = evaluation.run_road(loop, "passive", "bump", duration=2.0)
+>>> res = evaluation.run_road(loop, "bump", duration=2.0)
+>>> res.dt, res.meta["road"]
+(0.0025, 'bump')
 >>> m = evaluation.evaluate({"passive": {"bump": res}})
 >>> sorted(m["metrics"]["passive"]["bump"])
 ['effort', 'percent_vs_passive', 'quantities']
->>> round(m["metrics"]["passive"]["bump"]["quantities"]["heave_acc"]["peak"], 2) > 0
-True
 """
 
 from __future__ import annotations
 
-import math
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 
+from ..design.genplant import ClosedLoop, closed_loop
 from ..errors import SymsuspError
-from ..model import names
-from ..model.params import VehicleParams
+from ..models.model import Model, as_model, pretty_unit
 from ..sim import SAMPLE_TIME, metrics
-from ..sim.linear import SimulationResult, sensor_noise, simulate
+from ..sim.linear import SimulationResult, simulate
 from ..sim.roads import ROAD_NAMES, make_road
+from ..sim.stationary import sensor_noise
+
+__all__ = ["DURATION", "THESIS_ROADS", "Quantity", "quantities", "quantity", "check_roads",
+           "default_loop", "noise_seed", "run_road", "run_all", "evaluate", "ROLE_ORDER",
+           "STATS", "COMFORT_STATS", "PERCENT_STATS", "EFFORT_MEASURES", "STAT_LABELS"]
 
 #: Default record length [s].
 DURATION = 60.0
 #: The three roads of the thesis' results chapter.
 THESIS_ROADS: tuple[str, ...] = ("smooth", "rough", "bump")
-#: Column order of every comparison table.
-MODEL_ORDER: tuple[str, ...] = names.MODELS
 #: Stream tag mixed into the road seed to seed the sensor noise (see :func:`noise_seed`).
 NOISE_STREAM = 0x5E45
+#: Order of the evaluated quantities by role (the thesis' tables).
+ROLE_ORDER: tuple[str, ...] = ("comfort", "travel", "road-holding", "effort")
 #: Statistics per quantity; the first three get a per-cent change against passive.
 STATS: tuple[str, ...] = ("rms", "peak", "psd_max", "psd_max_freq")
 COMFORT_STATS: tuple[str, ...] = ("wk_rms", "vdv")
 PERCENT_STATS: tuple[str, ...] = ("rms", "peak", "psd_max", "wk_rms", "vdv")
-#: Effort measures of :func:`symsusp.sim.metrics.effort_metrics` (per axle) with units.
+#: Effort measures of :func:`symsusp.sim.metrics.effort_metrics` (per actuator) with units.
 EFFORT_MEASURES: dict[str, tuple[str, str]] = {
     "cmd_rms": ("command RMS", "cmd"),
     "force_rms": ("actuator force RMS", "N"),
@@ -75,14 +77,15 @@ STAT_LABELS = {"rms": "RMS", "peak": "peak", "psd_max": "PSD max", "psd_max_freq
                "wk_rms": "Wk RMS", "vdv": "VDV"}
 
 
-# --------------------------------------------------------------------------- quantities
 @dataclass(frozen=True)
 class Quantity:
-    """An evaluated signal: output ``name``, human ``label`` and SI ``unit``."""
+    """An evaluated signal: output ``name``, human ``label``, SI ``unit`` and its ``role``."""
 
     name: str
     label: str
     unit: str
+    role: str = "other"
+    weighting: str | None = None
 
     @property
     def axis_label(self) -> str:
@@ -101,30 +104,8 @@ class Quantity:
             stat, self.unit)
 
 
-_LABELS = {
-    "heave_acc": ("heave acceleration", "m/s²"),
-    "pitch_acc": ("pitch acceleration", "rad/s²"),
-    "travel_f": ("front suspension travel", "m"),
-    "travel_r": ("rear suspension travel", "m"),
-    "tyre_f": ("front tyre compression", "m"),
-    "tyre_r": ("rear tyre compression", "m"),
-    "cmd_f": ("front actuator command", None),
-    "cmd_r": ("rear actuator command", None),
-}
-#: Thesis order of the evaluated quantities.
-QUANTITY_ORDER: tuple[str, ...] = tuple(_LABELS)
-
-
-def command_unit(model: str) -> str:
-    """Unit of the actuator command ``u``: m (slow-active displacement) or N (force)."""
-    names.check_model(model)
-    if model == "passive":
-        raise SymsuspError("model 'passive' has no actuator command")
-    return "m" if model == "slow-active" else "N"
-
-
-def quantities(model: str) -> list[Quantity]:
-    """The evaluated quantities of ``model`` in thesis order (commands for active models).
+def quantities(model) -> list[Quantity]:
+    """The evaluated quantities of ``model``, by role in :data:`ROLE_ORDER`.
 
     Examples
     --------
@@ -133,24 +114,22 @@ def quantities(model: str) -> list[Quantity]:
     >>> quantities("slow-active")[-1].axis_label
     'rear actuator command [m]'
     """
-    names.check_model(model)
+    model = as_model(model)
     out = []
-    for name, (label, unit) in _LABELS.items():
-        if name.startswith("cmd_"):
-            if model == "passive":
-                continue
-            unit = command_unit(model)
-        out.append(Quantity(name, label, unit))
+    for role in ROLE_ORDER:
+        for s in model.outputs_with_role(role):
+            if s.group == "performance":
+                out.append(Quantity(s.name, s.label, pretty_unit(s.unit), role, s.weighting))
     return out
 
 
-def quantity(name: str, model: str = "full-active") -> Quantity:
-    """The :class:`Quantity` called ``name`` (commands take ``model``'s unit)."""
+def quantity(name: str, model) -> Quantity:
+    """The :class:`Quantity` called ``name`` of ``model``."""
     for q in quantities(model):
         if q.name == name:
             return q
-    raise SymsuspError(f"unknown quantity {name!r} for model {model!r}; valid: "
-                       f"{', '.join(q.name for q in quantities(model))}")
+    raise SymsuspError(f"unknown quantity {name!r} for model {as_model(model).name!r}; "
+                       f"valid: {', '.join(q.name for q in quantities(model))}")
 
 
 # --------------------------------------------------------------------------- loops and runs
@@ -170,16 +149,14 @@ def check_roads(roads: Sequence[str] | None) -> list[str]:
     return out
 
 
-def default_loop(model: str, params: VehicleParams | None = None):
-    """The system to simulate: passive plant, or the closed loop of the default design
-    (:func:`symsusp.study.designs.default_design`)."""
-    from ..model.plants import plant
+def default_loop(model, params=None) -> ClosedLoop:
+    """The loop to simulate: the default design's closed loop, or the open-loop plant of a
+    model without linear actuators (:func:`symsusp.study.designs.default_design`)."""
     from .designs import default_design
 
-    names.check_model(model)
-    if model == "passive":
-        return plant("passive", params)
-    return default_design(model, params).closed_loop
+    model = as_model(model)
+    design = default_design(model, params)
+    return closed_loop(model, None, params) if design is None else design.closed_loop
 
 
 def noise_seed(seed: int) -> int:
@@ -198,82 +175,84 @@ def _check_seed(seed) -> int:
     return int(seed)
 
 
-def run_road(loop_or_plant, model: str, road_name: str, *, duration: float = DURATION,
-             dt: float = SAMPLE_TIME, seed: int = 0, params: VehicleParams | None = None,
-             noise: bool = True) -> SimulationResult:
-    """Simulate ``loop_or_plant`` on road ``road_name`` (exact ZOH).
+def run_road(loop: ClosedLoop, road_name: str, *, duration: float = DURATION,
+             dt: float = SAMPLE_TIME, seed: int = 0, noise: bool = True,
+             lanes: str = "independent") -> SimulationResult:
+    """Simulate ``loop`` on road ``road_name`` (exact ZOH).
 
     Parameters
     ----------
-    loop_or_plant : control.StateSpace
-        Inputs ``h_f, h_r`` and, for a closed loop, ``noise_y_*``.
-    model : str
-        The model of the loop (selects the measured outputs that get noise).
+    loop : ClosedLoop
+        A closed loop or open-loop plant of a model
+        (:func:`symsusp.design.genplant.closed_loop`); its model gives the road tracks and
+        its parameters the geometry and noise levels.
     road_name : str
         One of :data:`symsusp.sim.roads.ROAD_NAMES`.
     duration, dt : float
         Record length and sampling time [s].
     seed : int
         Road seed; the sensor noise uses :func:`noise_seed` ``(seed)``.
-    params : VehicleParams, optional
-        Wheelbase (rear delay) and noise levels.
     noise : bool
-        Add Table 3.1 sensor noise on the ``noise_y_*`` inputs (zeros if False).
+        Add the declared sensor noise on the ``noise_y_*`` inputs (zeros if False).
+    lanes : {'independent', 'coherent'}
+        Lanes of a model with a left and a right lane (see :mod:`symsusp.sim.roads`).
 
     Returns
     -------
     SimulationResult
-        Every output of the loop; ``result.t`` the time vector.
+        Every output of the loop; ``result.t``, ``result.dt``, and ``result.meta`` (model,
+        road, seed, duration, speed).
     """
-    names.check_model(model)
-    params = VehicleParams() if params is None else params
+    if not isinstance(loop, ClosedLoop):
+        raise SymsuspError(f"loop is a {type(loop).__name__}; give a symsusp closed loop "
+                           "(symsusp.design.genplant.closed_loop(model, K, params))")
     seed = _check_seed(seed)
-    road = make_road(road_name, duration, dt=dt, seed=seed, params=params)
+    params = loop.parameters
+    road = make_road(road_name, duration, dt=dt, seed=seed, params=params, model=loop.model,
+                     lanes=lanes)
     inputs = road.inputs()
-    noise_names = [n for n in loop_or_plant.input_labels if n.startswith("noise_")]
+    noise_names = loop.noise_inputs
     if noise_names:
         n = len(road.t)
         draws = sensor_noise([m[len("noise_"):] for m in noise_names], n, dt, params,
-                             seed=noise_seed(seed)) if noise else {}
+                             seed=noise_seed(seed), order=loop.model.measured) if noise else {}
         for name in noise_names:
             inputs[name] = draws.get(name[len("noise_"):], np.zeros(n))
-    return simulate(loop_or_plant, inputs, dt)
+    result = simulate(loop, inputs, dt)
+    result.meta.update({"model": loop.model, "road": road_name, "seed": seed,
+                        "duration": float(road.t[-1]), "speed": road.speed,
+                        "noise": bool(noise and noise_names), "lanes": lanes,
+                        "params": params})
+    return result
 
 
-def run_all(loops: Mapping[str, object], roads: Sequence[str], *, duration: float = DURATION,
-            dt: float = SAMPLE_TIME, seed: int = 0, params: VehicleParams | None = None,
+def run_all(loops: Mapping[str, ClosedLoop], roads: Sequence[str], *,
+            duration: float = DURATION, dt: float = SAMPLE_TIME, seed: int = 0,
             noise: bool = True, on_run=None) -> dict:
-    """``{model: {road: SimulationResult}}`` for every loop and road (same seed for all).
+    """``{name: {road: SimulationResult}}`` for every loop and road (same seed for all).
 
-    ``on_run(model, road)`` is called before each run (progress reporting).
+    ``on_run(name, road)`` is called before each run (progress reporting).
     """
     out: dict = {}
-    for model, loop in loops.items():
-        out[model] = {}
+    for name, loop in loops.items():
+        out[name] = {}
         for road in roads:
             if on_run is not None:
-                on_run(model, road)
-            out[model][road] = run_road(loop, model, road, duration=duration, dt=dt,
-                                        seed=seed, params=params, noise=noise)
+                on_run(name, road)
+            out[name][road] = run_road(loop, road, duration=duration, dt=dt, seed=seed,
+                                       noise=noise)
     return out
 
 
 # --------------------------------------------------------------------------- metrics
-def _dt_of(result) -> float:
-    t = np.asarray(result.t)
-    if t.size < 2:
-        raise SymsuspError("a result needs at least two samples to be evaluated")
-    return float(t[1] - t[0])
-
-
-def _quantity_metrics(result, model: str, dt: float) -> dict:
+def _quantity_metrics(result, model: Model, dt: float) -> dict:
     out = {}
     for q in quantities(model):
         x = np.asarray(result[q.name], dtype=float)
         pmax, fmax = metrics.psd_peak(x, dt)
         row = {"rms": metrics.rms(x), "peak": metrics.peak(x), "psd_max": pmax,
                "psd_max_freq": fmax}
-        if q.name == "heave_acc":
+        if q.weighting == "Wk":
             a_w = metrics.weighted(x, dt, "wk")
             row["wk_rms"] = metrics.rms(a_w)
             row["vdv"] = metrics.vdv(a_w, dt)
@@ -294,175 +273,61 @@ def _percent(values: dict, passive: dict) -> dict:
     return out
 
 
+def _model_of(name: str, results: Mapping) -> Model:
+    for r in results.values():
+        meta = getattr(r, "meta", {})
+        if "model" in meta:
+            return as_model(meta["model"])
+    return as_model(name)
+
+
 def evaluate(results_by_model_and_road: Mapping[str, Mapping[str, object]], *,
-             params: VehicleParams | None = None) -> dict:
+             params=None, reference: str = "passive") -> dict:
     """Metrics of every model, road and quantity.
 
     Parameters
     ----------
     results_by_model_and_road : dict
-        ``{model: {road: SimulationResult}}`` (e.g. from :func:`run_all`).
-    params : VehicleParams, optional
-        For the slow-active spring stiffness in the effort measures.
+        ``{name: {road: SimulationResult}}`` (e.g. from :func:`run_all`); each result's
+        ``meta['model']`` (or the name) says which model made it.
+    params : Parameters, optional
+        For the spring stiffness in the effort measures (the model's defaults if omitted).
+    reference : str
+        The entry the per-cent changes are taken against (the passive car).
 
     Returns
     -------
     dict
-        ``{"models": [...], "roads": [...], "metrics": {model: {road: {"quantities":
+        ``{"models": [...], "roads": [...], "metrics": {name: {road: {"quantities":
         {q: {"rms", "peak", "psd_max", "psd_max_freq"[, "wk_rms", "vdv"]}}, "effort":
-        {"cmd_unit", "f": {...}, "r": {...}} or {}, "percent_vs_passive": {q: {stat:
-        per cent or None}} (empty without a passive run)}}}}``.  Models are in
-        :data:`MODEL_ORDER`, roads in the order given.
+        {"cmd_unit", <actuator>: {...}} or {}, "percent_vs_passive": {q: {stat: per cent or
+        None}} (empty without a reference run)}}}}``, names in the order given; and
+        ``"model_of"``: ``{name: Model}`` (in memory only, for the tables; not JSON).
     """
-    params = VehicleParams() if params is None else params
-    for model in results_by_model_and_road:
-        names.check_model(model)
-    models = [m for m in MODEL_ORDER if m in results_by_model_and_road]
+    names = list(results_by_model_and_road)
     roads: list[str] = []
-    for m in models:
+    for m in names:
         roads += [r for r in results_by_model_and_road[m] if r not in roads]
-    out = {"models": models, "roads": roads, "metrics": {}}
-    for model in models:
-        out["metrics"][model] = {}
-        for road, result in results_by_model_and_road[model].items():
-            dt = _dt_of(result)
-            effort = {} if model == "passive" else metrics.effort_metrics(result, model,
-                                                                          params, dt)
-            out["metrics"][model][road] = {"quantities": _quantity_metrics(result, model, dt),
-                                           "effort": effort, "percent_vs_passive": {}}
-    passive = out["metrics"].get("passive", {})
-    for model in models:
-        for road, entry in out["metrics"][model].items():
+    out = {"models": names, "roads": roads, "metrics": {}, "model_of": {}}
+    for name in names:
+        runs = results_by_model_and_road[name]
+        model = _model_of(name, runs)
+        out["model_of"][name] = model
+        out["metrics"][name] = {}
+        for road, result in runs.items():
+            dt = getattr(result, "dt", None) or float(result.t[1] - result.t[0])
+            run_params = getattr(result, "meta", {}).get("params", params)
+            effort = {} if not model.actuators else metrics.effort_metrics(
+                result, model, run_params if params is None else params, dt)
+            out["metrics"][name][road] = {"quantities": _quantity_metrics(result, model, dt),
+                                          "effort": effort, "percent_vs_passive": {}}
+    passive = out["metrics"].get(reference, {})
+    for name in names:
+        for road, entry in out["metrics"][name].items():
             if road in passive:
                 entry["percent_vs_passive"] = _percent(entry["quantities"],
                                                        passive[road]["quantities"])
     return out
-
-
-# --------------------------------------------------------------------------- tables
-@dataclass
-class Table:
-    """A table: ``title``, column ``header`` (first column: road) and ``rows``.
-
-    Cells are floats, ``None`` (not applicable) or str.
-    """
-
-    title: str
-    header: list[str]
-    rows: list[list] = field(default_factory=list)
-
-    def as_dict(self) -> dict:
-        return {"title": self.title, "header": list(self.header),
-                "rows": [list(r) for r in self.rows]}
-
-
-def _models_roads(data: dict, models, roads):
-    models = list(data["models"] if models is None else models)
-    roads = list(data["roads"] if roads is None else roads)
-    return models, roads
-
-
-def _cell(data, model, road, *keys):
-    node = data["metrics"].get(model, {}).get(road)
-    for k in keys:
-        if not isinstance(node, Mapping) or k not in node:
-            return None
-        node = node[k]
-    return node
-
-
-def _unit_for(qname: str, stat: str, models) -> str:
-    units = []
-    for m in models:
-        if qname.startswith("cmd_") and m == "passive":
-            continue
-        u = quantity(qname, m).stat_unit(stat)
-        if u not in units:
-            units.append(u)
-    return " | ".join(units)
-
-
-def table(metrics_: dict, quantity_name: str, stat: str, *, models=None, roads=None) -> Table:
-    """One quantity, one statistic: a row per road, a column per model (thesis layout)."""
-    if stat not in STATS + COMFORT_STATS:
-        raise SymsuspError(f"stat {stat!r} is not allowed; valid: "
-                           f"{', '.join(STATS + COMFORT_STATS)}")
-    models, roads = _models_roads(metrics_, models, roads)
-    if quantity_name.startswith("cmd_"):
-        models = [m for m in models if m != "passive"]
-    label = _LABELS.get(quantity_name, (quantity_name,))[0]
-    title = f"{label}: {STAT_LABELS[stat]} [{_unit_for(quantity_name, stat, models)}]"
-    rows = [[road] + [_cell(metrics_, m, road, "quantities", quantity_name, stat)
-                      for m in models] for road in roads]
-    return Table(title, ["road"] + models, rows)
-
-
-def percent_table(metrics_: dict, quantity_name: str, stat: str, *, models=None,
-                  roads=None) -> Table:
-    """Per-cent change against passive of ``stat`` of one quantity (active models only)."""
-    models, roads = _models_roads(metrics_, models, roads)
-    models = [m for m in models if m != "passive"]
-    label = _LABELS.get(quantity_name, (quantity_name,))[0]
-    title = f"{label}: {STAT_LABELS[stat]} change vs passive [%]"
-    rows = [[road] + [_cell(metrics_, m, road, "percent_vs_passive", quantity_name, stat)
-                      for m in models] for road in roads]
-    return Table(title, ["road"] + models, rows)
-
-
-def model_table(metrics_: dict, model: str, quantity_name: str,
-                stats: Sequence[str] = ("rms", "psd_max", "psd_max_freq"), *,
-                roads=None) -> Table:
-    """One model, one quantity: a row per road, a column per statistic (passive layout)."""
-    _, roads = _models_roads(metrics_, None, roads)
-    q = quantity(quantity_name, model)
-    header = ["road"] + [f"{STAT_LABELS[s]} [{q.stat_unit(s)}]" for s in stats]
-    rows = [[road] + [_cell(metrics_, model, road, "quantities", quantity_name, s)
-                      for s in stats] for road in roads]
-    return Table(f"{model}: {q.label}", header, rows)
-
-
-def effort_table(metrics_: dict, measure: str, *, models=None, roads=None) -> Table:
-    """One effort measure: rows road x axle, columns active models and their ratio.
-
-    With two or more active models the last column is ``first/second`` of the first two
-    (e.g. ``full-active/slow-active``: how many times more effort the full-active needs).
-    """
-    if measure not in EFFORT_MEASURES:
-        raise SymsuspError(f"effort measure {measure!r} is not allowed; valid: "
-                           f"{', '.join(EFFORT_MEASURES)}")
-    models, roads = _models_roads(metrics_, models, roads)
-    models = [m for m in models if m != "passive"]
-    label, unit = EFFORT_MEASURES[measure]
-    if unit == "cmd":
-        unit = " | ".join(dict.fromkeys(command_unit(m) for m in models))
-    header = ["road"] + models
-    ratio = len(models) >= 2 and measure != "cmd_rms"
-    if ratio:
-        header.append(f"{models[-1]}/{models[0]}")
-    rows = []
-    for road in roads:
-        for axle in ("f", "r"):
-            cells = [_cell(metrics_, m, road, "effort", axle, measure) for m in models]
-            if ratio:
-                a, b = cells[-1], cells[0]
-                cells.append(None if a is None or not b else a / b)
-            rows.append([f"{road} ({'front' if axle == 'f' else 'rear'})"] + cells)
-    return Table(f"actuator effort: {label} [{unit}]", header, rows)
-
-
-def model_effort_table(metrics_: dict, model: str, *, roads=None) -> Table:
-    """Every effort measure of one active model: rows road x axle, a column per measure."""
-    _, roads = _models_roads(metrics_, None, roads)
-    measures = [k for k in EFFORT_MEASURES
-                if k != "spring_force_rms" or model == "slow-active"]
-    header = ["road"]
-    for k in measures:
-        label, unit = EFFORT_MEASURES[k]
-        header.append(f"{label} [{command_unit(model) if unit == 'cmd' else unit}]")
-    rows = [[f"{road} ({'front' if axle == 'f' else 'rear'})"]
-            + [_cell(metrics_, model, road, "effort", axle, k) for k in measures]
-            for road in roads for axle in ("f", "r")]
-    return Table(f"{model}: actuator effort", header, rows)
 
 
 def design_summary(design) -> dict:
@@ -473,151 +338,3 @@ def design_summary(design) -> dict:
             "controller_order": int(r.K.nstates), "iterations": int(r.iterations),
             "synthesis_time_s": float(r.time), "stable": bool(r.stable),
             "weights": design.spec.as_dict()}
-
-
-def _fmt(v) -> str:
-    if v is None:
-        return "-"
-    if isinstance(v, str):
-        return v
-    v = float(v)
-    if not math.isfinite(v):
-        return str(v)
-    return f"{v:.4g}"
-
-
-def format_table(t: Table) -> str:
-    """Fixed-width plain text rendering (title, header, rule, rows).
-
-    Examples
-    --------
-    >>> print(format_table(Table("x [m]", ["road", "passive"], [["smooth", 0.0012345]])))
-    x [m]
-    road      passive
-    ------  ---------
-    smooth   0.001234
-    """
-    cells = [list(map(_fmt, t.header))] + [[_fmt(c) for c in r] for r in t.rows]
-    widths = [max(len(row[i]) for row in cells) for i in range(len(t.header))]
-    widths = [max(w, 9) if i else w for i, w in enumerate(widths)]
-
-    def line(row):
-        parts = [row[0].ljust(widths[0])] + [c.rjust(w) if j else c.ljust(w)
-                                             for j, (c, w) in enumerate(zip(row[1:], widths[1:]),
-                                                                        start=1)]
-        return "  ".join(parts).rstrip()
-
-    header = line(cells[0])
-    rule = "  ".join("-" * w for w in widths)
-    return "\n".join([t.title, header, rule] + [line(r) for r in cells[1:]])
-
-
-def print_tables(tables, stream=None) -> None:
-    """Print tables as fixed-width text, one blank line after each."""
-    import sys
-
-    stream = sys.stdout if stream is None else stream
-    for t in tables:
-        print(format_table(t), file=stream)
-        print(file=stream)
-
-
-def markdown_table(t: Table) -> str:
-    """Markdown rendering (bold title line, pipe table)."""
-    head = "| " + " | ".join(t.header) + " |"
-    rule = "|" + "|".join(["---"] + ["---:"] * (len(t.header) - 1)) + "|"
-    body = ["| " + " | ".join(_fmt(c) for c in r) + " |" for r in t.rows]
-    return "\n".join([f"**{t.title}**", "", head, rule] + body)
-
-
-# --------------------------------------------------------------------------- frequency domain
-def frequency_response(loop, inputs: Sequence[str], outputs: Sequence[str], omega) -> np.ndarray:
-    """``G(jω)`` of the selected channels, shape (len(omega), len(outputs), len(inputs))."""
-    ins, outs = list(loop.input_labels), list(loop.output_labels)
-    for n, pool, kind in [(n, ins, "input") for n in inputs] + [(n, outs, "output")
-                                                                 for n in outputs]:
-        if n not in pool:
-            raise SymsuspError(f"the system has no {kind} {n!r}; its {kind}s are "
-                               f"{', '.join(pool)}")
-    ci = [ins.index(n) for n in inputs]
-    co = [outs.index(n) for n in outputs]
-    A = np.asarray(loop.A, float)
-    B = np.asarray(loop.B, float)[:, ci]
-    C = np.asarray(loop.C, float)[co]
-    D = np.asarray(loop.D, float)[np.ix_(co, ci)]
-    eye = np.eye(A.shape[0])
-    omega = np.asarray(omega, dtype=float)
-    return np.stack([C @ np.linalg.solve(1j * w * eye - A, B) + D for w in omega])
-
-
-def singular_values(loop, inputs: Sequence[str] = names.DISTURBANCES,
-                    outputs: Sequence[str] | None = None, omega=None) -> dict:
-    """Largest singular value of ``inputs`` -> each single output, over ``omega`` [rad/s].
-
-    For one output and the two road inputs this is the 2-norm of the 1 x 2 row
-    ``[G_hf(jω), G_hr(jω)]``.
-
-    Returns
-    -------
-    dict
-        ``{"omega": [...], "sigma": {output: [...]}}`` (lists, JSON-ready).
-
-    Examples
-    --------
-    >>> import control
-    >>> G = control.ss([[-1.0]], [[1.0, 0.0]], [[1.0]], [[0.0, 0.0]],
-    ...                inputs=["h_f", "h_r"], outputs=["y"])
-    >>> round(singular_values(G, outputs=["y"], omega=[0.0])["sigma"]["y"][0], 6)
-    1.0
-    """
-    if outputs is None:
-        outputs = [o for o in names.PERFORMANCE if o in loop.output_labels]
-    omega = np.logspace(-1, np.log10(2 * np.pi * 100), 400) if omega is None \
-        else np.asarray(omega, dtype=float)
-    G = frequency_response(loop, inputs, outputs, omega)
-    sigma = np.linalg.norm(G, axis=2)  # one output row: its 2-norm is the singular value
-    return {"omega": omega.tolist(),
-            "sigma": {o: sigma[:, i].tolist() for i, o in enumerate(outputs)}}
-
-
-def lpf_response(omega, params: VehicleParams | None = None, axle: str = "f") -> np.ndarray:
-    """Slow-active actuator low-pass ``ω0² / (s² + 2ζω0 s + ω0²)`` at ``s = jω``."""
-    params = VehicleParams() if params is None else params
-    w0 = params.omega_lpf_f if axle == "f" else params.omega_lpf_r
-    zeta = params.zeta_lpf_f if axle == "f" else params.zeta_lpf_r
-    s = 1j * np.asarray(omega, dtype=float)
-    return w0**2 / (s**2 + 2 * zeta * w0 * s + w0**2)
-
-
-def command_spectrum_vs_lpf(result, params: VehicleParams | None = None) -> dict:
-    """Slow-active command PSD next to ``|LPF(jω)|`` and the command power above its cutoff.
-
-    A displacement command far above the low-pass cutoff ``ω0/2π`` (0.92 Hz with
-    ω0 = 5.8 rad/s, ζ = 0.9) is filtered away by the actuator, so the share of command
-    power above the cutoff measures how much of the controller's effort is wasted.
-
-    Returns
-    -------
-    dict
-        ``f`` [Hz], ``lpf_magnitude`` (front axle), ``cutoff_hz`` {axle}, and per axle
-        ``psd`` [m²/Hz], ``fraction_above_cutoff`` (∫_{f > fc} PSD df / ∫ PSD df) and
-        ``fraction_passed`` (∫ |LPF|² PSD df / ∫ PSD df).
-    """
-    params = VehicleParams() if params is None else params
-    dt = _dt_of(result)
-    out: dict = {"cutoff_hz": {}, "psd": {}, "fraction_above_cutoff": {}, "fraction_passed": {}}
-    for axle in ("f", "r"):
-        f, P = metrics.psd(np.asarray(result[f"cmd_{axle}"], dtype=float), dt)
-        w0 = params.omega_lpf_f if axle == "f" else params.omega_lpf_r
-        fc = w0 / (2 * np.pi)
-        H2 = np.abs(lpf_response(2 * np.pi * f, params, axle)) ** 2
-        # rectangle rule over the Welch bins: sum(P) df is the signal variance
-        total = float(np.sum(P))
-        out["f"] = f.tolist()
-        out["cutoff_hz"][axle] = fc
-        out["psd"][axle] = P.tolist()
-        out["fraction_above_cutoff"][axle] = float(np.sum(P[f > fc])) / total if total else 0.0
-        out["fraction_passed"][axle] = float(np.sum(P * H2)) / total if total else 0.0
-        if axle == "f":
-            out["lpf_magnitude"] = np.sqrt(H2).tolist()
-    return out

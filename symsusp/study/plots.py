@@ -11,7 +11,7 @@ Examples
 >>> from pathlib import Path
 >>> from symsusp.study import evaluation, plots
 >>> loop = evaluation.default_loop("passive")
->>> res = {"passive": evaluation.run_road(loop, "passive", "bump", duration=2.0)}
+>>> res = {"passive": evaluation.run_road(loop, "bump", duration=2.0)}
 >>> out = Path(tempfile.mkdtemp())
 >>> [p.suffix for p in plots.time_series(res, "bump", out / "ts_bump")]
 ['.png', '.svg']
@@ -47,14 +47,25 @@ def _grid(n: int):
     return fig, axes.flat
 
 
+def _model_of(name: str, runs):
+    """The model that made ``runs`` (a result or ``{road: result}``), else ``name``."""
+    for result in (runs.values() if isinstance(runs, Mapping) and not hasattr(runs, "meta")
+                   else [runs]):
+        model = getattr(result, "meta", {}).get("model")
+        if model is not None:
+            return model
+    return name
+
+
 def _quantities(results: Mapping, names_: Sequence[str] | None):
-    """Quantities shared by every model of ``results`` (commands only if one model)."""
-    models = list(results)
+    """Quantities of the models of ``results``: all of a single model, else those every model
+    has (the commands of the actuated models only when one model is shown)."""
+    models = [_model_of(n, r) for n, r in results.items()]
     if names_ is not None:
         return [evaluation.quantity(n, models[-1]) for n in names_]
-    if len(models) == 1:
-        return evaluation.quantities(models[0])
-    return evaluation.quantities("passive")
+    per_model = [evaluation.quantities(m) for m in models]
+    shared = set.intersection(*({q.name for q in qs} for qs in per_model))
+    return [q for q in per_model[0] if q.name in shared]
 
 
 def _log_axes(ax) -> None:
@@ -122,24 +133,31 @@ def psd(results: Mapping, road: str, base, quantities: Sequence[str] | None = No
     return _save(fig, base)
 
 
-def sigma_plot(sigmas: Mapping[str, dict], base) -> list[Path]:
+def sigma_plot(sigmas: Mapping[str, dict], base, models: Mapping | None = None) -> list[Path]:
     """σ-plots road -> each performance output, one line per model.
 
-    ``sigmas`` is ``{model: evaluation.singular_values(loop)}``.
+    ``sigmas`` is ``{name: spectra.singular_values(loop)}``; ``models`` maps a name to its
+    model where the name is not a built-in model's (default: the names themselves).
     """
+    models = {name: (models or {}).get(name, name) for name in sigmas}
+    quantity_of = {}
+    for name in sigmas:
+        for q in evaluation.quantities(models[name]):
+            if q.role != "effort":
+                quantity_of.setdefault(q.name, q)
     outputs: list[str] = []
     for sv in sigmas.values():
-        outputs += [o for o in sv["sigma"] if o not in outputs and not o.startswith("cmd_")]
+        outputs += [o for o in sv["sigma"] if o not in outputs and o in quantity_of]
     fig, axes = _grid(len(outputs))
     for ax, out in zip(axes, outputs):
-        q = evaluation.quantity(out)
+        q = quantity_of[out]
         for model, sv in sigmas.items():
             if out in sv["sigma"]:
                 f = np.asarray(sv["omega"]) / (2 * np.pi)
                 ax.loglog(f, sv["sigma"][out], lw=0.9, label=model, color=COLORS.get(model))
         ax.set_xlabel("frequency [Hz]")
         ax.set_ylabel(f"σ [{q.unit}/m]", fontsize=8)
-        ax.set_title(f"road (h_f, h_r) -> {q.label}", fontsize=9)
+        ax.set_title(f"road -> {q.label}", fontsize=9)
         _log_axes(ax)
         ax.legend(fontsize=7, loc="lower left")
     fig.suptitle("largest singular value, road -> performance output")
@@ -149,7 +167,7 @@ def sigma_plot(sigmas: Mapping[str, dict], base) -> list[Path]:
 def command_spectrum(spectrum: dict, base, road: str = "") -> list[Path]:
     """Slow-active command PSD (front, rear) next to the actuator LPF magnitude.
 
-    ``spectrum`` is :func:`symsusp.study.evaluation.command_spectrum_vs_lpf`'s result.
+    ``spectrum`` is :func:`symsusp.study.spectra.command_spectrum_vs_lpf`'s result.
     """
     from matplotlib.ticker import NullFormatter
 
@@ -157,7 +175,8 @@ def command_spectrum(spectrum: dict, base, road: str = "") -> list[Path]:
     keep = (f > 0) & (f <= 100.0)
     fig = Figure(figsize=(8, 4))
     ax = fig.subplots()
-    for axle, name in (("f", "front"), ("r", "rear")):
+    for axle in spectrum["psd"]:
+        name = {"f": "front", "r": "rear"}.get(axle, axle)
         frac = spectrum["fraction_above_cutoff"][axle]
         ax.loglog(f[keep], np.asarray(spectrum["psd"][axle])[keep], lw=0.9,
                   label=f"{name} command PSD ({100 * frac:.0f} % of power above cutoff)")
@@ -167,7 +186,8 @@ def command_spectrum(spectrum: dict, base, road: str = "") -> list[Path]:
     right = ax.twinx()
     right.loglog(f[keep], np.asarray(spectrum["lpf_magnitude"])[keep], "k--", lw=1.0,
                  label="|LPF(j2πf)|")
-    right.axvline(spectrum["cutoff_hz"]["f"], color="k", lw=0.6, ls=":")
+    cutoff = next(iter(spectrum["cutoff_hz"].values()))
+    right.axvline(cutoff, color="k", lw=0.6, ls=":")
     right.set_ylabel("|LPF| [-]")
     right.yaxis.set_minor_formatter(NullFormatter())
     lines = ax.get_legend_handles_labels()
@@ -175,7 +195,7 @@ def command_spectrum(spectrum: dict, base, road: str = "") -> list[Path]:
     ax.legend(lines[0] + more[0], lines[1] + more[1], fontsize=7, loc="lower left")
     ax.set_title(f"slow-active command vs actuator low-pass"
                  f"{' (road ' + road + ')' if road else ''}; cutoff "
-                 f"{spectrum['cutoff_hz']['f']:.2f} Hz", fontsize=9)
+                 f"{cutoff:.2f} Hz", fontsize=9)
     return _save(fig, base)
 
 

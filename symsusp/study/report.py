@@ -12,8 +12,9 @@ import re
 
 from .. import files
 from ..design import weights
-from ..model import names
+from ..models.model import model as symsusp_model
 from . import evaluation as ev
+from . import tables as tb
 from .reproduce import embed_png
 
 TITLE = ("Reproduction of *Design and Analysis of Robust Electromechanical Active "
@@ -30,8 +31,7 @@ def _fmt(value, digits: int = 4) -> str:
 
 def _metrics_doc(results: dict) -> dict:
     metrics = {"passive": results["passive"]["metrics"], **results["closed-loop"]["metrics"]}
-    models = [m for m in ev.MODEL_ORDER if m in metrics]
-    return {"models": models, "roads": list(metrics["passive"]), "metrics": metrics}
+    return {"models": list(metrics), "roads": list(metrics["passive"]), "metrics": metrics}
 
 
 def _figures(figures, prefix: str) -> list[str]:
@@ -46,7 +46,9 @@ def _models_section(results: dict, provenance: dict) -> list[str]:
            "`z_b ∓ l sin θ`; coordinates from the static equilibrium.", "",
            "**Vehicle parameters (thesis Table 2.1, eq. 2.26)**", "",
            "| parameter | value | unit |", "|---|---:|---|"]
-    out += [f"| `{k}` | {_fmt(v, 6)} | {names.UNITS[k]} |"
+    units = {p.name: p.unit for p in symsusp_model("passive").default_params().family
+             .parameters.values()}
+    out += [f"| `{k}` | {_fmt(v, 6)} | {units.get(k, '')} |"
             for k, v in provenance["parameters"].items()]
     out += ["", "**Uncertainty (thesis Table 3.1)**", "", "| parameter | nominal | − | + |",
             "|---|---:|---:|---:|"]
@@ -105,14 +107,14 @@ def _synthesis_section(results: dict) -> list[str]:
 def _tables(tables) -> list[str]:
     out = []
     for t in tables:
-        out += [ev.markdown_table(t), ""]
+        out += [tb.markdown_table(t), ""]
     return out
 
 
 def _passive_section(doc: dict, figures) -> list[str]:
     out = ["## 4. Passive car", "",
            "One table per quantity, one row per road (thesis layout).", ""]
-    out += _tables([ev.model_table(doc, "passive", q.name) for q in ev.quantities("passive")])
+    out += _tables([tb.model_table(doc, "passive", q.name) for q in ev.quantities("passive")])
     return out + _figures(figures, "passive_")
 
 
@@ -120,9 +122,9 @@ def _hinf_section(doc: dict, figures) -> list[str]:
     out = ["## 5. H∞ results", "",
            "Closed loops with Table 3.1 sensor noise; RMS and PSD maximum per quantity.", ""]
     tables = []
-    for q in ev.QUANTITY_ORDER:
-        tables += [ev.table(doc, q, "rms"), ev.table(doc, q, "psd_max")]
-    tables += [ev.table(doc, "heave_acc", "wk_rms"), ev.table(doc, "heave_acc", "vdv")]
+    for q in tb.quantity_names(doc):
+        tables += [tb.table(doc, q, "rms"), tb.table(doc, q, "psd_max")]
+    tables += [tb.table(doc, "heave_acc", "wk_rms"), tb.table(doc, "heave_acc", "vdv")]
     out += _tables(tables)
     return out + _figures(figures, "compare_") + _figures(figures, "sigma")
 
@@ -131,10 +133,10 @@ def _comparison_section(doc: dict) -> list[str]:
     out = ["## 6. Comparison against the passive car", "", "Per-cent change (negative = better).",
            ""]
     tables = []
-    for q in ev.QUANTITY_ORDER:
+    for q in tb.quantity_names(doc):
         if not q.startswith("cmd_"):
-            tables += [ev.percent_table(doc, q, "rms"), ev.percent_table(doc, q, "psd_max")]
-    tables += [ev.percent_table(doc, "heave_acc", "wk_rms")]
+            tables += [tb.percent_table(doc, q, "rms"), tb.percent_table(doc, q, "psd_max")]
+    tables += [tb.percent_table(doc, "heave_acc", "wk_rms")]
     return out + _tables(tables)
 
 
@@ -143,7 +145,7 @@ def _effort_section(doc: dict, results: dict, figures) -> list[str]:
            "The slow-active command is a displacement [m], the full-active one a force [N]; "
            "they are compared by the force each actuator transmits, the mechanical power "
            "`F·v` it delivers and the energy over the run.", ""]
-    out += _tables([ev.effort_table(doc, m) for m in ev.EFFORT_MEASURES])
+    out += _tables([tb.effort_table(doc, m) for m in ev.EFFORT_MEASURES])
     out += ["**Slow-active command power above the actuator low-pass bandwidth**", "",
             "| road | front | rear | passed by the low-pass, front | rear |", "|---|---:|---:|---:|---:|"]
     for road, s in results["closed-loop"]["slow_active_command"].items():

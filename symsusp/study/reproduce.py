@@ -20,7 +20,7 @@ from pathlib import Path
 from .. import files
 from ..errors import SymsuspError
 from ..log import stage
-from ..model.params import VehicleParams
+from ..models.params import VehicleParams
 
 STAGES = ("generated", "appendix", "passive", "designs", "closed-loop", "robustness", "report")
 SIGNIFICANT_DIGITS = 10

@@ -8,8 +8,10 @@ in ``run.cache``.
 from __future__ import annotations
 
 from ..errors import SymsuspError
-from ..model import names
+from ..models.model import model as load_model
+from ..models.model import model_names
 
+#: The thesis' study: the passive car and the two actuated half cars, on three roads.
 ACTIVE = ("slow-active", "full-active")
 MODELS = ("passive",) + ACTIVE
 ROADS = ("smooth", "rough", "bump")
@@ -17,19 +19,25 @@ ROADS = ("smooth", "rough", "bump")
 
 def generated(run) -> dict:
     """generated/ must be what its manifest records (else every later number is suspect)."""
-    from ..model import generated as artefacts
-    from ..model.plants import modes
+    from ..models import generated as artefacts
+    from ..models.plants import modes
 
     problems = artefacts.verify()
     if problems:
         raise SymsuspError("generated/ does not match its manifest: " + "; ".join(problems[:5])
                            + " -- run `symsusp generate`")
     return {"fresh": True,
-            "models": {m: {"states": list(names.states(m)),
+            "models": {m: {"states": list(load_model(m).states),
                            "modes": [{"frequency_hz": x["frequency_hz"],
                                       "damping_ratio": x["damping_ratio"]}
-                                     for x in modes(m, run.params) if x["oscillatory"]]}
-                       for m in names.MODELS}}
+                                     for x in modes(m, _params_of(run, m)) if x["oscillatory"]]}
+                       for m in model_names()}}
+
+
+def _params_of(run, name: str):
+    """The run's parameters for a model of their family, else that model's defaults."""
+    model = load_model(name)
+    return run.params if run.params.family.name == model.family else model.default_params()
 
 
 def appendix(run) -> dict:
@@ -86,8 +94,7 @@ def _simulate(run, loops: dict) -> dict:
     for model, loop in loops.items():
         for road, duration in _durations(run).items():
             logger.info(f"simulating {model} on the {road} road ({duration:g} s)")
-            out[model][road] = ev.run_road(loop, model, road, duration=duration,
-                                           seed=run.seed, params=run.params)
+            out[model][road] = ev.run_road(loop, road, duration=duration, seed=run.seed)
     return out
 
 
@@ -95,14 +102,13 @@ def _road_parameters(run) -> dict:
     from ..sim import roads
 
     out = {}
+    wheelbase = max(load_model("passive").track_delays(run.params).values())
     for name, row in roads.THESIS_RANDOM_ROADS.items():
         f = roads.road_filter(name)
         out[name] = {"nu_rad_per_m": row["nu"], "speed_m_s": row["speed"], "psi0": row["psi0"],
-                     "rms_m": f.variance ** 0.5, "rear_delay_s": (run.params.l_f + run.params.l_r)
-                     / row["speed"]}
+                     "rms_m": f.variance ** 0.5, "rear_delay_s": wheelbase / row["speed"]}
     out["bump"] = {"height_m": 2 * roads.BUMP_HALF_HEIGHT, "length_s": roads.BUMP_DURATION,
-                   "speed_m_s": roads.BUMP_SPEED,
-                   "rear_delay_s": (run.params.l_f + run.params.l_r) / roads.BUMP_SPEED}
+                   "speed_m_s": roads.BUMP_SPEED, "rear_delay_s": wheelbase / roads.BUMP_SPEED}
     return out
 
 
@@ -114,7 +120,7 @@ def passive(run) -> dict:
     loops = {"passive": ev.default_loop("passive", run.params)}
     results = _simulate(run, loops)
     run.cache["results"] = results
-    data = ev.evaluate(results, params=run.params)
+    data = ev.evaluate(results)
     for road in ROADS:
         paths = plots.road_figures({"passive": results["passive"][road]}, road,
                                    run.out / "figures", prefix="passive_")
@@ -129,10 +135,11 @@ def closed_loop(run) -> dict:
     """Both closed loops on the three roads, against the passive car."""
     from . import evaluation as ev
     from . import plots
+    from .spectra import command_spectrum_vs_lpf, singular_values
 
     loops = {m: run.cache[f"design:{m}"].closed_loop for m in ACTIVE}
     results = run.cache["results"] | _simulate(run, loops)
-    data = ev.evaluate(results, params=run.params)
+    data = ev.evaluate(results)
     run.cache["metrics"] = data
     for road in ROADS:
         paths = plots.road_figures({m: results[m][road] for m in MODELS}, road,
@@ -142,12 +149,12 @@ def closed_loop(run) -> dict:
         run.register(f"compare_psd_{road}", paths[2],
                      f"Passive, slow-active and full-active on the {road} road: PSD")
     all_loops = {"passive": ev.default_loop("passive", run.params), **loops}
-    sigmas = {m: ev.singular_values(loop) for m, loop in all_loops.items()}
+    sigmas = {m: singular_values(loop) for m, loop in all_loops.items()}
     run.register("sigma", plots.sigma_plot(sigmas, run.out / "figures" / "sigma")[0],
                  "Largest singular value from the road inputs to each performance output")
     spectra = {}
     for road in ("smooth", "rough"):
-        spec = ev.command_spectrum_vs_lpf(results["slow-active"][road], run.params)
+        spec = command_spectrum_vs_lpf(results["slow-active"][road])
         spectra[road] = {"fraction_above_cutoff": spec["fraction_above_cutoff"],
                          "fraction_passed_by_lpf": spec["fraction_passed"],
                          "cutoff_hz": spec["cutoff_hz"]}
@@ -168,6 +175,7 @@ def _variants(run, results, metrics, spectra) -> dict:
     """
     from . import designs as design
     from . import evaluation as ev
+    from .spectra import command_spectrum_vs_lpf
 
     stored = design.load_designs()
     out = {}
@@ -177,11 +185,10 @@ def _variants(run, results, metrics, spectra) -> dict:
         d = design.synthesize_named(name, run.params)
         variant = _simulate(run, {model: d.closed_loop})[model]
         base = metrics[model]
-        new = ev.evaluate({"passive": results["passive"], model: variant},
-                          params=run.params)["metrics"][model]
+        new = ev.evaluate({"passive": results["passive"], model: variant})["metrics"][model]
         rows = {}
         for road in ("smooth", "rough"):
-            spec = ev.command_spectrum_vs_lpf(variant[road], run.params)
+            spec = command_spectrum_vs_lpf(variant[road])
             row = {}
             for q in ("heave_acc", "pitch_acc", "tyre_f", "tyre_r", "travel_f", "travel_r",
                       "cmd_f", "cmd_r"):

@@ -4,14 +4,15 @@ from __future__ import annotations
 
 import json
 
-from symsusp import cli, names
+import symsusp
+from symsusp import cli
 
 
 def test_models_lists_every_model_with_names(capsys):
     assert cli.main(["models", "--json"]) == 0
     data = json.loads(capsys.readouterr().out)
-    assert set(data) == set(names.MODELS)
-    assert data["slow-active"]["states"] == list(names.states("slow-active"))
+    assert set(data) == set(symsusp.model_names())
+    assert data["slow-active"]["states"] == list(symsusp.model("slow-active").states)
 
 
 def test_show_entry_by_name(capsys):

@@ -44,12 +44,13 @@ def test_simulate_active_text_has_effort_rows(tmp_path, capsys):
 
 @pytest.mark.parametrize("argv, words", [
     (["simulate", "--road", "bumpy"], "invalid choice: 'bumpy' (choose from 'smooth', 'rough'"),
-    (["simulate", "--model", "quarter-car"], "invalid choice: 'quarter-car'"),
+    (["simulate", "--model", "bogus-car"], "invalid choice: 'bogus-car'"),
     (["simulate", "--duration", "-1"], "argument --duration: -1 is not allowed"),
     (["simulate", "--duration", "1e6"], "argument --duration: 1e6 is not allowed"),
     (["simulate", "--seed", "-3"], "argument --seed: -3 is not allowed"),
     (["synthesize", "--model", "passive"],
-     "invalid choice: 'passive' (choose from 'slow-active', 'full-active')"),
+     "invalid choice: 'passive' (choose from 'slow-active', 'full-active', "
+     "'full-active-ideal')"),
     (["synthesize", "--save", "x.json"], "--save stores a tuned record"),
 ])
 def test_bad_arguments_are_clear_errors(argv, words, capsys, tmp_path):

@@ -18,7 +18,7 @@ def test_docs_build_writes_pages_and_api_reference(tmp_path):
         assert (out / f"{page}.html").is_file(), page
     api = out / "api" / "symsusp"
     for module in ("hinf", "hinf/synthesis", "mu", "design/genplant", "sim/roads", "sim/linear",
-                   "model/plants", "model/names", "study/evaluation"):
+                   "models/model", "models/plants", "study/evaluation", "robustness"):
         assert (api / f"{module}.html").is_file(), module
     assert not (api / "cli").exists() and not (api / "generated").exists()
     # numpydoc sections are rendered, not dumped as text

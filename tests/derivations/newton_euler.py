@@ -1,6 +1,6 @@
 """An independent Newton-Euler model of the linear half car, written by hand for the tests.
 
-It shares nothing with ``derivations/`` but the sign conventions of ``symsusp.names``:
+It shares nothing with ``derivations/`` but the sign conventions of the half car's declaration:
 the forces on each body are summed directly (small pitch angles, coordinates from the
 static equilibrium so that gravity and preloads cancel), and every matrix column is the
 response of the right-hand side to one unit state or input.
@@ -10,7 +10,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from symsusp import names
+import symsusp
+from symsusp.models.model import MATRIX_BLOCKS
 
 
 def _rhs(model, p, x, w, u):
@@ -64,12 +65,12 @@ def _rhs(model, p, x, w, u):
 
 def matrices(model, params) -> dict[str, np.ndarray]:
     """All linear blocks of ``model`` by unit responses of the force balance."""
-    xs, ws, us = names.states(model), names.disturbances(model), names.controls(model)
-    rows = {"states": xs, "performance": names.performance(model),
-            "measured": names.measured(model), "monitor": names.monitor(model)}
+    xs, ws, us = symsusp.model(model).states, symsusp.model(model).disturbances, symsusp.model(model).controls
+    rows = {"states": xs, "performance": symsusp.model(model).performance,
+            "measured": symsusp.model(model).measured, "monitor": symsusp.model(model).monitor}
     cols = {"states": xs, "disturbances": ws, "controls": us}
     out = {}
-    for block, (row_group, col_group) in names.MATRIX_BLOCKS.items():
+    for block, (row_group, col_group) in MATRIX_BLOCKS.items():
         M = np.zeros((len(rows[row_group]), len(cols[col_group])))
         for j, name in enumerate(cols[col_group]):
             x = dict.fromkeys(xs, 0.0)

@@ -8,8 +8,8 @@ import numpy as np
 import pytest
 import sympy as sp
 
-from derivations import appendix, errata, models
-from derivations.symbols import P
+from derivations import appendix, errata, lagrange, registry
+from derivations.appendix import P
 from symsusp import cli
 from symsusp.cli import appendix as cli_appendix
 from symsusp.errors import SymsuspError
@@ -145,8 +145,8 @@ def test_state_transformation_is_invertible_and_keeps_eigenvalues(model, pitch):
     assert sp.simplify(T.det()) in (1, -1)  # unimodular: exactly invertible for all l_f, l_r
     assert sp.simplify(T * T.inv() - sp.eye(T.shape[0])) == sp.zeros(*T.shape)
     values = errata._param_values(None)
-    A_d = np.array(models.jacobians(models.build(appendix.MODELS[model]))["A"].subs(values)
-                   .evalf(), dtype=float)
+    derived = lagrange.derive(registry.declaration(appendix.MODELS[model]))
+    A_d = np.array(lagrange.jacobians(derived)["A"].subs(values).evalf(), dtype=float)
     A_t = errata.numeric_derived(model, pitch=pitch)["A"]
     # matched pairwise (the front and rear low-pass poles coincide, so sorting is fragile)
     e_t, e_d = errata._match_eigenvalues(np.linalg.eigvals(A_t), np.linalg.eigvals(A_d))
@@ -157,7 +157,7 @@ def test_state_transformation_is_invertible_and_keeps_eigenvalues(model, pitch):
 
 def test_thesis_coordinates_mean_what_the_thesis_says():
     # slow-active: z_act,f = z_bf - u'_f (2.17) with the physical body point
-    x = {s.name: s for s in models.build("slow-active").x}
+    x = {s.name: s for s in lagrange.derive(registry.declaration("slow-active")).x}
     states = errata.thesis_states_in_derived("slow-active", -1)
     assert sp.expand(states["z_actf"] - (x["z_b"] - P["l_f"] * x["theta"] - x["s_f"])) == 0
     assert states["theta"] == -x["theta"]

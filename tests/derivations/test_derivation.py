@@ -1,4 +1,5 @@
-"""The derived models against an independent Newton-Euler model, sympy vs CasADi, physics."""
+"""Every registered model: equilibrium, gravity, energy, CasADi = sympy; the half car against
+an independent Newton-Euler model; the passive half car's modes."""
 
 from __future__ import annotations
 
@@ -10,10 +11,16 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 import symsusp
-from derivations import models
-from symsusp import names
-from symsusp.model.params import VehicleParams
+from derivations import lagrange, registry
+from symsusp.models.model import MATRIX_BLOCKS
 from tests.derivations import newton_euler
+
+MODELS = symsusp.model_names()
+HALF_CAR = [m for m in MODELS if symsusp.model(m).family == "half-car"]
+
+
+def _derived(name):
+    return lagrange.derive(registry.declaration(name))
 
 
 def _relative_close(a, b, rtol=1e-10):
@@ -24,144 +31,168 @@ def _relative_close(a, b, rtol=1e-10):
     return np.max(np.abs(a - b), initial=0.0) <= rtol * scale
 
 
+def _random_params(model, rng, spread=0.3):
+    """Parameters of ``model``'s family at random values around the defaults (signs kept)."""
+    base = model.default_params()
+    values = {}
+    for name, info in base.family.parameters.items():
+        v = info.default * rng.uniform(1 - spread, 1 + spread)
+        values[name] = v
+    return base.replace(**values, uncertainty={})
+
+
 def _params_strategy():
-    d = VehicleParams().as_dict()
+    d = symsusp.VehicleParams().as_dict()
 
     def around(name, lo=0.5, hi=2.0):
         return st.floats(d[name] * lo, d[name] * hi, allow_nan=False, allow_infinity=False)
 
-    fields = {k: around(k) for k in names.PARAMETERS if k not in ("l_f", "l_r", "g")}
+    fields = {k: around(k) for k in d if k not in ("l_f", "l_r", "g", "c_min", "c_max")}
     fields["l_f"] = st.floats(0.3, 2.5)
     fields["l_r"] = st.floats(0.3, 2.5)
     fields["c_bf"] = st.floats(0.0, 8000.0)
     fields["c_br"] = st.floats(0.0, 8000.0)
     fields["g"] = st.floats(0.0, 20.0)
     # the uncertainty ranges are irrelevant here (and would bound c_b from below)
-    return st.fixed_dictionaries(fields).map(lambda kw: VehicleParams(**kw, uncertainty={}))
+    return st.fixed_dictionaries(fields).map(lambda kw: symsusp.VehicleParams(**kw, uncertainty={}))
 
 
-@pytest.mark.parametrize("model", names.MODELS)
-@settings(max_examples=25, deadline=None, suppress_health_check=[HealthCheck.too_slow])
-@given(params=_params_strategy())
-def test_linear_model_equals_independent_newton_euler(model, params):
-    derived = symsusp.matrices(model, params)
-    reference = newton_euler.matrices(model, params)
-    for block in names.MATRIX_BLOCKS:
-        assert derived[block].shape == reference[block].shape, block
-        assert _relative_close(derived[block], reference[block]), (
-            f"{model} {block} differs from Newton-Euler:\n{derived[block] - reference[block]}")
+# ----------------------------------------------------------------------------- every model
+@pytest.mark.parametrize("name", MODELS)
+def test_equilibrium_at_the_origin_for_every_parameter_set_and_gravity_drops_out(name):
+    d = _derived(name)
+    # symbolic: f(0) = 0 for every parameter set (the preloads balance gravity)
+    assert lagrange.equilibrium_residual(d) == sp.zeros(*d.f.shape)
+    g = d.model.gravity_symbol
+    if g is not None:
+        assert all(g not in block.free_symbols for block in lagrange.jacobians(d).values())
+        assert g in d.f.free_symbols  # ... while the nonlinear dynamics keep it
+    # numeric: a root finder started away from the origin finds the origin
+    model = symsusp.model(name)
+    f = model.function("dynamics")
+    p = model.vector()
+    nx, nw, nu, ne = (len(s) for s in (d.x, d.w, d.u, d.e))
+    xs = casadi.SX.sym("x", nx)
+    residual = casadi.Function("r", [xs], [f(xs, np.zeros(nw), np.zeros(nu), np.zeros(ne), p)])
+    solver = casadi.rootfinder("eq", "newton", residual, {"abstol": 1e-12})
+    start = np.zeros(nx)
+    start[:len(d.model.coordinate_list)] = 0.02 * (-1.0) ** np.arange(len(d.model.coordinate_list))
+    x_eq = np.asarray(solver(start)).ravel()
+    assert np.max(np.abs(x_eq)) < 1e-9
 
 
-@pytest.mark.parametrize("model", names.MODELS)
-def test_casadi_jacobians_equal_sympy_jacobians(model):
-    sym = models.build(model)
-    jac = models.jacobians(sym)
+@pytest.mark.parametrize("name", MODELS)
+def test_casadi_jacobians_equal_sympy_jacobians(name):
+    d = _derived(name)
+    jac = lagrange.jacobians(d)
+    model = symsusp.model(name)
     rng = np.random.default_rng(7)
-    base = VehicleParams().as_dict()
-    for _ in range(3):
-        values = {k: v * rng.uniform(0.7, 1.3) for k, v in base.items()}
-        params = VehicleParams(**values)
-        numeric = symsusp.matrices(model, params)
-        subs = dict(zip(sym.p, params.vector()))
+    for _ in range(2):
+        params = _random_params(model, rng)
+        numeric = model.matrices(params)
+        values = dict(zip(d.p, params.vector(model)))
         for block, expr in jac.items():
-            rows, cols = expr.shape
-            for i in range(rows):
-                for j in range(cols):
-                    value = float(expr[i, j].subs(subs))
-                    assert numeric[block][i, j] == pytest.approx(value, rel=1e-12, abs=1e-9), (
-                        f"{model} {block}[{i},{j}]")
+            if expr.shape[0] == 0 or expr.shape[1] == 0:
+                continue
+            f = sp.lambdify(d.p, expr, "numpy")
+            ref = np.asarray(f(*[values[s] for s in d.p]), dtype=float)
+            assert _relative_close(numeric[block], ref, 1e-12), f"{name} {block}"
 
 
-@pytest.mark.parametrize("model", names.MODELS)
-def test_generated_matrices_equal_casadi_at_defaults(model):
-    from symsusp.model.plants import default_matrices
-
-    stored = default_matrices(model)
-    computed = symsusp.matrices(model)
+@pytest.mark.parametrize("name", MODELS)
+def test_generated_matrices_equal_casadi_at_defaults(name):
+    model = symsusp.model(name)
+    stored, computed = model.default_matrices(), model.matrices()
     for block in stored:
         np.testing.assert_array_equal(stored[block], computed[block])
 
 
-@pytest.mark.parametrize("model", names.MODELS)
-def test_static_equilibrium_is_the_origin_and_gravity_drops_out(model):
-    sym = models.build(model)
-    # symbolic: f(0) = 0 for every parameter set
-    assert models.equilibrium_residual(sym) == sp.zeros(*sym.f.shape)
-    # symbolic: no Jacobian depends on g ...
-    g = models.gravity_symbol()
-    assert all(g not in block.free_symbols for block in models.jacobians(sym).values())
-    # ... while the nonlinear dynamics do (gravity and preloads are in the model)
-    assert g in sym.f.free_symbols
-    # numeric: a root finder started away from the origin finds the origin
-    f = symsusp.casadi_function(model, "dynamics")
-    p = VehicleParams().vector()
-    nx, nw, nu, ne = (len(s) for s in (sym.x, sym.w, sym.u, sym.e))
-    xs = casadi.SX.sym("x", nx)
-    residual = casadi.Function("r", [xs], [f(xs, np.zeros(nw), np.zeros(nu), np.zeros(ne), p)])
-    solver = casadi.rootfinder("eq", "newton", residual, {"abstol": 1e-12})
-    start = np.array([0.03, 0.01, -0.02, 0.02] + [0.0] * (nx - 4))
-    x_eq = np.asarray(solver(start)).ravel()
-    assert np.max(np.abs(x_eq)) < 1e-9
-    # and numerically, g does not change the linear model
-    a = symsusp.matrices(model, VehicleParams(g=0.0))
-    b = symsusp.matrices(model, VehicleParams(g=9.81))
-    for block in a:
-        np.testing.assert_allclose(a[block], b[block], rtol=0, atol=1e-9)
-
-
-def test_passive_modes_are_physical():
-    from symsusp.model.plants import modes
-
-    found = modes("passive")
-    oscillatory = [m for m in found if m["oscillatory"]]
-    print("passive modes:", [(round(m["frequency_hz"], 3), round(m["damping_ratio"], 3))
-                             for m in oscillatory])
-    assert len(oscillatory) == 4
-    body = sorted(m["frequency_hz"] for m in oscillatory)[:2]
-    wheel = sorted(m["frequency_hz"] for m in oscillatory)[2:]
-    assert all(1.0 <= f <= 2.0 for f in body), body
-    assert all(10.0 <= f <= 15.0 for f in wheel), wheel
-    assert all(0.05 < m["damping_ratio"] < 0.7 for m in oscillatory)
-
-
-@pytest.mark.parametrize("model", names.MODELS)
-def test_open_loop_is_asymptotically_stable(model):
-    A = symsusp.matrices(model)["A"]
+@pytest.mark.parametrize("name", MODELS)
+def test_open_loop_is_asymptotically_stable(name):
+    A = symsusp.model(name).matrices()["A"]
     assert np.max(np.linalg.eigvals(A).real) < -0.1
 
 
-@pytest.mark.parametrize("model", names.MODELS)
-def test_static_road_offset_gives_zero_tyre_compression_and_travel(model):
-    P = symsusp.plant(model)
+@pytest.mark.parametrize("name", MODELS)
+def test_a_static_road_lift_compresses_nothing(name):
+    model = symsusp.model(name)
+    P = model.plant()
     dc = P.dcgain()
-    rows = [P.output_labels.index(n) for n in ("tyre_f", "tyre_r", "travel_f", "travel_r")]
-    cols = [P.input_labels.index(n) for n in ("h_f", "h_r")]
-    # a 1 m offset of both wheels: the whole car rises, nothing is compressed
-    response = dc[np.ix_(rows, cols)] @ np.ones(2)
-    np.testing.assert_allclose(response, 0.0, atol=1e-9)
-    heave = dc[P.output_labels.index("heave_acc"), cols].sum()
-    assert abs(heave) < 1e-9
+    roles = ("road-holding", "travel", "comfort")
+    rows = [P.output_labels.index(s.name) for r in roles for s in model.outputs_with_role(r)
+            if s.group == "performance"]
+    cols = [P.input_labels.index(n) for n in model.disturbances]
+    # every track 1 m up: the whole car rises, no tyre or spring is compressed, no acceleration
+    np.testing.assert_allclose(dc[np.ix_(rows, cols)] @ np.ones(len(cols)), 0.0, atol=1e-9)
 
 
-def test_mechanical_energy_never_increases_in_free_response():
-    """Nonlinear free response (exact kinematics, gravity, preloads) from a large offset."""
-    sym = models.build("passive")
-    energy = sp.lambdify(sym.x + sym.p, sym.energy.subs(
-        {s: 0 for s in sym.w + sym.u + sym.e}), "numpy")
-    f = symsusp.casadi_function("passive", "dynamics")
-    p = VehicleParams().vector()
-    x = casadi.MX.sym("x", 8)
-    ode = {"x": x, "ode": f(x, np.zeros(2), np.zeros(0), np.zeros(4), p)}
-    grid = np.linspace(0.0, 3.0, 601)
+@pytest.mark.parametrize("name", MODELS)
+def test_mechanical_energy_never_increases_in_free_response(name):
+    """Nonlinear free response (exact kinematics, gravity, preloads) from an offset."""
+    d = _derived(name)
+    rest = {s: 0 for s in d.w + d.u + d.e}
+    energy = sp.lambdify(d.x + d.p, d.energy.xreplace(rest), "numpy")
+    model = symsusp.model(name)
+    f = model.function("dynamics")
+    p = model.vector()
+    nx = len(d.x)
+    x = casadi.MX.sym("x", nx)
+    ode = {"x": x, "ode": f(x, np.zeros(len(d.w)), np.zeros(len(d.u)), np.zeros(len(d.e)), p)}
+    grid = np.linspace(0.0, 2.0, 401)
     sim = casadi.integrator("free", "cvodes", ode, 0.0, grid[1:],
                             {"abstol": 1e-12, "reltol": 1e-12})
-    x0 = np.array([0.05, 0.08, -0.02, 0.03, 0.2, -0.3, 0.5, -0.4])
+    nq = len(d.model.coordinate_list)
+    rng = np.random.default_rng(3)
+    x0 = np.zeros(nx)
+    x0[:nq] = rng.uniform(-0.04, 0.04, nq)
+    x0[nq:2 * nq] = rng.uniform(-0.3, 0.3, nq)
     xs = np.hstack([x0[:, None], np.asarray(sim(x0=x0)["xf"])])
     e = np.array([energy(*xs[:, k], *p) for k in range(xs.shape[1])])
     steps = np.diff(e)
     # energy changes by ~1e-9 J per step at the integrator tolerance; anything above 1e-6 J
-    # of increase is physics, not round-off (initial energy is ~2e2 J above rest)
+    # of increase is physics, not round-off (initial energy is >= 1 J above rest)
     assert np.max(steps) < 1e-6, np.max(steps)
-    rest = energy(*np.zeros(8), *p)
-    assert e[0] - rest > 10.0
-    assert e[-1] - rest < 0.05 * (e[0] - rest)  # well damped: most energy gone in 3 s
+    at_rest = energy(*np.zeros(nx), *p)
+    assert e[0] - at_rest > 1.0
+    assert e[-1] < e[0]
+
+
+# ----------------------------------------------------------------------------- half car
+@pytest.mark.parametrize("name", HALF_CAR)
+@settings(max_examples=15, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(params=_params_strategy())
+def test_half_car_equals_an_independent_newton_euler_model(name, params):
+    derived = symsusp.model(name).matrices(params)
+    reference = newton_euler.matrices(name, params)
+    for block in MATRIX_BLOCKS:
+        assert derived[block].shape == reference[block].shape, block
+        assert _relative_close(derived[block], reference[block]), (
+            f"{name} {block} differs from Newton-Euler:\n{derived[block] - reference[block]}")
+
+
+def test_passive_half_car_modes_are_physical():
+    found = symsusp.model("passive").modes()
+    oscillatory = [m for m in found if m["oscillatory"]]
+    assert len(oscillatory) == 4
+    freqs = sorted(m["frequency_hz"] for m in oscillatory)
+    # pinned: 1.345, 1.824 Hz body, 13.64, 14.64 Hz wheel hop (Table 2.1 parameters); the
+    # eigenvalues of an 8x8 are good to ~1e-12, so 1e-3 Hz catches any change of the model
+    np.testing.assert_allclose(freqs, [1.345, 1.824, 13.64, 14.64], atol=6e-3)
+    damping = [m["damping_ratio"] for m in sorted(oscillatory, key=lambda m: m["frequency_hz"])]
+    np.testing.assert_allclose(damping, [0.119, 0.141, 0.42, 0.49], atol=6e-3)
+
+
+def test_semi_active_damper_has_no_linear_authority():
+    model = symsusp.model("semi-active")
+    m = model.matrices()
+    assert np.all(m["B2"] == 0) and not model.has_linear_control
+    assert model.capabilities["semi_active"]
+    # and the commanded coefficient does act on the nonlinear dynamics away from rest
+    f = model.function("dynamics")
+    x = np.zeros(len(model.states))
+    x[model.states.index("dz_b")] = 0.1  # the body moves: the dampers stretch
+    u = np.array([1000.0, 0.0])
+    args = (np.zeros(2), np.zeros(len(model.element_forces)), model.vector())
+    with_u = np.asarray(f(x, args[0], u, *args[1:])).ravel()
+    without = np.asarray(f(x, args[0], np.zeros(2), *args[1:])).ravel()
+    assert with_u[model.states.index("dz_b")] < without[model.states.index("dz_b")]

@@ -58,17 +58,18 @@ def test_check_detects_edited_artefact_and_edited_derivation(tmp_path):
     for rel in json.loads((project / "generated" / "manifest.json").read_text())["artefacts"]:
         assert (project / "generated" / rel).read_bytes() == (ROOT / "generated" / rel).read_bytes()
 
-    # an edited derivation (rear damper doubled) makes generated/ stale
-    source = project / "derivations" / "halfcar.py"
+    # an edited declaration (both dampers doubled) makes generated/ stale
+    source = project / "derivations" / "models" / "half_car.py"
     text = source.read_text()
-    edited = text.replace('+ P["c_br"] * sp.diff(z_br - z_wr, t) ** 2) / 2',
-                          '+ 2 * P["c_br"] * sp.diff(z_br - z_wr, t) ** 2) / 2')
+    edited = text.replace('m.damper(f"damper_{a}", P[f"c_b{a}"], top[a], wheel[a])',
+                          'm.damper(f"damper_{a}", 2 * P[f"c_b{a}"], top[a], wheel[a])')
     assert edited != text
     source.write_text(edited)
     stale = _run(project, "generate", "--check")
     assert stale.returncode == 1
-    assert "stale: derivation source derivations/halfcar.py changed" in stale.stdout
-    assert "stale: generated/passive/linear.casadi" in stale.stdout
+    assert "stale: source derivations/models/half_car.py changed" in stale.stdout
+    assert "stale: generated/passive/linear.casadi differs" in stale.stdout
+    assert "generated/passive/matrices/A.npy" in stale.stdout  # the damping is in A
 
     # a comment-only edit is still reported (the manifest records the source hash)
     source.write_text(text + "\n# a comment\n")
@@ -78,7 +79,13 @@ def test_check_detects_edited_artefact_and_edited_derivation(tmp_path):
 def test_manifest_records_hashes_sources_and_tools():
     manifest = json.loads((ROOT / "generated" / "manifest.json").read_text())
     assert set(manifest["tools"]) == {"casadi", "numpy", "sympy"}
-    assert manifest["derivation_sources_sha256"]["derivations/halfcar.py"]
+    sources = manifest["derivation_sources_sha256"]
+    assert {"derivations/models/half_car.py", "derivations/lagrange.py",
+            "derivations/declaration.py", "derivations/export.py"} <= set(sources)
+    from derivations import registry
+
+    assert manifest["models"] == registry.names()  # listing order, not sorted
+    assert set(manifest["expressions_sha256"]) == set(manifest["models"])
     for rel, entry in manifest["artefacts"].items():
         assert len(entry["sha256"]) == 64
         assert entry["derivation_sources_sha256"] == manifest["derivation_sources_sha256"]["*"]

@@ -6,7 +6,7 @@ import pytest
 
 from symsusp import cli
 from symsusp.errors import SymsuspError
-from symsusp.model.params import VehicleParams, load
+from symsusp.models.params import VehicleParams, load
 
 
 def _write(tmp_path, text):
@@ -34,7 +34,6 @@ def test_defaults_round_trip(tmp_path):
     (lambda s: s.replace("k_bf = 111000.0", "k_bf = nan", 1), "vehicle.k_bf = nan is not finite"),
     (lambda s: s.replace("k_br = 67000.0", "k_br = inf", 1), "vehicle.k_br = inf is not finite"),
     (lambda s: s.replace("l_f = 1.2963", "l_f = -1.7", 1), "wheelbase l_f + l_r must be > 0"),
-    (lambda s: s.replace("m_wr = 40.0", "", 1), "missing field vehicle.m_wr"),
     (lambda s: s.replace("[vehicle]", "[vehicle]\nmass = 3", 1), "unknown field vehicle.mass"),
     (lambda s: s.replace("M_b = { minus = 85.0, plus = 150.0 }",
                          "M_b = { minus = -85.0, plus = 150.0 }", 1), "deviations must be >= 0"),
@@ -63,6 +62,14 @@ def test_bad_parameter_files_give_clear_errors(tmp_path, capsys, edit, message):
     assert status == 2
     assert message in err, err
     assert "Traceback" not in err
+
+
+def test_a_field_left_out_keeps_its_default(tmp_path):
+    # a parameter file states what differs from the defaults; the rest is the declaration's
+    text = _default_text().replace("m_wr = 40.0", "", 1).replace("M_b = 997.0", "M_b = 1100.0", 1)
+    params = load(_write(tmp_path, text))
+    assert params.m_wr == VehicleParams().m_wr == 40.0
+    assert params == VehicleParams(M_b=1100.0)
 
 
 def test_missing_file_is_a_clear_error(tmp_path, capsys):

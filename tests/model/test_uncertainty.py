@@ -12,13 +12,13 @@ import sympy as sp
 
 import symsusp
 from derivations import uncertainty as symbolic
-from symsusp import names, robustness
+from symsusp import robustness
 from symsusp.design import weights
 from symsusp.errors import SymsuspError
-from symsusp.model import uncertainty
-from symsusp.model.params import VehicleParams
+from symsusp.models import uncertainty
+from symsusp.models.params import VehicleParams
 
-ACTIVE = tuple(m for m in names.MODELS if names.controls(m))
+ACTIVE = tuple(m for m in symsusp.model_names() if symsusp.model(m).has_linear_control)
 
 # The closed LFT and the re-derived plant are two closed-form evaluations in double
 # precision; the closure adds one well-conditioned 5x5 solve (|c| < 0.3, |M11| < 0.4).
@@ -49,84 +49,87 @@ def _assert_same_plant(G, ref):
         assert _close(a, b), f"{name} differs by {np.max(np.abs(a - b))}"
 
 
-def _deltas(seed=0, n_random=10):
-    vertices = [dict(zip(uncertainty.UNCERTAIN, v, strict=True))
-                for v in itertools.product((-1.0, 1.0), repeat=len(uncertainty.UNCERTAIN))]
+def _deltas(model, seed=0, n_random=10):
+    names = uncertainty.parametric_names(model)
+    vertices = [dict(zip(names, v, strict=True))
+                for v in itertools.product((-1.0, 1.0), repeat=len(names))]
     rng = np.random.default_rng(seed)
-    inner = [{n: float(rng.uniform(-1, 1)) for n in uncertainty.UNCERTAIN}
-             for _ in range(n_random)]
+    inner = [{n: float(rng.uniform(-1, 1)) for n in names} for _ in range(n_random)]
     return vertices + inner
 
 
-@pytest.mark.parametrize("model", names.MODELS)
+@pytest.mark.parametrize("model", symsusp.model_names())
 def test_lft_closed_at_delta_equals_plant_rederived_at_perturbed_params(model):
-    params = VehicleParams()
+    params = symsusp.model(model).default_params()
     P = uncertainty.uncertain_plant(model, params)
-    for delta in _deltas():
+    for delta in _deltas(model):
         G = uncertainty.close_upper(P, delta)
         _assert_same_plant(G, symsusp.plant(model, params.perturbed(delta)))
         assert uncertainty.rederivation_error(model, delta, params) <= RTOL
 
 
-@pytest.mark.parametrize("model", names.MODELS)
+@pytest.mark.parametrize("model", symsusp.model_names())
 def test_delta_zero_is_the_nominal_plant(model):
     P = uncertainty.uncertain_plant(model)
     _assert_same_plant(uncertainty.close_upper(P, {}), symsusp.plant(model))
     # the lower-right block of P_unc is the nominal plant itself
-    k = len(uncertainty.UNCERTAIN)
+    k = len(uncertainty.parametric_names(model))
     assert _close(P.D[k:, k:], symsusp.plant(model).D)
 
 
-@pytest.mark.parametrize("model", names.MODELS)
+@pytest.mark.parametrize("model", symsusp.model_names())
 def test_channel_names_and_block_structure(model):
     P = uncertainty.uncertain_plant(model)
-    k = len(uncertainty.UNCERTAIN)
-    assert P.input_labels == [f"unc_in_{n}" for n in uncertainty.UNCERTAIN] + list(
-        names.inputs(model))
-    assert P.output_labels == [f"unc_out_{n}" for n in uncertainty.UNCERTAIN] + list(
-        names.outputs(model))
-    assert P.nstates == len(names.states(model))
-    assert uncertainty.blocks(model) == [(-1, 0)] * k
-    assert uncertainty.block_names(model) == list(uncertainty.UNCERTAIN)
+    names = uncertainty.parametric_names(model)
+    assert names == list(symsusp.model(model).uncertain)  # every declared range is on
+    assert P.input_labels == [f"unc_in_{n}" for n in names] + list(symsusp.model(model).inputs)
+    assert P.output_labels == [f"unc_out_{n}" for n in names] + list(
+        symsusp.model(model).outputs)
+    assert P.nstates == len(symsusp.model(model).states)
+    assert uncertainty.blocks(model) == [(-1, 0)] * len(names)
+    assert uncertainty.block_names(model) == names
 
 
-@pytest.mark.parametrize("model", names.MODELS)
+@pytest.mark.parametrize("model", symsusp.model_names())
 def test_block_sizes_are_one_and_minimal(model):
     # numeric lower bound from the re-derived plant (CasADi Jacobian of `linear`)
     report = uncertainty.minimality_report(model, samples=4, seed=3)
-    assert list(report) == list(uncertainty.UNCERTAIN)
+    assert list(report) == uncertainty.parametric_names(model)
     for entry in report.values():
         assert entry == {"block_size": 1, "rank_lower_bound": 1, "minimal": True}
     # exact symbolic lower bound (rank-one factorization) and the sizes used
-    assert symbolic.derivative_ranks(model) == dict.fromkeys(symbolic.UNCERTAIN, 1)
-    assert symbolic.block_sizes(model) == dict.fromkeys(symbolic.UNCERTAIN, 1)
+    assert symbolic.derivative_ranks(model) == dict.fromkeys(symbolic.uncertain_names(model), 1)
+    assert symbolic.block_sizes(model) == dict.fromkeys(symbolic.uncertain_names(model), 1)
 
 
 def test_rank_bound_detects_a_parameter_that_is_not_rank_one():
     # sanity of the lower-bound machinery: the wheelbase l_f enters many entries of the
     # plant at once, so its derivative has rank > 1 (a 1x1 block could not represent it)
-    J = np.array(uncertainty._linear_jacobian("passive")(np.asarray(VehicleParams().vector())))
-    assert uncertainty._rank_of_column(J, "passive", "l_f", 1e-9) > 1
-    assert uncertainty._rank_of_column(J, "passive", "M_b", 1e-9) == 1
+    passive = symsusp.model("passive")
+    J = np.array(uncertainty._linear_jacobian(passive)(np.asarray(VehicleParams().vector(passive))))
+    assert uncertainty._rank_of_column(J, passive, "l_f", 1e-9) > 1
+    assert uncertainty._rank_of_column(J, passive, "M_b", 1e-9) == 1
 
 
-@pytest.mark.parametrize("model", names.MODELS)
+@pytest.mark.parametrize("model", symsusp.model_names())
 def test_symbolic_closure_is_exact_in_rational_arithmetic(model):
     # exact arithmetic: a zero residual is an identity at this point, not a round-off match
-    p = VehicleParams()
-    values = {n: sp.Rational(str(getattr(p, n))) for n in names.PARAMETERS}
-    ranges = {n: tuple(sp.Rational(str(v)) for v in p.uncertainty[n]) for n in symbolic.UNCERTAIN}
-    delta = {n: sp.Rational((-1) ** k * (k + 1), 6) for k, n in enumerate(symbolic.UNCERTAIN)}
+    car = symsusp.model(model)
+    p = car.default_params()
+    names = symbolic.uncertain_names(model)
+    values = {n: sp.Rational(str(p.values[n])) for n in car.parameter_names}
+    ranges = {n: tuple(sp.Rational(str(v)) for v in p.uncertainty[n]) for n in names}
+    delta = {n: sp.Rational((-1) ** k * (k + 1), 6) for k, n in enumerate(names)}
     delta["M_b"] = sp.Integer(1)  # one range end
     assert symbolic.closure_residual(model, values, ranges, delta).is_zero_matrix
 
 
 def test_numeric_and_symbolic_parameter_lists_agree():
-    assert uncertainty.UNCERTAIN == symbolic.UNCERTAIN
-    assert set(VehicleParams().uncertainty) == set(uncertainty.UNCERTAIN)
+    assert symsusp.model("slow-active").uncertain == symbolic.uncertain_names("slow-active")
+    assert set(VehicleParams().uncertainty) == set(symsusp.model("slow-active").uncertain)
     f = symsusp.casadi_function("passive", "uncertain")
     assert f.name_in() == ["p", "ranges"] and f.name_out() == ["A", "B", "C", "D"]
-    assert f.size1_in(1) == 2 * len(uncertainty.UNCERTAIN)
+    assert f.size1_in(1) == 2 * len(symsusp.model("passive").uncertain)
 
 
 def test_ranges_are_read_at_run_time_not_baked_in():
@@ -138,7 +141,7 @@ def test_ranges_are_read_at_run_time_not_baked_in():
     assert not np.allclose(default["B"], changed["B"]) or not np.allclose(default["D"],
                                                                           changed["D"])
     P = uncertainty.uncertain_plant("full-active", params)
-    for delta in _deltas(seed=5, n_random=4)[::4]:
+    for delta in _deltas("full-active", seed=5, n_random=4)[::4]:
         _assert_same_plant(uncertainty.close_upper(P, delta),
                            symsusp.plant("full-active", params.perturbed(delta)))
     # nominal values come from params too
@@ -152,9 +155,11 @@ def test_subset_of_uncertain_parameters_and_certain_parameter():
     params = VehicleParams(uncertainty={"c_bf": (550.0, 250.0), "M_b": (85.0, 150.0),
                                         "k_wr": (0.0, 0.0)})
     P = uncertainty.uncertain_plant("slow-active", params)
-    assert uncertainty.block_names("slow-active", params) == ["M_b", "k_wr", "c_bf"]
-    assert P.input_labels[:3] == ["unc_in_M_b", "unc_in_k_wr", "unc_in_c_bf"]
-    delta = {"M_b": 0.7, "k_wr": 1.0, "c_bf": -1.0}
+    # a zero-width range makes the parameter certain: no block (a zero block would make
+    # mu's D-scaling singular); the others keep the declaration order
+    assert uncertainty.block_names("slow-active", params) == ["M_b", "c_bf"]
+    assert P.input_labels[:3] == ["unc_in_M_b", "unc_in_c_bf", "h_f"]
+    delta = {"M_b": 0.7, "c_bf": -1.0}
     _assert_same_plant(uncertainty.close_upper(P, delta),
                        symsusp.plant("slow-active", params.perturbed(delta)))
 
@@ -162,9 +167,11 @@ def test_subset_of_uncertain_parameters_and_certain_parameter():
 @pytest.mark.parametrize("model", ACTIVE)
 def test_unmodelled_channels_closed_at_zero_give_the_nominal_plant(model):
     P = robustness.uncertain_plant(model, unmodelled=True)
-    assert uncertainty.blocks(model, unmodelled=True) == [(-1, 0)] * 5 + [(1, 0)] * 2
-    assert P.input_labels[5:7] == ["unc_in_act_f", "unc_in_act_r"]
-    assert P.output_labels[5:7] == ["unc_out_act_f", "unc_out_act_r"]
+    car = symsusp.model(model)
+    k, acts = len(car.uncertain), [f"act_{a.name}" for a in car.actuators]
+    assert uncertainty.blocks(model, unmodelled=True) == [(-1, 0)] * k + [(1, 0)] * len(acts)
+    assert P.input_labels[k:k + len(acts)] == [f"unc_in_{a}" for a in acts]
+    assert P.output_labels[k:k + len(acts)] == [f"unc_out_{a}" for a in acts]
     G = uncertainty.close_upper(P, {})
     nominal = symsusp.plant(model)
     n = nominal.nstates
@@ -180,21 +187,23 @@ def test_unmodelled_channels_closed_at_zero_give_the_nominal_plant(model):
 @pytest.mark.parametrize("model", ACTIVE)
 def test_unmodelled_complex_delta_gives_multiplicative_input_perturbation(model):
     omega = 2 * np.pi * 45.0
-    delta_act = {"act_f": 0.3 + 0.4j, "act_r": -0.6j}
-    delta_par = {"M_b": 0.5, "c_br": -1.0}
-    params = VehicleParams()
+    car = symsusp.model(model)
+    values = [0.3 + 0.4j, -0.6j, 0.5 - 0.2j, 0.1j]
+    delta_act = {f"act_{a.name}": values[i] for i, a in enumerate(car.actuators)}
+    delta_par = {car.uncertain[0]: 0.5, car.uncertain[-1]: -1.0}
+    params = car.default_params()
     P = robustness.uncertain_plant(model, params, unmodelled=True)
     got = uncertainty.close_upper_response(P, delta_par | delta_act, omega)
     plant = symsusp.plant(model, params.perturbed(delta_par))
     G = uncertainty.frequency_response(plant, omega)
-    W = uncertainty.frequency_response(weights.unmodelled(1.0, ["u_f", "u_r"]), omega)
-    Delta = np.diag([delta_act["act_f"], delta_act["act_r"]])
-    u_cols = [plant.input_labels.index(c) for c in names.controls(model)]
+    W = uncertainty.frequency_response(weights.unmodelled(1.0, list(car.controls)), omega)
+    Delta = np.diag(list(delta_act.values()))
+    u_cols = [plant.input_labels.index(c) for c in symsusp.model(model).controls]
     scale = np.eye(plant.ninputs, dtype=complex)
     scale[np.ix_(u_cols, u_cols)] += W @ Delta  # P (I + W Delta) on the actuator inputs
     expected = G @ scale
     # the command outputs report what the controller sends, not the perturbed input
-    for row in uncertainty.COMMAND_OUTPUTS:
+    for row in (s.name for s in symsusp.model(model).outputs_with_role("effort")):
         i = plant.output_labels.index(row)
         expected[i] = G[i]
     # complex frequency responses: same round-off argument as RTOL, plus one n x n solve
@@ -205,7 +214,7 @@ def test_unmodelled_complex_delta_gives_multiplicative_input_perturbation(model)
 
 def test_worst_case_helpers():
     delta = {"M_b": 1.0, "k_wf": -1.0}
-    params = uncertainty.params_at(delta)
+    params = VehicleParams().perturbed(delta)
     assert params.M_b == pytest.approx(997.0 + 150.0, rel=1e-15)
     assert params.k_wf == pytest.approx(234000.0 - 30000.0, rel=1e-15)
     ref = uncertainty.rederived_plant("full-active", delta)
@@ -229,7 +238,7 @@ def test_bad_input_is_a_clear_error():
 
 
 def test_numeric_side_does_not_import_sympy():
-    code = ("import sys; from symsusp.model import uncertainty as u; "
+    code = ("import sys; from symsusp.models import uncertainty as u; "
             "u.uncertain_plant('full-active'); u.minimality_report('passive'); "
             "assert 'sympy' not in sys.modules and 'derivations' not in sys.modules")
     result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,

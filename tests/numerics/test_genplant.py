@@ -15,10 +15,10 @@ import numpy as np
 import pytest
 
 import symsusp
-from symsusp import SymsuspError, hinf, names
+from symsusp import SymsuspError, hinf
 from symsusp.design import genplant, weights
 from symsusp.design.genplant import WeightSpec
-from symsusp.model.params import VehicleParams
+from symsusp.models.params import VehicleParams
 from symsusp.sim import roads
 
 ACTIVE = ("slow-active", "full-active", "full-active-ideal")
@@ -78,7 +78,8 @@ def expected_response(model, spec, params, s):
     """P(s) assembled by hand: rows e_z then y, columns xi, n_y, u (independent road)."""
     G = symsusp.plant(model, params)
     R = complex(response(roads.shaping_filter(spec.design_road), s)[0, 0])
-    zs, ys, us = names.performance(model), names.measured(model), names.controls(model)
+    car = symsusp.model(model)
+    zs, ys, us = car.performance, car.measured, car.controls
     Gs = response(G, s)
 
     def g(out, inp):
@@ -110,14 +111,15 @@ def spec_for(model, **changes):
 @pytest.mark.parametrize("road", ["independent", "pade"])
 def test_names_order_sizes_and_assumptions(model, road):
     P = genplant.generalized_plant(model, spec_for(model, road=road))
-    xi = ["xi_f", "xi_r"] if road == "independent" else ["xi"]
-    noise = [f"n_{y}" for y in names.MEASURED]
+    xi = ["xi_h_f", "xi_h_r"] if road == "independent" else ["xi_h_f"]
+    noise = [f"n_{y}" for y in symsusp.model("slow-active").measured]
     assert P.input_labels == xi + noise + ["u_f", "u_r"]
-    assert P.output_labels == [f"e_{z}" for z in names.PERFORMANCE] + list(names.MEASURED)
+    car = symsusp.model("slow-active")
+    assert P.output_labels == [f"e_{z}" for z in car.performance] + list(car.measured)
     assert genplant.sizes(model) == (7, 2)
     assert len(set(P.state_labels)) == P.nstates
     b = hinf.check_assumptions(P, *genplant.sizes(model))
-    assert b.u == ("u_f", "u_r") and b.y == names.MEASURED
+    assert b.u == ("u_f", "u_r") and b.y == symsusp.model("slow-active").measured
 
 
 # ------------------------------------------------------------------ physics
@@ -143,7 +145,7 @@ def test_named_channels(model, params):
     for w in FREQS:
         s = 1j * w
         want = siso(Wt, s) * entry(G, s, "tyre_f", "h_f") * siso(road, s)
-        assert entry(P, s, "e_tyre_f", "xi_f") == pytest.approx(want, rel=RTOL)
+        assert entry(P, s, "e_tyre_f", "xi_h_f") == pytest.approx(want, rel=RTOL)
         assert entry(P, s, "y_travel_f", "u_f") == pytest.approx(
             entry(G, s, "y_travel_f", "u_f"), rel=RTOL)
     # the noise enters through a static gain: exact, at every frequency, and nowhere else
@@ -157,19 +159,19 @@ def test_named_channels(model, params):
 
 def test_pade_road_is_the_delayed_front_road(params):
     spec = spec_for("full-active", road="pade")
-    road = genplant.road_input(spec, params)
-    assert road.input_labels == ["xi"] and road.output_labels == ["h_f", "h_r"]
+    road = genplant.road_input(spec, "full-active", params)
+    assert road.input_labels == ["xi_h_f"] and road.output_labels == ["h_f", "h_r"]
     delay = (params.l_f + params.l_r) / 30.0  # smooth road, V = 30 m/s (Table 2.2)
     front = roads.shaping_filter("smooth")
     for w in FREQS:
         s = 1j * w
-        assert entry(road, s, "h_f", "xi") == pytest.approx(siso(front, s), rel=RTOL)
-        assert entry(road, s, "h_r", "xi") == pytest.approx(
+        assert entry(road, s, "h_f", "xi_h_f") == pytest.approx(siso(front, s), rel=RTOL)
+        assert entry(road, s, "h_r", "xi_h_f") == pytest.approx(
             siso(front, s) * pade2(s, delay), rel=RTOL)
     # phase of h_r/h_f approximates -w t_d at low frequency: the (2,2) Padé phase error is
     # ~(w t_d)^5/360 rad (< 1e-4 for w t_d <= 0.5); its gain is exactly 1 (all-pass)
     for w in (0.5, 1.0, 2.0, 5.0):
-        ratio = entry(road, 1j * w, "h_r", "xi") / entry(road, 1j * w, "h_f", "xi")
+        ratio = entry(road, 1j * w, "h_r", "xi_h_f") / entry(road, 1j * w, "h_f", "xi_h_f")
         assert abs(ratio) == pytest.approx(1.0, abs=1e-9)
         assert cmath.phase(ratio) == pytest.approx(-w * delay, abs=1e-4)
         assert abs(ratio - cmath.exp(-1j * w * delay)) < 1e-4
@@ -188,10 +190,10 @@ def test_pade_generalized_plant_drives_both_axles(model, params):
         R = siso(roads.shaping_filter("smooth"), s)
         want = siso(Wt, s) * R * (entry(G, s, "tyre_r", "h_f")
                                      + entry(G, s, "tyre_r", "h_r") * pade2(s, delay))
-        assert entry(P, s, "e_tyre_r", "xi") == pytest.approx(want, rel=RTOL)
+        assert entry(P, s, "e_tyre_r", "xi_h_f") == pytest.approx(want, rel=RTOL)
         want_y = R * (entry(G, s, "y_travel_r", "h_f")
                       + entry(G, s, "y_travel_r", "h_r") * pade2(s, delay))
-        assert entry(P, s, "y_travel_r", "xi") == pytest.approx(want_y, rel=RTOL)
+        assert entry(P, s, "y_travel_r", "xi_h_f") == pytest.approx(want_y, rel=RTOL)
 
 
 # ----------------------------------------------------------- rank conditions
@@ -241,7 +243,7 @@ def test_closed_loop_matches_lft_after_weights(full_active_design, axle):
         s = 1j * w
         R = siso(roads.shaping_filter("smooth"), s)
         lhs = entry(CL, s, f"tyre_{axle}", f"h_{axle}") * siso(W_tyre, s) * R
-        assert lhs == pytest.approx(entry(N, s, f"e_tyre_{axle}", f"xi_{axle}"), rel=RTOL)
+        assert lhs == pytest.approx(entry(N, s, f"e_tyre_{axle}", f"xi_h_{axle}"), rel=RTOL)
         # sensor noise: closed_loop takes it in signal units, P as unit noise times sigma
         lhs = entry(CL, s, f"cmd_{axle}", f"noise_y_travel_{axle}") * siso(W_cmd, s) * sigma
         want = entry(N, s, f"e_cmd_{axle}", f"n_y_travel_{axle}")
@@ -251,8 +253,8 @@ def test_closed_loop_matches_lft_after_weights(full_active_design, axle):
 def test_closed_loop_names_poles_and_unlabelled_controller(full_active_design):
     _spec, P, result = full_active_design
     CL = genplant.closed_loop("full-active", result.K)
-    assert CL.input_labels == ["h_f", "h_r"] + [f"noise_{y}" for y in names.MEASURED]
-    assert CL.output_labels == list(names.outputs("full-active"))
+    assert CL.input_labels == ["h_f", "h_r"] + [f"noise_{y}" for y in symsusp.model("slow-active").measured]
+    assert CL.output_labels == list(symsusp.model("full-active").outputs)
     # the physical loop's poles are the loop part of P.lft(K) (which adds weight/road poles)
     lft_poles = np.linalg.eigvals(P.lft(result.K, 2, 7).A)
     poles = genplant.closed_loop_poles("full-active", result.K)
@@ -275,12 +277,16 @@ def test_closed_loop_passive_and_bad_calls(full_active_design):
     for m in "ABCD":
         np.testing.assert_array_equal(getattr(CL, m), getattr(G, m))
     K = full_active_design[2].K
-    with pytest.raises(SymsuspError, match="passive.*K=None"):
+    with pytest.raises(SymsuspError, match="'passive' cannot have an H-infinity controller: "
+                                           "it has no actuator"):
         genplant.closed_loop("passive", K)
-    with pytest.raises(SymsuspError, match="needs a controller"):
-        genplant.closed_loop("full-active", None)
-    with pytest.raises(SymsuspError, match="unknown model 'quarter-car'"):
-        genplant.closed_loop("quarter-car", K)
+    with pytest.raises(SymsuspError, match="'semi-active' cannot have an H-infinity controller"):
+        genplant.closed_loop("semi-active", K)
+    # an active model without K is its plant at zero command (open loop)
+    open_loop = genplant.closed_loop("full-active", None)
+    np.testing.assert_array_equal(open_loop.A, symsusp.plant("full-active").A)
+    with pytest.raises(SymsuspError, match="unknown model 'bogus-car'"):
+        genplant.closed_loop("bogus-car", K)
     with pytest.raises(SymsuspError, match="no actuator"):
         genplant.generalized_plant("passive", spec_for("full-active"))
 

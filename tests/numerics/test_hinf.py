@@ -6,7 +6,8 @@ import control
 import numpy as np
 import pytest
 
-from symsusp import SymsuspError, hinf, names
+import symsusp
+from symsusp import SymsuspError, hinf
 from symsusp.design import weights
 
 TOL = 1e-3  # default relative gamma tolerance of synthesize
@@ -380,23 +381,24 @@ def _half_car_plant():
     road = weights.diag(*[
         control.ss([[-4 * np.pi]], [[4 * np.pi * 0.01]], [[1.0]], [[0.0]],
                    inputs=[f"r_{h}"], outputs=[h], states=[f"road_{h}"], name=f"road_{h}")
-        for h in names.DISTURBANCES])
+        for h in symsusp.model("passive").disturbances])
     W = weights.diag(weights.tyre(100.0), weights.iso2631_second(1.0, ["heave_acc", "pitch_acc"]),
                      weights.travel(20.0), weights.effort(1e-4))
     ysum = [control.summing_junction([y, f"noise_{y}"], f"{y}_m", name=f"sum_{y}")
-            for y in names.MEASURED]
-    w_in = [f"r_{h}" for h in names.DISTURBANCES] + [f"n_{y}" for y in names.MEASURED]
-    outs = W.output_labels + [f"{y}_m" for y in names.MEASURED]
+            for y in symsusp.model("slow-active").measured]
+    measured = symsusp.model("slow-active").measured
+    w_in = [f"r_{h}" for h in symsusp.model("passive").disturbances] + [f"n_{y}" for y in measured]
+    outs = W.output_labels + [f"{y}_m" for y in symsusp.model("slow-active").measured]
     P = control.interconnect([G, road, W, weights.noise(), *ysum],
-                             inplist=w_in + list(names.CONTROLS), outlist=outs,
-                             inputs=w_in + list(names.CONTROLS), outputs=outs,
+                             inplist=w_in + list(symsusp.model("slow-active").controls), outlist=outs,
+                             inputs=w_in + list(symsusp.model("slow-active").controls), outputs=outs,
                              check_unused=False)
     return control.ss(P.A, P.B, P.C, P.D, inputs=P.input_labels, outputs=P.output_labels)
 
 
 def test_weighted_half_car_design_is_certified():
     P = _half_car_plant()
-    nmeas, ncon = len(names.MEASURED), len(names.CONTROLS)
+    nmeas, ncon = len(symsusp.model("slow-active").measured), len(symsusp.model("slow-active").controls)
     r = hinf.synthesize(P, nmeas, ncon)
     assert P.nstates == 22
     assert r.K.output_labels == ["u_f", "u_r"]

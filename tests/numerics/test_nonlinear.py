@@ -1,16 +1,14 @@
 """Nonlinear simulation: equals the linear path when no limit is hit, respects the limits
 when they are, and conserves/dissipates energy as the clipped force laws say."""
 
-import dataclasses
-
 import numpy as np
 import pytest
 import scipy.signal
 
 import symsusp
-from symsusp import SymsuspError, VehicleParams, names
+from symsusp import SymsuspError, VehicleParams
 from symsusp.design import genplant
-from symsusp.sim.linear import sensor_noise, simulate
+from symsusp.sim.linear import simulate
 from symsusp.sim.nonlinear import (
     FULL_ACTIVE_STROKE,
     Limits,
@@ -19,6 +17,7 @@ from symsusp.sim.nonlinear import (
     simulate_nonlinear,
 )
 from symsusp.sim.roads import Road, make_road
+from symsusp.sim.stationary import sensor_noise
 
 PARAMS = VehicleParams()
 
@@ -32,7 +31,7 @@ def controllers():
 
 
 def _scaled(road: Road, a: float) -> Road:
-    return dataclasses.replace(road, h_f=road.h_f * a, h_r=road.h_r * a)
+    return road.scaled(a)
 
 
 def _differences(nonlinear, linear):
@@ -84,8 +83,8 @@ def test_passive_smooth_road_equals_linear():
     # (measured <= 9e-6 of the RMS); 1e-4 of the peak is a factor >10 above
     for k in lin:
         assert d[k] <= 1e-4 * np.abs(lin[k]).max(), k
-    assert set(r.states) == set(names.states("passive"))
-    assert np.allclose(r.x_final, [r.states[n][-1] for n in names.states("passive")])
+    assert set(r.states) == set(symsusp.model("passive").states)
+    assert np.allclose(r.x_final, [r.states[n][-1] for n in symsusp.model("passive").states])
 
 
 @pytest.mark.parametrize("model", ["slow-active", "full-active"])
@@ -93,7 +92,7 @@ def test_controlled_equals_linear_closed_loop(model, controllers):
     K = controllers[model]
     CL = genplant.closed_loop(model, K)
     base = make_road("smooth", duration=2.0, seed=4)
-    noise = sensor_noise(names.measured(model), len(base.t), base.dt, seed=5)
+    noise = sensor_noise(symsusp.model(model).measured, len(base.t), base.dt, seed=5)
     diffs = []
     for a in (1.0, 0.5):
         road = _scaled(base, a)
@@ -105,7 +104,7 @@ def test_controlled_equals_linear_closed_loop(model, controllers):
         # same cubic geometric difference as the passive car (measured <= 4e-6 of the RMS)
         for k in lin:
             assert d[k] <= 1e-4 * np.abs(lin[k]).max(), k
-        assert np.array_equal(r["cmd_f"], r["u_demand_f"])
+        assert np.array_equal(r["cmd_f"], r["u_f_demand"])
         diffs.append(d)
     for k in ("heave_acc", "pitch_acc", "travel_f", "cmd_f", "cmd_r"):
         assert 7.0 < diffs[0][k] / diffs[1][k] < 9.0, k  # cubic (measured 8.0 +- 0.1)
@@ -122,7 +121,7 @@ def test_feedthrough_controller_algebraic_loop_is_solved():
     model = "full-active-ideal"
     D = np.zeros((2, 7))
     D[0, 0], D[1, 0], D[0, 4], D[1, 1] = -200.0, -150.0, -5000.0, 100.0
-    K = control.ss([], [], [], D, inputs=list(names.measured(model)), outputs=["u_f", "u_r"])
+    K = control.ss([], [], [], D, inputs=list(symsusp.model(model).measured), outputs=["u_f", "u_r"])
     m = symsusp.matrices(model)
     assert np.abs(D @ m["D22"]).max() > 0.1  # the loop is really algebraic
     L = np.linalg.solve(np.eye(2) - D @ m["D22"], D)
@@ -131,7 +130,7 @@ def test_feedthrough_controller_algebraic_loop_is_solved():
     C = np.vstack([m["C1"] + m["D12"] @ L @ m["C2"], m["C2"] + m["D22"] @ L @ m["C2"]])
     Dcl = np.vstack([m["D11"] + m["D12"] @ L @ m["D21"], m["D21"] + m["D22"] @ L @ m["D21"]])
     CL = control.ss(A, B, C, Dcl, inputs=["h_f", "h_r"],
-                    outputs=list(names.performance(model) + names.measured(model)))
+                    outputs=list(symsusp.model(model).performance + symsusp.model(model).measured))
     road = make_road("bump", duration=1.0)
     lin = simulate(CL, road.inputs(), road.dt)
     r = simulate_nonlinear(model, road, K=K)
@@ -147,7 +146,7 @@ BIG_BUMP = _scaled(make_road("bump", duration=1.5, bump_start=0.1), 5.0)  # 0.15
 
 
 def _check_limits(model, r, limits, road):
-    energy = mechanical_energy(model, r.states, road.h_f, road.h_r, limits=limits)
+    energy = mechanical_energy(model, r.states, road["h_f"], road["h_r"], limits=limits)
     for a in "fr":
         travel = r[f"travel_{a}"]
         k_stop = limits.stop_stiffness_ratio * getattr(PARAMS, f"k_b{a}")
@@ -163,10 +162,11 @@ def _check_limits(model, r, limits, road):
         assert np.all(over <= bound + 1e-9), a
         # the tyre never pulls, and the wheel does leave the ground:
         # z_w - h exceeds the static tyre deflection d0 = F0/k_w
-        force = r[f"tyre_force_{a}"]
+        force = r[f"tyre_{a}_force"]
         assert force.min() >= 0.0
-        d0 = (symsusp.casadi_function(model, "statics")(PARAMS.vector()).full().ravel()
-              [2 if a == "f" else 3] / getattr(PARAMS, f"k_w{a}"))
+        car = symsusp.model(model)
+        statics = car.function("statics")(PARAMS.vector(car)).full().ravel()
+        d0 = statics[car.static_forces.index(f"tyre_{a}0")] / getattr(PARAMS, f"k_w{a}")
         assert r[f"tyre_{a}"].max() > d0 + 0.05
         assert np.all(r[f"F_tyre_{a}"][force > 0] == 0.0)
     assert energy.min() > -1e-6  # V >= 0 relative to rest (sanity of the energy function)
@@ -184,7 +184,7 @@ def test_full_active_force_saturation(controllers):
     r = simulate_nonlinear("full-active", BIG_BUMP, K=controllers["full-active"], limits=limits)
     _check_limits("full-active", r, limits, BIG_BUMP)
     for a in "fr":
-        assert np.abs(r[f"u_demand_{a}"]).max() > 2 * limits.u_max  # saturation is active
+        assert np.abs(r[f"u_{a}_demand"]).max() > 2 * limits.u_max  # saturation is active
         assert np.abs(r[f"cmd_{a}"]).max() <= limits.u_max
         # the lag 1/(1 + s/omega) never overshoots a bounded input: |F| <= u_max up to rtol
         assert np.abs(r.states[f"F_{a}"]).max() <= limits.u_max * (1 + 1e-8)
@@ -196,7 +196,7 @@ def test_slow_active_displacement_saturation(controllers):
     _check_limits("slow-active", r, limits, BIG_BUMP)
     gain = low_pass_peak_gain(PARAMS.zeta_lpf_f)
     for a in "fr":
-        assert np.abs(r[f"u_demand_{a}"]).max() > 2 * limits.u_max
+        assert np.abs(r[f"u_{a}_demand"]).max() > 2 * limits.u_max
         assert np.abs(r[f"cmd_{a}"]).max() <= limits.u_max
         assert np.abs(r.states[f"s_{a}"]).max() <= gain * limits.u_max
 
@@ -205,13 +205,14 @@ def test_slow_active_displacement_saturation(controllers):
 def test_free_drop_energy_non_increasing_with_lift_off_and_stops():
     dt = 0.0025
     t = np.arange(1201) * dt
-    flat = Road(t=t, h_f=np.zeros_like(t), h_r=np.zeros_like(t), name="bump", speed=10.0, dt=dt)
+    flat = Road(t=t, profiles={"h_f": np.zeros_like(t), "h_r": np.zeros_like(t)}, name="bump",
+                speed=10.0, dt=dt, delays={"h_f": 0.0, "h_r": 0.0})
     limits = Limits(travel_max=0.03, tyre_lift_off=True)
     # the whole car 0.1 m up (tyres free: static deflection ~0.02 m) and pitching
     r = simulate_nonlinear("passive", flat, limits=limits,
                            x0={"z_b": 0.1, "z_wf": 0.1, "z_wr": 0.1, "dtheta": 0.05})
     E = mechanical_energy("passive", r.states, 0.0, 0.0, limits=limits)
-    assert np.sum(r["tyre_force_f"] == 0.0) > 10  # starts (and bounces) in the air
+    assert np.sum(r["tyre_f_force"] == 0.0) > 10  # starts (and bounces) in the air
     # the clipped tyre and the stops are conservative (force = -dV/dq of the clipped
     # potentials), the dampers dissipate: E never increases.  Slack 1e-8 E0: the
     # integrator's relative tolerance is 1e-10.
@@ -242,7 +243,7 @@ def test_bad_limits(kwargs):
 
 def test_bad_arguments(controllers):
     road = make_road("smooth", duration=0.1)
-    with pytest.raises(SymsuspError, match="passive car takes no controller"):
+    with pytest.raises(SymsuspError, match="model .passive. has no actuator; it takes no controller"):
         simulate_nonlinear("passive", road, K=controllers["full-active"])
     with pytest.raises(SymsuspError, match="not a symsusp.sim.roads.Road"):
         simulate_nonlinear("passive", road.w)

@@ -28,14 +28,14 @@ def test_smooth_road_psd_matches_analytic_for_two_sampling_times(dt):
     duration = 2**21 * 0.001  # ~2100 s at either dt
     road = make_road("smooth", duration, dt=dt, seed=11)
     nperseg = int(round(10.24 / dt))  # ~0.1 Hz resolution
-    f, P = _welch(road.h_f, dt, nperseg)
+    f, P = _welch(road["h_f"], dt, nperseg)
     model = road_filter("smooth").psd(f)
     band = (f >= 0.5) & (f <= 20.0)
     ratio = P[band] / model[band]
     # Welch with Hann/50 % overlap averages >= n_seg/2 independent periodograms per bin:
     # relative std per bin <= 1/sqrt(n_seg/2).  Model error below 20 Hz: ZOH sinc^2 and
     # aliasing < 1.2 %.  Per bin: 5 sigma + 2 %; band mean: 5 sigma/sqrt(bins) + 2 %.
-    n_seg = 2 * len(road.h_f) // nperseg
+    n_seg = 2 * len(road["h_f"]) // nperseg
     sigma = 1.0 / math.sqrt(n_seg / 2)
     assert np.all(np.abs(ratio - 1.0) < 5 * sigma + 0.02)
     assert abs(ratio.mean() - 1.0) < 5 * sigma / math.sqrt(band.sum()) * 3 + 0.02
@@ -47,7 +47,7 @@ def test_road_variance_matches_analytic():
     road = make_road("rough", duration, seed=5)
     # sample variance of an OU process over T: relative std sqrt(2/(a T)); 4 sigma
     tol = 4 * math.sqrt(2.0 / (f.a * duration))
-    assert abs(road.h_f.var() / f.variance - 1.0) < tol
+    assert abs(road["h_f"].var() / f.variance - 1.0) < tol
     # thesis numbers: q = 0.001 psi0^2, var = q a / 2 = 4.6875e-5 m^2 (rough)
     assert f.variance == pytest.approx(0.001 * 0.125**2 * 6.0 / 2, rel=1e-12)
 
@@ -66,12 +66,12 @@ def test_iso_class_psd_in_spatial_frequency_range():
     speed, dt = 20.0, 0.0025
     road = make_road("iso-C", 2**20 * dt, dt=dt, seed=2, speed=speed)
     nperseg = 2**13
-    f, P = _welch(road.h_f, dt, nperseg)
+    f, P = _welch(road["h_f"], dt, nperseg)
     n = f / speed
     Gd = P * speed  # temporal one-sided PSD -> spatial: G_d(n) = G(f) V
     band = (n >= 0.1) & (n <= 1.0)  # 2 .. 20 Hz: ZOH/aliasing error < 1.2 %
     ratio = Gd[band] / iso8608_class_psd("C", n[band])
-    sigma = 1.0 / math.sqrt(2 * len(road.h_f) // nperseg / 2)
+    sigma = 1.0 / math.sqrt(2 * len(road["h_f"]) // nperseg / 2)
     # 5 sigma + 1.2 % model error + 1 % low cut-off (n_c = 0.01 at n >= 0.1)
     assert np.all(np.abs(ratio - 1.0) < 5 * sigma + 0.022)
 
@@ -90,13 +90,13 @@ def test_fractional_rear_delay_is_exact():
     fine = np.zeros(4 * len(road.t) + 1)
     for i in range(4 * len(road.t)):
         fine[i + 1] = phi * fine[i] + (1 - phi) / f.a * v[i // 4]
-    assert np.allclose(road.h_f, fine[: 4 * len(road.t): 4], rtol=0, atol=1e-15)
+    assert np.allclose(road["h_f"], fine[: 4 * len(road.t): 4], rtol=0, atol=1e-15)
     k = np.arange(len(road.t))
     idx = 4 * k - 157  # t_k - t_d on the fine grid
     ref = np.where(idx >= 0, fine[np.maximum(idx, 0)], 0.0)
-    assert road.delay == pytest.approx(39.25 * dt, rel=1e-12)
+    assert road.delays["h_r"] == pytest.approx(39.25 * dt, rel=1e-12)
     # bound: a few ulps of the 3-mm signal, accumulated over the fine recursion
-    assert np.max(np.abs(road.h_r - ref)) < 1e-14
+    assert np.max(np.abs(road["h_r"] - ref)) < 1e-14
 
 
 def test_integer_delay_is_a_shift_and_seed_reproducible():
@@ -105,25 +105,25 @@ def test_integer_delay_is_a_shift_and_seed_reproducible():
     speed = (params.l_f + params.l_r) / (40 * dt)
     r1 = make_road("rough", 3.0, dt=dt, seed=9, speed=speed)
     r2 = make_road("rough", 3.0, dt=dt, seed=9, speed=speed)
-    assert np.array_equal(r1.h_f, r2.h_f)
+    assert np.array_equal(r1["h_f"], r2["h_f"])
     # the exact evaluation at tau = dt reproduces the next sample up to rounding
     # (a few ulps of ~1e-2 m signals)
-    assert np.allclose(r1.h_r[40:], r1.h_f[:-40], rtol=0, atol=1e-14)
-    assert np.all(r1.h_r[:40] == 0.0)
-    assert not np.array_equal(r1.h_f, make_road("rough", 3.0, dt=dt, seed=10).h_f)
+    assert np.allclose(r1["h_r"][40:], r1["h_f"][:-40], rtol=0, atol=1e-14)
+    assert np.all(r1["h_r"][:40] == 0.0)
+    assert not np.array_equal(r1["h_f"], make_road("rough", 3.0, dt=dt, seed=10)["h_f"])
 
 
 def test_bump_profile_and_delay():
     road = make_road("bump", 2.0, bump_start=0.1, speed=10.0)
-    assert road.h_f.max() == pytest.approx(0.03, abs=1e-12)
-    t_d = road.delay
+    assert road["h_f"].max() == pytest.approx(0.03, abs=1e-12)
+    t_d = road.delays["h_r"]
     expected = np.where((road.t >= 0.1 + t_d) & (road.t <= 0.35 + t_d),
                         0.015 * (1 - np.cos(8 * np.pi * (road.t - 0.1 - t_d))), 0.0)
-    assert np.allclose(road.h_r, expected, rtol=0, atol=1e-15)
+    assert np.allclose(road["h_r"], expected, rtol=0, atol=1e-15)
     assert bump_profile(0.125) == pytest.approx(0.03)
     assert bump_profile(0.3) == 0.0
     assert road.w.shape == (len(road.t), 2)
-    assert np.array_equal(road.w[:, 0], road.h_f)
+    assert np.array_equal(road.w[:, 0], road["h_f"])
 
 
 @pytest.mark.parametrize("kwargs, word", [

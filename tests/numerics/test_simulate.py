@@ -5,21 +5,21 @@ import math
 import control
 import numpy as np
 import pytest
-import scipy.linalg
 from scipy.integrate import solve_ivp
 from scipy.signal import cont2discrete
 
 import symsusp
 import symsusp.sim.linear as sim
 from symsusp import SymsuspError, VehicleParams
+from symsusp.sim import roads as roads_mod
+from symsusp.sim import stationary
 from symsusp.sim.linear import (
     discretize_zoh,
-    sensor_noise,
     simulate,
     simulate_batch,
-    stationary_rms,
 )
 from symsusp.sim.roads import make_road
+from symsusp.sim.stationary import sensor_noise, stationary_rms
 
 DT = 0.0025
 
@@ -156,18 +156,15 @@ def test_sensor_noise_levels_and_seed():
 
 def _effective_samples(sys, road, dt, outputs):
     """N_eff / N = 1 / sum_tau rho(tau)^2 of each output from the exact discrete model."""
-    from symsusp.sim.roads import road_filter
 
-    params = VehicleParams()
-    rf = road_filter(road)
-    Ag, Bg, Cg, var_v = sim._discrete_road_generator(rf, (params.l_f + params.l_r) / 30.0, dt,
-                                                     "exact")
+    rm = roads_mod.road_model(road, "passive")
+    Ag, Bg, Cg, var_v = stationary.road_generator(rm, ("h_f", "h_r"), dt)
     A, B = sim.zoh_matrices(sys.A, sys.B, dt)
     n, ng = sys.nstates, Ag.shape[0]
     At = np.block([[A, B @ Cg], [np.zeros((ng, n)), Ag]])
     Ct = np.hstack([sys.C, sys.D @ Cg])
-    Bt = np.vstack([np.zeros((n, 1)), Bg])
-    P = scipy.linalg.solve_discrete_lyapunov(At, var_v * Bt @ Bt.T)
+    Bt = np.vstack([np.zeros((n, Bg.shape[1])), Bg])
+    P = stationary.lyapunov(At, var_v * Bt @ Bt.T, discrete=True)
     rows = [sys.output_labels.index(o) for o in outputs]
     Cr = Ct[rows]
     M = P @ Cr.T

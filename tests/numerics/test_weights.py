@@ -7,7 +7,8 @@ import control
 import numpy as np
 import pytest
 
-from symsusp import SymsuspError, VehicleParams, names
+import symsusp
+from symsusp import SymsuspError, VehicleParams
 from symsusp.design import weights
 
 TWO_PI = 2 * math.pi
@@ -67,10 +68,11 @@ def test_per_channel_gains():
 
 def test_noise_weights_are_table_3_1_levels():
     W = weights.noise()
-    assert W.input_labels == [f"n_{y}" for y in names.MEASURED]
-    assert W.output_labels == [f"noise_{y}" for y in names.MEASURED]
+    assert W.input_labels == [f"n_{y}" for y in symsusp.model("slow-active").measured]
+    assert W.output_labels == [f"noise_{y}" for y in symsusp.model("slow-active").measured]
     assert W.nstates == 0 and W.dt == 0
-    np.testing.assert_array_equal(np.diag(W.D), [VehicleParams().noise[y] for y in names.MEASURED])
+    measured = symsusp.model("slow-active").measured
+    np.testing.assert_array_equal(np.diag(W.D), [VehicleParams().noise[y] for y in measured])
     # Table 3.1 values (the pitch-rate level is the project's choice, see params.py)
     assert VehicleParams().noise["y_wheel_acc_f"] == 0.178
     custom = VehicleParams().replace(noise={**VehicleParams().noise, "y_travel_f": 0.005})

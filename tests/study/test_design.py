@@ -36,7 +36,10 @@ def test_stored_record_is_reproduced_and_feasible(name):
     assert max(trial["ratios"]["tyre_f"], trial["ratios"]["tyre_r"]) <= design.TYRE_LIMIT_RATIO
     assert max(trial["ratios"]["travel_f"],
                trial["ratios"]["travel_r"]) <= design.TRAVEL_LIMIT_RATIO
-    assert max(trial["rough_cmd_3sigma"]) <= design.COMMAND_LIMIT[model]
+    limits = design.command_limits(model)  # declared command range, per command output
+    assert list(limits) == ["cmd_f", "cmd_r"]
+    for sigma3, limit in zip(trial["rough_cmd_3sigma"], limits.values(), strict=True):
+        assert sigma3 <= limit
 
 
 def test_lpf_effort_variant_weight_rises_at_the_actuator_bandwidth():
@@ -60,8 +63,8 @@ def test_lpf_effort_variant_weight_rises_at_the_actuator_bandwidth():
 def test_synthesize_named():
     d = design.synthesize_named("slow-active-lpf-effort", gamma_tol=1e-2)
     assert d.model == "slow-active" and d.spec.effort_corner_hz == pytest.approx(0.9231)
-    with pytest.raises(SymsuspError, match="no stored design 'quarter'; stored: "):
-        design.synthesize_named("quarter")
+    with pytest.raises(SymsuspError, match="no stored design 'bogus'; stored: "):
+        design.synthesize_named("bogus")
 
 
 def test_tune_rejects_passive_and_bad_fixed_fields():

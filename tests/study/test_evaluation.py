@@ -7,28 +7,29 @@ import math
 import control
 import numpy as np
 import pytest
-import scipy.linalg
 
-from symsusp import SymsuspError, VehicleParams, names, plant
-from symsusp.sim import SAMPLE_TIME
-from symsusp.sim.linear import SimulationResult, _discrete_road_generator, stationary_rms, zoh_matrices
-from symsusp.sim.roads import default_speed, road_filter
-from symsusp.study import evaluation
+import symsusp
+from symsusp import SymsuspError, VehicleParams, plant
+from symsusp.design import genplant
+from symsusp.design.genplant import closed_loop
+from symsusp.sim import SAMPLE_TIME, roads, stationary
+from symsusp.sim.linear import SimulationResult, zoh_matrices
+from symsusp.sim.stationary import stationary_rms
+from symsusp.study import evaluation, spectra, tables
 
 DT = SAMPLE_TIME
 
 
 def _augmented(sys, road, params):
     """Discrete (At, Ct, Q) of plant + road generator, exactly as stationary_rms builds it."""
-    f = road_filter(road)
-    delay = (params.l_f + params.l_r) / default_speed(road)
-    Ag, Bg, Cg, var_v = _discrete_road_generator(f, delay, DT, "exact")
+    rm = roads.road_model(road, "passive", params)
+    Ag, Bg, Cg, var_v = stationary.road_generator(rm, ("h_f", "h_r"), DT)
     A, B = zoh_matrices(sys.A, sys.B, DT)
-    cols = [list(sys.input_labels).index(h) for h in names.DISTURBANCES]
+    cols = [list(sys.input_labels).index(h) for h in symsusp.model("passive").disturbances]
     n, ng = sys.nstates, Ag.shape[0]
     At = np.block([[A, B[:, cols] @ Cg], [np.zeros((ng, n)), Ag]])
     Ct = np.hstack([np.asarray(sys.C), np.asarray(sys.D)[:, cols] @ Cg])
-    Bt = np.vstack([np.zeros((n, 1)), Bg])
+    Bt = np.vstack([np.zeros((n, Bg.shape[1])), Bg])
     return At, Ct, var_v * Bt @ Bt.T
 
 
@@ -42,8 +43,8 @@ def _mean_square_prediction(sys, road, params, N, max_lag=4000):
     R(k)^2 with R(k) = C A^k P C'.
     """
     At, Ct, Q = _augmented(sys, road, params)
-    P_inf = scipy.linalg.solve_discrete_lyapunov(At, Q)
-    S = scipy.linalg.solve_discrete_lyapunov(At, P_inf)
+    P_inf = stationary.lyapunov(At, Q, discrete=True)
+    S = stationary.lyapunov(At, P_inf, discrete=True)
     expected = np.einsum("ij,jk,ik->i", Ct, P_inf - S / N, Ct)
     R = []
     M = P_inf @ Ct.T  # A^k P C'
@@ -59,9 +60,9 @@ def _mean_square_prediction(sys, road, params, N, max_lag=4000):
 
 def test_passive_60s_rms_meets_the_lyapunov_prediction():
     params = VehicleParams()
-    P = plant("passive", params)
-    res = evaluation.run_road(P, "passive", "smooth", duration=60.0, seed=0, params=params)
-    data = evaluation.evaluate({"passive": {"smooth": res}}, params=params)
+    P = closed_loop("passive", None, params)
+    res = evaluation.run_road(P, "smooth", duration=60.0, seed=0)
+    data = evaluation.evaluate({"passive": {"smooth": res}})
     N = len(res.t)
     expected, std = _mean_square_prediction(P, "smooth", params, N)
     stationary = stationary_rms(P, "smooth", params=params, dt=DT)
@@ -80,10 +81,9 @@ def test_passive_60s_rms_meets_the_lyapunov_prediction():
 
 def test_passive_rms_over_ten_seeds_meets_the_lyapunov_prediction_tightly():
     params = VehicleParams()
-    P = plant("passive", params)
+    P = closed_loop("passive", None, params)
     seeds = range(10)
-    runs = [evaluation.run_road(P, "passive", "rough", duration=60.0, seed=s, params=params)
-            for s in seeds]
+    runs = [evaluation.run_road(P, "rough", duration=60.0, seed=s) for s in seeds]
     expected, std = _mean_square_prediction(P, "rough", params, len(runs[0].t))
     for i, name in enumerate(P.output_labels[:6]):
         mean_square = np.mean([np.mean(r[name] ** 2) for r in runs])
@@ -98,7 +98,7 @@ def _fake(model, scale, n=4096, dt=DT):
     if model != "passive":
         out.update({"act_force_f": 100 * base, "act_force_r": 100 * base,
                     "act_speed_f": base, "act_speed_r": base})
-    return SimulationResult(t, out)
+    return SimulationResult(t, out, dt=dt, meta={"model": model})
 
 
 def test_percent_change_is_against_passive_per_quantity_and_stat():
@@ -129,7 +129,7 @@ def test_evaluate_metrics_values_and_effort():
     assert m["effort"]["cmd_unit"] == "m"
     assert m["effort"]["f"]["power_mean_positive"] == pytest.approx(100 * 0.5, rel=1e-3)
     assert m["percent_vs_passive"] == {}  # no passive run
-    assert list(m["quantities"]) == list(evaluation.QUANTITY_ORDER)
+    assert list(m["quantities"]) == [q.name for q in evaluation.quantities("slow-active")]
 
 
 def test_tables_have_every_road_quantity_and_model():
@@ -137,24 +137,25 @@ def test_tables_have_every_road_quantity_and_model():
     results = {m: {r: _fake(m, s) for r in roads}
                for m, s in (("passive", 1.0), ("slow-active", 0.8), ("full-active", 0.6))}
     data = evaluation.evaluate(results)
-    for q in evaluation.QUANTITY_ORDER:
+    assert tables.quantity_names(data) == [q.name for q in evaluation.quantities("full-active")]
+    for q in tables.quantity_names(data):
         for stat in ("rms", "psd_max"):
-            t = evaluation.table(data, q, stat)
+            t = tables.table(data, q, stat)
             assert [r[0] for r in t.rows] == roads
-            expected = ["road"] + [m for m in evaluation.MODEL_ORDER if m in results
-                                   and not (q.startswith("cmd_") and m == "passive")]
+            expected = ["road"] + [m for m in results
+                                   if not (q.startswith("cmd_") and m == "passive")]
             assert t.header == expected
             assert all(isinstance(c, float) for r in t.rows for c in r[1:])
-            text = evaluation.format_table(t)
+            text = tables.format_table(t)
             assert text.count("\n") == len(roads) + 2
-            assert evaluation.markdown_table(t).count("| smooth |") == 1
-    pt = evaluation.percent_table(data, "heave_acc", "rms")
+            assert tables.markdown_table(t).count("| smooth |") == 1
+    pt = tables.percent_table(data, "heave_acc", "rms")
     assert pt.rows[0][1:] == pytest.approx([-20.0, -40.0])
-    et = evaluation.effort_table(data, "force_rms")
+    et = tables.effort_table(data, "force_rms")
     assert len(et.rows) == 2 * len(roads) and et.header[-1] == "full-active/slow-active"
     assert et.rows[0][-1] == pytest.approx(1.0)  # both have the same fake force
     with pytest.raises(SymsuspError, match="valid"):
-        evaluation.table(data, "heave_acc", "mean")
+        tables.table(data, "heave_acc", "mean")
 
 
 def test_noise_seed_is_deterministic_and_differs_from_the_road_seed():
@@ -164,18 +165,24 @@ def test_noise_seed_is_deterministic_and_differs_from_the_road_seed():
 
 
 def test_closed_loop_gets_noise_and_passive_only_the_road():
-    # a tiny stand-in closed loop: one state driven by the road and a travel-noise input
-    loop = control.ss([[-10.0]], [[1.0, 1.0, 5.0]], [[1.0]], [[0.0, 0.0, 0.0]],
-                      inputs=["h_f", "h_r", "noise_y_travel_f"], outputs=["travel_f"])
-    quiet = evaluation.run_road(loop, "slow-active", "smooth", duration=2.0, noise=False)
-    noisy = evaluation.run_road(loop, "slow-active", "smooth", duration=2.0, seed=0)
-    again = evaluation.run_road(loop, "slow-active", "smooth", duration=2.0, seed=0)
+    # a static stand-in controller: the front travel measurement commands the front actuator
+    measured = symsusp.model("slow-active").measured
+    gain = np.zeros((2, len(measured)))
+    gain[0, measured.index("y_travel_f")] = 0.5
+    K = control.ss([], [], [], gain, inputs=list(measured), outputs=["u_f", "u_r"])
+    loop = genplant.closed_loop("slow-active", K)
+    quiet = evaluation.run_road(loop, "smooth", duration=2.0, noise=False)
+    noisy = evaluation.run_road(loop, "smooth", duration=2.0, seed=0)
+    again = evaluation.run_road(loop, "smooth", duration=2.0, seed=0)
     assert not np.allclose(quiet["travel_f"], noisy["travel_f"])
     assert np.array_equal(noisy["travel_f"], again["travel_f"])
-    passive = evaluation.run_road(plant("passive"), "passive", "smooth", duration=2.0)
-    assert "heave_acc" in passive
+    assert noisy.meta["noise"] and not quiet.meta["noise"]
+    passive = evaluation.run_road(closed_loop("passive"), "smooth", duration=2.0)
+    assert "heave_acc" in passive and not passive.meta["noise"]
     with pytest.raises(SymsuspError, match="seed"):
-        evaluation.run_road(loop, "slow-active", "smooth", duration=2.0, seed=-1)
+        evaluation.run_road(loop, "smooth", duration=2.0, seed=-1)
+    with pytest.raises(SymsuspError, match="loop is a StateSpace; give a symsusp closed loop"):
+        evaluation.run_road(plant("passive"), "smooth", duration=2.0)
 
 
 def test_check_roads():
@@ -191,15 +198,15 @@ def test_singular_values_match_python_control():
                    [[1.0, 0.0], [1.0, 1.0]], [[0.0, 0.1], [0.0, 0.0]],
                    inputs=["h_f", "h_r"], outputs=["heave_acc", "tyre_f"])
     omega = np.array([0.1, 1.0, 10.0])
-    sv = evaluation.singular_values(G, omega=omega)
+    sv = spectra.singular_values(G, ["h_f", "h_r"], ["heave_acc", "tyre_f"], omega=omega)
     resp = control.frequency_response(G, omega)
     for out in ["tyre_f", "heave_acc"]:
         row = G.output_labels.index(out)
         ref = [np.linalg.svd(resp.frdata[row:row + 1, :, k], compute_uv=False)[0]
                for k in range(3)]
         assert sv["sigma"][out] == pytest.approx(ref, rel=1e-10)
-    with pytest.raises(SymsuspError, match="no output"):
-        evaluation.singular_values(G, outputs=["travel_f"])
+    with pytest.raises(SymsuspError, match="the system has no output 'travel_f'"):
+        spectra.singular_values(G, ["h_f", "h_r"], ["travel_f"])
 
 
 def test_command_spectrum_fraction_above_the_lpf_cutoff():
@@ -207,21 +214,25 @@ def test_command_spectrum_fraction_above_the_lpf_cutoff():
     t = np.arange(2**15) * DT
     slow = np.sin(2 * np.pi * 0.3 * t)
     fast = np.sin(2 * np.pi * 5.0 * t)
-    res = SimulationResult(t, {"cmd_f": slow, "cmd_r": fast})
-    spec = evaluation.command_spectrum_vs_lpf(res, params)
+    res = SimulationResult(t, {"cmd_f": slow, "cmd_r": fast}, dt=DT)
+    spec = spectra.command_spectrum_vs_lpf(res, "slow-active", params)
     assert spec["cutoff_hz"]["f"] == pytest.approx(5.8 / (2 * np.pi))
     # Hann leakage puts < 1 % of a 0.3 Hz tone's power beyond 0.92 Hz (6 bins away)
     assert spec["fraction_above_cutoff"]["f"] < 0.01
     assert spec["fraction_above_cutoff"]["r"] > 0.99
-    lpf5 = abs(evaluation.lpf_response([2 * np.pi * 5.0], params)[0]) ** 2
+    w0, zeta = params.omega_lpf_f, params.zeta_lpf_f
+    lpf5 = abs(spectra.lpf_response([2 * np.pi * 5.0], w0, zeta)[0]) ** 2
     # the tone's power is spread over ~4 Hann bins around 5 Hz where |LPF|^2 varies ~3 %
     assert spec["fraction_passed"]["r"] == pytest.approx(lpf5, rel=0.05)
-    assert abs(evaluation.lpf_response([0.0], params)[0]) == pytest.approx(1.0)
+    assert abs(spectra.lpf_response([0.0], w0, zeta)[0]) == pytest.approx(1.0)
+    with pytest.raises(SymsuspError, match="no displacement actuator behind a low-pass"):
+        spectra.command_spectrum_vs_lpf(res, "full-active", params)
 
 
 def test_quantities_in_thesis_order_with_units():
     qs = evaluation.quantities("full-active")
-    assert [q.name for q in qs] == list(evaluation.QUANTITY_ORDER)
+    assert [q.name for q in qs] == ["heave_acc", "pitch_acc", "travel_f", "travel_r",
+                                    "tyre_f", "tyre_r", "cmd_f", "cmd_r"]
     assert qs[0].axis_label == "heave acceleration [m/s²]"
     assert qs[-1].unit == "N" and evaluation.quantities("slow-active")[-1].unit == "m"
     assert qs[0].psd_unit == "(m/s²)²/Hz" and qs[2].psd_unit == "m²/Hz"

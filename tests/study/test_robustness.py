@@ -12,8 +12,8 @@ from symsusp import robustness
 from symsusp.cli import main
 from symsusp.design import genplant
 from symsusp.errors import SymsuspError
-from symsusp.model import uncertainty
-from symsusp.model.params import VehicleParams
+from symsusp.models import uncertainty
+from symsusp.models.params import VehicleParams
 from symsusp.study import designs as design
 
 # A coarse grid (100 points, plus the golden-section refinement of mu.sweep near the peak)
@@ -37,9 +37,14 @@ def controllers():
 
 
 @pytest.fixture(scope="module")
-def analyses(controllers):
-    return {m: robustness.stability(m, None if d is None else d.K, omega=OMEGA)
+def loops(controllers):
+    return {m: genplant.closed_loop(m, None if d is None else d.K)
             for m, d in controllers.items()}
+
+
+@pytest.fixture(scope="module")
+def analyses(loops):
+    return {m: robustness.stability(loop, omega=OMEGA) for m, loop in loops.items()}
 
 
 @pytest.mark.parametrize("model", LOOPS)
@@ -53,10 +58,9 @@ def test_bounds_ordered_and_nominal_stable(analyses, model):
 
 
 @pytest.mark.parametrize("model", LOOPS)
-def test_worst_case_verified_by_rederivation(analyses, controllers, model):
+def test_worst_case_verified_by_rederivation(analyses, model):
     rs = analyses[model]
-    d = controllers[model]
-    check = robustness.verify_worst_case(rs, None if d is None else d.K)
+    check = robustness.verify_worst_case(rs)
     assert check["method"].startswith("re-derived plant")
     assert check["relative_distance"] < EIG_RTOL
     lam = complex(*check["eigenvalue"])
@@ -75,24 +79,23 @@ def test_monte_carlo_inside_margin_is_stable(analyses, model):
     assert mc["level"] == pytest.approx(rs.margin * (1 - robustness.SHRINK))
 
 
-def test_batched_poles_match_rederivation(analyses, controllers):
+def test_batched_poles_match_rederivation(analyses, loops):
     """The LFT poles used by the Monte-Carlo equal those of the re-derived loop."""
     rs = analyses["slow-active"]
     delta = dict(zip(rs.block_names, [0.7, -1.3, 0.4, -1.1, 0.9]))
     batch = robustness.closed_poles_batch(rs.M, [list(delta.values())])[0]
-    loop, _ = robustness.rederived_loop("slow-active", controllers["slow-active"].K, delta)
+    loop, _ = robustness.rederived_loop(loops["slow-active"], delta)
     ref = np.linalg.eigvals(loop.A)
     # sorted spectra of two exact realizations; 1e-7 relative covers the eigenvalue
     # round-off of a 36-state loop whose controller entries reach ~1e6
     assert np.allclose(np.sort_complex(batch), np.sort_complex(ref), rtol=1e-7, atol=1e-7)
 
 
-def test_unmodelled_worst_case_closes_the_loop(controllers):
-    d = controllers["full-active"]
-    rs = robustness.stability("full-active", d.K, omega=OMEGA, unmodelled=True)
+def test_unmodelled_worst_case_closes_the_loop(loops, analyses):
+    rs = robustness.stability(loops["full-active"], omega=OMEGA, unmodelled=True)
     assert rs.blocks[-2:] == [(1, 0), (1, 0)]
-    assert rs.margin <= robustness.stability("full-active", d.K, omega=OMEGA).margin
-    check = robustness.verify_worst_case(rs, d.K)
+    assert rs.margin <= analyses["full-active"].margin
+    check = robustness.verify_worst_case(rs)
     assert "complex Delta" in check["method"]
     assert check["relative_distance"] < EIG_RTOL
 
@@ -100,11 +103,11 @@ def test_unmodelled_worst_case_closes_the_loop(controllers):
 def test_with_unmodelled_matches_uncertain_plant():
     p = VehicleParams()
     P = robustness.uncertain_plant("slow-active", p, unmodelled=True, monitor=False)
-    k = len(uncertainty.UNCERTAIN)
-    keep_in = [n for n in P.input_labels if n not in
-               [uncertainty.IN_PREFIX + u for u in uncertainty.UNCERTAIN]]
+    names = uncertainty.parametric_names("slow-active", p)
+    k = len(names)
+    keep_in = [n for n in P.input_labels if n not in [uncertainty.IN_PREFIX + u for u in names]]
     keep_out = [n for n in P.output_labels if n not in
-                [uncertainty.OUT_PREFIX + u for u in uncertainty.UNCERTAIN]]
+                [uncertainty.OUT_PREFIX + u for u in names]]
     sub = robustness.channels(P, keep_in, keep_out)
     Q = uncertainty.with_input_uncertainty(symsusp.plant("slow-active", p, monitor=False),
                                            "slow-active", robustness.unmodelled_weight("slow-active", p))
@@ -117,7 +120,7 @@ def test_with_unmodelled_matches_uncertain_plant():
 def test_uncertain_generalized_plant_is_the_design_plant(controllers):
     d = controllers["full-active"]
     P = robustness.uncertain_generalized_plant("full-active", d.spec)
-    n = len(uncertainty.UNCERTAIN)
+    n = len(uncertainty.parametric_names("full-active"))
     sub = robustness.channels(P, P.input_labels[n:], P.output_labels[n:])
     P0 = genplant.generalized_plant("full-active", d.spec)
     assert sub.input_labels == P0.input_labels and sub.output_labels == P0.output_labels
@@ -127,8 +130,7 @@ def test_uncertain_generalized_plant_is_the_design_plant(controllers):
 
 
 def test_robust_performance_normalized_by_gamma(controllers):
-    rp = robustness.robust_performance("full-active", controllers["full-active"],
-                                       omega=np.logspace(0, 3, 40))
+    rp = robustness.robust_performance(controllers["full-active"], omega=np.logspace(0, 3, 40))
     # nominal weighted norm / gamma = 1 up to the design's certified norm tolerance
     assert rp.nominal_peak == pytest.approx(1.0, rel=1e-6)
     assert rp.sweep.peak_upper >= 1.0 - 1e-6  # mu_RP >= the nominal performance
@@ -137,25 +139,27 @@ def test_robust_performance_normalized_by_gamma(controllers):
 
 def test_tolerated_deviations_at_unit_margin_are_the_table():
     p = VehicleParams()
-    for row in robustness.tolerated_deviations(p, 1.0):
+    for row in robustness.tolerated_deviations("passive", p, 1.0):
         minus, plus = p.uncertainty[row["parameter"]]
         assert row["tolerated_minus"] == pytest.approx(-minus, rel=1e-12)
         assert row["tolerated_plus"] == pytest.approx(plus, rel=1e-12)
     # beyond the pole of the damper map (|delta| < 1/0.375) the minus side is unbounded
-    rows = {r["parameter"]: r for r in robustness.tolerated_deviations(p, 3.0)}
+    rows = {r["parameter"]: r for r in robustness.tolerated_deviations("passive", p, 3.0)}
     assert rows["c_bf"]["tolerated_minus"] is None and rows["c_bf"]["reaches_zero"]
 
 
-def test_worst_case_rms_vertices(controllers):
-    w = robustness.worst_case_rms("full-active", controllers["full-active"].K)
+def test_worst_case_rms_vertices(loops):
+    w = robustness.worst_case_rms(loops["full-active"])
     assert w["vertices"] == 32 and w["unstable_vertices"] == 0
     for key in ("heave_acc", "tyre_f", "tyre_r"):
         assert w["worst"][key]["value"] >= w["nominal"][key]
 
 
-def test_bad_model():
-    with pytest.raises(SymsuspError, match="full-active-ideal"):
-        robustness.stability("full-active-ideal")
+def test_bad_loop_is_a_clear_error():
+    with pytest.raises(SymsuspError, match="loop is a str; give a symsusp closed loop"):
+        robustness.stability("full-active")
+    with pytest.raises(SymsuspError, match="robust performance needs a design"):
+        robustness.robust_performance(None)
 
 
 def test_cli_json(tmp_path, capsys):
@@ -166,7 +170,7 @@ def test_cli_json(tmp_path, capsys):
     r = data["parametric"]
     assert r["peak_lower"] <= r["peak_upper"] * (1 + ORDER_RTOL)
     assert r["margin"] == pytest.approx(1 / max(r["peak_upper"], r["mu_infinity"]))
-    assert [row["parameter"] for row in r["deviations"]] == list(uncertainty.UNCERTAIN)
+    assert [row["parameter"] for row in r["deviations"]] == list(symsusp.model("passive").uncertain)
     assert r["monte_carlo"]["unstable_samples"] == 0
     assert (tmp_path / "mu_passive.png").exists() and (tmp_path / "mu_passive.svg").exists()
 
@@ -177,7 +181,7 @@ def test_unmodelled_gain_scales_only_the_actuator_uncertainty_outputs():
                                        unmodelled=True)
     assert half.output_labels == base.output_labels and half.input_labels == base.input_labels
     act = [base.output_labels.index(uncertainty.OUT_PREFIX + a)
-           for a in uncertainty.ACTUATOR_BLOCKS]
+           for a in uncertainty.actuator_blocks("full-active")]
     rest = [i for i in range(base.noutputs) if i not in act]
     for w in (0.5, 80.0, 3000.0):
         a, b = (uncertainty.frequency_response(s, w) for s in (base, half))
@@ -185,17 +189,18 @@ def test_unmodelled_gain_scales_only_the_actuator_uncertainty_outputs():
         np.testing.assert_array_equal(b[rest], a[rest])
 
 
-def test_smaller_unmodelled_weight_cannot_lower_the_margin(controllers):
+def test_smaller_unmodelled_weight_cannot_lower_the_margin(controllers, loops):
     # A weight smaller at every frequency is a subset of the perturbations, so the margin
     # can only grow; measured: 0.698 (thesis weight) -> 1.094 at gain 0.5 for full-active.
     d = controllers["full-active"]
     omega = np.logspace(-1, 3, 40)
-    full = robustness.stability("full-active", d.K, omega=omega, unmodelled=True)
+    full = robustness.stability(loops["full-active"], omega=omega, unmodelled=True)
     params = VehicleParams(unmodelled_gain=0.5)
-    half = robustness.stability("full-active", d.K, params, omega=omega, unmodelled=True)
+    half = robustness.stability(genplant.closed_loop("full-active", d.K, params), omega=omega,
+                                unmodelled=True)
     assert half.margin >= full.margin
     assert full.margin < 1.0 < half.margin  # the verdict flips between the two readings
-    check = robustness.verify_worst_case(half, d.K, params)
+    check = robustness.verify_worst_case(half)
     assert check["relative_distance"] < EIG_RTOL
 
 

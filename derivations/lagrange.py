@@ -1,0 +1,274 @@
+"""Lagrange's equations of a declared model, for any number of degrees of freedom.
+
+:func:`derive` turns a :class:`derivations.declaration.Model` into the first-order system
+``x' = f(x, w, u, e, p)`` with outputs ``z, y, m`` (performance, measured, monitor):
+
+1. energies from the components: ``T`` of the bodies, ``V`` of gravity, springs and tyres
+   (each with its static preload), the Rayleigh function ``R`` of the dampers, and the
+   virtual work of the strut forces (actuators, end stops) and wheel forces (tyre lift-off),
+   the forces held fixed so that ``dW/dq`` gives their generalized forces exactly;
+2. ``d/dt dL/dq' - dL/dq + dR/dq' = Q`` formed explicitly (``LagrangesMethod`` takes no
+   dissipation function), the mass matrix ``M = d(residual)/dq''`` read off, and the
+   accelerations solved (a diagonal ``M`` divides row by row; a coupled one is solved with
+   its adjugate) without further simplification;
+3. preloads declared :data:`~derivations.declaration.AUTO` solved from the static
+   equilibrium at the origin (a linear system; an undetermined or inconsistent one is an
+   error that names the springs), then the equilibrium checked: ``f = 0`` at
+   ``x = 0, w = 0, u = 0, e = 0`` for every parameter set (:func:`equilibrium_residual`).
+
+Examples
+--------
+>>> from derivations import registry
+>>> d = derive(registry.declaration("passive"))
+>>> d.state_names[:4], d.f.shape
+(('z_b', 'theta', 'z_wf', 'z_wr'), (8, 1))
+"""
+
+from __future__ import annotations
+
+import functools
+from dataclasses import dataclass
+
+import sympy as sp
+
+from symsusp.errors import ModelError
+
+from .declaration import AUTO, GROUPS, Model, t
+
+__all__ = ["Derived", "derive", "equilibrium_residual", "jacobians", "MATRIX_BLOCKS"]
+
+#: Matrix blocks of the linear plant, with their (row group, column group).
+MATRIX_BLOCKS: dict[str, tuple[str, str]] = {
+    "A": ("states", "states"), "B1": ("states", "disturbances"), "B2": ("states", "controls"),
+    "C1": ("performance", "states"), "D11": ("performance", "disturbances"),
+    "D12": ("performance", "controls"),
+    "C2": ("measured", "states"), "D21": ("measured", "disturbances"),
+    "D22": ("measured", "controls"),
+    "Cm": ("monitor", "states"), "Dm1": ("monitor", "disturbances"),
+    "Dm2": ("monitor", "controls"),
+}
+
+
+@dataclass(frozen=True, eq=False)  # compared and hashed by identity (one per declaration)
+class Derived:
+    """A derived model: symbols, state derivative and outputs, all in declared order."""
+
+    model: Model
+    x: tuple[sp.Symbol, ...]
+    w: tuple[sp.Symbol, ...]
+    u: tuple[sp.Symbol, ...]
+    e: tuple[sp.Symbol, ...]
+    p: tuple[sp.Symbol, ...]
+    f: sp.Matrix
+    z: sp.Matrix
+    y: sp.Matrix
+    m: sp.Matrix
+    energy: sp.Expr
+    statics: sp.Matrix
+    static_names: tuple[str, ...]
+    kinetic: sp.Expr
+    accelerations: tuple[sp.Expr, ...]
+
+    @property
+    def state_names(self) -> tuple[str, ...]:
+        return tuple(s.name for s in self.x)
+
+    @property
+    def coordinate_names(self) -> tuple[str, ...]:
+        return tuple(c.name for c in self.model.coordinate_list)
+
+    def outputs(self, group: str) -> list:
+        """The declared outputs of ``group`` (performance, measured, monitor)."""
+        return [o for o in self.model.outputs if o.group == group]
+
+    def operating_point(self) -> dict[sp.Symbol, int]:
+        """The static equilibrium ``x = 0, w = 0, u = 0, e = 0``."""
+        return {s: 0 for s in self.x + self.w + self.u + self.e}
+
+
+def _signal(name: str) -> sp.Symbol:
+    return sp.Symbol(name, real=True)
+
+
+def _strut_work(model: Model, force_of) -> sp.Expr:
+    """Virtual work of the strut and wheel forces (forces held fixed)."""
+    work = sp.Integer(0)
+    springs = {s.name: s for s in model.springs}
+    tyres = {t_.name: t_ for t_ in model.tyres}
+    for a in model.actuators:
+        if a.kind == "force":
+            work += force_of(a) * (a.top.height - a.bottom.height)
+    for e in model.element_forces:
+        if e.kind == "end-stop":
+            s = springs[e.component]
+            work += e.symbol * (s.top.height - s.bottom.height)
+        else:
+            work += e.symbol * tyres[e.component].wheel.height
+    return work
+
+
+@functools.lru_cache(maxsize=32)
+def derive(model: Model) -> Derived:
+    """Derive ``model`` (cached per declaration object; see the module docstring)."""
+    coords = model.coordinate_list
+    if not coords:
+        raise ModelError(f"{model.name}: declare at least one coordinate")
+    q = [c.q for c in coords]
+    qd = [sp.diff(qi, t) for qi in q]
+    qdd = [sp.diff(qi, t, 2) for qi in q]
+    act_state = {n: _signal(n) for a in model.actuators for n, *_ in a.states}
+    def force_of(a):
+        return (act_state[f"F_{a.name}"] if a.dynamics == "lag" else a.control)
+    unknown = {}
+
+    def preload(component, kind):
+        if component.preload == AUTO:
+            unknown[component.name] = sp.Symbol(f"F0_{component.name}", real=True)
+            return unknown[component.name]
+        return sp.sympify(component.preload)
+
+    T = sum((m_ * sp.diff(pt.height, t) ** 2 for _, m_, pt, _ in model.bodies), sp.Integer(0))
+    T += sum((J * sp.diff(c.q, t) ** 2 for _, _, _, rot in model.bodies for J, c in rot),
+             sp.Integer(0))
+    T = T / 2 + model.extra_T
+    g = model.gravity_symbol if model.gravity_symbol is not None else sp.Integer(0)
+    V = g * sum((m_ * pt.height for _, m_, pt, _ in model.bodies), sp.Integer(0))
+    preloads = {}
+    for s in model.springs:
+        preloads[s.name] = preload(s, "spring")
+        V += s.k * (s.top.height - s.bottom.height - s.series - preloads[s.name] / s.k) ** 2 / 2
+    for ty in model.tyres:
+        preloads[ty.name] = preload(ty, "tyre")
+        V += ty.k * (ty.wheel.height - ty.track.symbol - preloads[ty.name] / ty.k) ** 2 / 2
+    V += model.extra_V
+    R = sum((d.c * sp.diff(d.top.height - d.bottom.height, t) ** 2 for d in model.dampers),
+            sp.Integer(0))
+    R += sum((a.control * sp.diff(a.top.height - a.bottom.height, t) ** 2
+              for a in model.actuators if a.kind == "damper"), sp.Integer(0))
+    R = R / 2 + model.extra_R
+    work = _strut_work(model, force_of)
+    extra = {c.name: sp.Integer(0) for c in coords}
+    for c, force in model.extra_forces:
+        extra[c.name] += force
+    L = T - V
+    residuals = [sp.diff(sp.diff(L, qdi), t) - sp.diff(L, qi) + sp.diff(R, qdi)
+                 - sp.diff(work, qi) - extra[c.name]
+                 for qi, qdi, c in zip(q, qd, coords)]
+    mass = sp.Matrix([[sp.diff(r, a) for a in qdd] for r in residuals])
+    rest = sp.Matrix([r.subs({a: 0 for a in qdd}) for r in residuals])
+    if mass.is_diagonal():
+        acc = [-rest[i] / mass[i, i] for i in range(len(q))]
+    else:
+        acc = list(-(mass.adjugate() * rest) / mass.det())
+    to_plain = {qdi: _signal(c.velocity_name) for qdi, c in zip(qd, coords)}
+    to_plain |= {qi: _signal(c.name) for qi, c in zip(q, coords)}
+
+    def plain(expr):
+        # xreplace matches top-down, so a velocity is replaced before its position inside it
+        return sp.sympify(expr).xreplace(to_plain)
+
+    acc = [plain(a) for a in acc]
+    solved = _solve_preloads(model, unknown, [plain(r) for r in rest], coords, act_state)
+    acc = [a.xreplace(solved) for a in acc]
+    acc_of = dict(zip(qdd, acc))
+    x = tuple(_signal(n) for n in model.state_names)
+    w = tuple(tr.symbol for tr in model.tracks)
+    u = tuple(model.controls)
+    e = tuple(ef.symbol for ef in model.element_forces)
+    p = tuple(par.symbol for par in model.parameters)
+    rows = [to_plain[qdi] for qdi in qd] + acc + _actuator_rows(model, act_state, x)
+    f = sp.Matrix(rows)
+
+    def output(expr):
+        # accelerations first (top-down), then velocities and positions
+        return sp.sympify(expr).xreplace(acc_of | to_plain).xreplace(solved)
+
+    z, y, m = (sp.Matrix([output(o.expr) for o in model.outputs if o.group == grp])
+               for grp in GROUPS)
+    energy = plain(T + V).xreplace(solved)
+    statics = sp.Matrix([sp.sympify(preloads[n]).xreplace(solved) for n in
+                         [s.name for s in model.springs] + [ty.name for ty in model.tyres]])
+    names = tuple(f"{n}0" for n in [s.name for s in model.springs] + [ty.name for ty in model.tyres])
+    derived = Derived(model, x, w, u, e, p, f, _column(z), _column(y), _column(m), energy,
+                      statics, names, plain(T), tuple(acc))
+    _check_symbols(derived)
+    return derived
+
+
+def _column(M: sp.Matrix) -> sp.Matrix:
+    return sp.zeros(0, 1) if M.rows == 0 else M
+
+
+def _actuator_rows(model: Model, act_state: dict, x) -> list[sp.Expr]:
+    """Right-hand sides of the actuator states, in the order of ``model.state_names``."""
+    rows = {}
+    for a in model.actuators:
+        if a.dynamics == "low-pass":
+            s, ds = act_state[f"s_{a.name}"], act_state[f"ds_{a.name}"]
+            omega, zeta = a.parameters["omega"], a.parameters["zeta"]
+            rows[s.name] = ds
+            rows[ds.name] = omega ** 2 * (a.control - s) - 2 * zeta * omega * ds
+        elif a.dynamics == "lag":
+            F = act_state[f"F_{a.name}"]
+            rows[F.name] = a.parameters["omega"] * (a.control - F)
+    n_mech = 2 * len(model.coordinate_list)
+    return [rows[s.name] for s in x[n_mech:]]
+
+
+def _solve_preloads(model: Model, unknown: dict, rest, coords, act_state) -> dict:
+    """Preloads of :data:`AUTO` from ``rest = 0`` at the origin (linear in the preloads)."""
+    at = {sp.Symbol(c.name, real=True): 0 for c in coords}
+    at |= {sp.Symbol(c.velocity_name, real=True): 0 for c in coords}
+    at |= {s: 0 for s in act_state.values()}
+    at |= {tr.symbol: 0 for tr in model.tracks} | {u: 0 for u in model.controls}
+    at |= {e.symbol: 0 for e in model.element_forces}
+    equations = [sp.expand(r.subs(at)) for r in rest]
+    if not unknown:
+        return {}
+    symbols = list(unknown.values())
+    A, b = sp.linear_eq_to_matrix(equations, symbols)
+    if A.rank(simplify=True) < len(symbols):
+        raise ModelError(
+            f"{model.name}: the static equilibrium does not determine the preloads of "
+            f"{', '.join(unknown)} (statically indeterminate); declare preload= for some of "
+            "them (e.g. the corner loads of the body)")
+    solution = sp.linsolve((A, b), symbols)
+    if not solution:
+        raise ModelError(f"{model.name}: the declared preloads cannot balance gravity at the "
+                         "origin (no preload solves the static equilibrium)")
+    (values,) = solution
+    return {s: sp.factor(sp.cancel(v)) for s, v in zip(symbols, values)}
+
+
+def _check_symbols(d: Derived) -> None:
+    allowed = set(d.x + d.w + d.u + d.e + d.p)
+    for name, M in (("f", d.f), ("outputs", sp.Matrix.vstack(d.z, d.y, d.m))):
+        stray = sorted((s for s in M.free_symbols if s not in allowed), key=str)
+        if stray:
+            raise ModelError(f"{d.model.name}: {name} contain symbols that are not declared "
+                             f"parameters, states or inputs: {', '.join(map(str, stray))}")
+
+
+def equilibrium_residual(d: Derived) -> sp.Matrix:
+    """``f`` at the operating point, simplified: the zero matrix proves that ``x = 0`` is a
+    static equilibrium for *every* parameter set (preloads balance gravity)."""
+    return sp.simplify(d.f.subs(d.operating_point()))
+
+
+def jacobians(d: Derived) -> dict[str, sp.Matrix]:
+    """Symbolic linear blocks ``A ... Dm2`` at the static equilibrium.
+
+    ``sin``/``cos`` of angles at zero evaluate exactly; no other simplification is applied.
+    """
+    at = d.operating_point()
+    groups = {"states": d.x, "disturbances": d.w, "controls": d.u}
+    rows = {"states": d.f, "performance": d.z, "measured": d.y, "monitor": d.m}
+    out = {}
+    for block, (row_group, col_group) in MATRIX_BLOCKS.items():
+        expr, wrt = rows[row_group], groups[col_group]
+        if len(wrt) == 0 or expr.shape[0] == 0:
+            out[block] = sp.zeros(expr.shape[0], len(wrt))
+        else:
+            # xreplace: the operating point is plain symbols -> numbers (much faster than subs)
+            out[block] = expr.jacobian(sp.Matrix(wrt)).xreplace(at)
+    return out

@@ -1,0 +1,409 @@
+"""Parameters of a model family: one validated object, defaults from the model declarations.
+
+Every model belongs to a *family* (the half-car variants are the family ``half-car``); a
+family's parameters are the union of what its models declare, each with its unit, default
+and sign rule, the uncertainty ranges its models pull out, and the sensor-noise level of
+every measured output.  :class:`Parameters` holds validated values of one family; a model
+takes its own parameter vector from it by name (:meth:`Parameters.vector`).
+
+A parameter file is TOML; ``symsusp params`` prints a complete one::
+
+    family = "half-car"    # optional: the folder's only family, else "half-car"
+    [vehicle]              # parameter values (SI units); a missing one takes its default
+    M_b = 997.0
+    ...
+    [uncertainty]          # deviation below / above the nominal, per uncertain parameter
+    M_b = { minus = 85.0, plus = 150.0 }
+    ...
+    [noise]                # RMS of the white sensor noise per measurement
+    y_heave_acc = 0.024
+    ...
+    [unmodelled]           # optional: gain of the unmodelled-dynamics weight (3.9)
+    gain = 1.0
+
+Unknown sections and fields are errors (a typo must not pass silently); a *missing*
+parameter takes its declared default, so adding a model (and a parameter) to a family never
+invalidates an existing file.  An ``[uncertainty]`` section that leaves a parameter out
+makes it certain; ``[unmodelled]`` may be left out (gain 1: eq. 3.9 as printed).
+
+Examples
+--------
+>>> from symsusp.models.params import VehicleParams
+>>> p = VehicleParams()
+>>> p.M_b, p.l_f + p.l_r
+(997.0, 2.944)
+>>> p.replace(M_b=1100.0).M_b
+1100.0
+"""
+
+from __future__ import annotations
+
+import functools
+import math
+import tomllib
+from collections.abc import Mapping
+from pathlib import Path
+from types import MappingProxyType
+
+import numpy as np
+
+from ..errors import ParameterError
+from ..ranges import normalization, normalized_value
+from . import generated
+
+__all__ = ["Family", "Parameters", "family", "families", "VehicleParams", "load",
+           "from_mapping", "normalization", "normalized_value", "DEFAULT_FAMILY"]
+
+#: The family of a parameter file that names none (every file before families existed).
+DEFAULT_FAMILY = "half-car"
+_SECTIONS = ("vehicle", "uncertainty", "noise", "unmodelled")
+
+
+class Family:
+    """The parameter declarations of one model family in one generated folder."""
+
+    def __init__(self, name: str, folder: Path, models: tuple):
+        self.name, self.folder, self.models = name, folder, models
+        self.parameters = {}
+        self.noise = {}
+        self.uncertainty = {}
+        self.units_of_noise = {}
+        for m in models:
+            for p in m.parameters:
+                self.parameters.setdefault(p.name, p)
+            for name in m.uncertain:
+                self.uncertainty.setdefault(name, m.parameters[m.parameter_names.index(name)]
+                                            .uncertainty)
+            for name in m.measured:
+                self.noise.setdefault(name, m.signal(name).noise)
+                self.units_of_noise.setdefault(name, m.signal(name).unit)
+
+    def __repr__(self) -> str:
+        return f"<symsusp parameter family {self.name!r}: {len(self.parameters)} parameters>"
+
+    def defaults(self) -> Parameters:
+        """The declared defaults (values, uncertainty ranges, noise levels, gain 1)."""
+        return _defaults(self)
+
+
+@functools.lru_cache(maxsize=16)
+def _family(name: str, folder: str, stamp: float) -> Family:
+    from .model import model, model_names
+
+    members = tuple(model(n, folder) for n in model_names(folder))
+    members = tuple(m for m in members if m.family == name)
+    if not members:
+        known = sorted({model(n, folder).family for n in model_names(folder)})
+        raise ParameterError(f"unknown model family {name!r}; families of {folder}: "
+                             f"{', '.join(known)}")
+    return Family(name, Path(folder), members)
+
+
+def family(name: str, generated_dir: str | Path | None = None) -> Family:
+    """The family ``name`` of a generated folder (default: the built-in ``generated/``)."""
+    folder = generated.folder(generated_dir)
+    stamp = (folder / generated.MANIFEST).stat().st_mtime
+    return _family(name, str(folder.resolve()), stamp)
+
+
+def families(generated_dir: str | Path | None = None) -> tuple[str, ...]:
+    """The families of a generated folder, in model listing order."""
+    from .model import model, model_names
+
+    out: list[str] = []
+    for n in model_names(generated_dir):
+        fam = model(n, generated_dir).family
+        if fam not in out:
+            out.append(fam)
+    return tuple(out)
+
+
+@functools.lru_cache(maxsize=16)
+def _defaults(fam: Family) -> Parameters:
+    return Parameters(fam)
+
+
+def _number(where: str, value) -> float:
+    if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
+        raise ParameterError(f"parameter {where} = {value!r} is not a number; a finite real is "
+                             "required")
+    value = float(value)
+    if not math.isfinite(value):
+        raise ParameterError(f"parameter {where} = {value!r} is not finite; a finite real is "
+                             "required")
+    return value
+
+
+class Parameters:
+    """Validated values of a family's parameters, uncertainty ranges, noise levels and the
+    gain of the unmodelled-dynamics weight.
+
+    Values are attributes (``params.M_b``) and a mapping (``params.values``); the object is
+    immutable and compares by value.  ``uncertainty`` maps an uncertain parameter to its
+    ``(minus, plus)`` deviation (absent: certain); ``noise`` a measured output to its RMS.
+    """
+
+    __slots__ = ("family", "values", "uncertainty", "noise", "unmodelled_gain")
+
+    def __init__(self, family: Family, values: Mapping | None = None, *,
+                 uncertainty: Mapping | None = None, noise: Mapping | None = None,
+                 unmodelled_gain: float = 1.0):
+        given = dict(values or {})
+        unknown = sorted(set(given) - set(family.parameters))
+        if unknown:
+            raise ParameterError(f"unknown field vehicle.{unknown[0]}; allowed: "
+                                 f"{', '.join(family.parameters)}")
+        vals = {}
+        for name, info in family.parameters.items():
+            vals[name] = _number(f"vehicle.{name}", given.get(name, info.default))
+            _check_sign(f"vehicle.{name}", vals[name], info.sign)
+        object.__setattr__(self, "family", family)
+        object.__setattr__(self, "values", MappingProxyType(vals))
+        _check_constraints(family, self)
+        unc = dict(family.uncertainty) if uncertainty is None else dict(uncertainty)
+        object.__setattr__(self, "uncertainty", MappingProxyType(_check_uncertainty(family, unc, vals)))
+        noi = dict(family.noise) if noise is None else {**family.noise, **dict(noise)}
+        if noise is not None:
+            unknown = sorted(set(noise) - set(family.noise))
+            if unknown:
+                raise ParameterError(f"unknown field noise.{unknown[0]}; allowed: "
+                                     f"{', '.join(family.noise)}")
+        object.__setattr__(self, "noise", MappingProxyType(_check_noise(noi)))
+        gain = _number("unmodelled.gain", unmodelled_gain)
+        if not gain > 0:
+            raise ParameterError(f"field unmodelled.gain = {gain!r} is not allowed; it must be "
+                                 "> 0 (leave the unmodelled blocks out with the parametric "
+                                 "analysis)")
+        object.__setattr__(self, "unmodelled_gain", gain)
+
+    def __setattr__(self, name, value):
+        raise AttributeError("Parameters are immutable; use replace()")
+
+    def __getattr__(self, name: str) -> float:
+        values = object.__getattribute__(self, "values")
+        if name in values:
+            return values[name]
+        raise AttributeError(f"{name!r} is not a parameter of the family "
+                             f"{object.__getattribute__(self, 'family').name!r}; its parameters "
+                             f"are {', '.join(values)}")
+
+    def __eq__(self, other) -> bool:
+        return (isinstance(other, Parameters) and self.family.name == other.family.name
+                and dict(self.values) == dict(other.values)
+                and dict(self.uncertainty) == dict(other.uncertainty)
+                and dict(self.noise) == dict(other.noise)
+                and self.unmodelled_gain == other.unmodelled_gain)
+
+    def __hash__(self) -> int:
+        return hash((self.family.name, tuple(self.values.items()),
+                     tuple(self.uncertainty.items()), tuple(self.noise.items()),
+                     self.unmodelled_gain))
+
+    def __repr__(self) -> str:
+        changed = {k: v for k, v in self.values.items()
+                   if v != self.family.parameters[k].default}
+        return f"Parameters({self.family.name!r}, {changed or 'defaults'})"
+
+    def vector(self, model) -> list[float]:
+        """The values in ``model``'s parameter order (its CasADi ``p``)."""
+        from .model import as_model
+
+        model = as_model(model, self.family.folder)
+        names = model.parameter_names
+        if model.family != self.family.name:
+            raise ParameterError(f"these parameters are of the family {self.family.name!r}; "
+                                 f"model {model.name!r} is of {model.family!r}")
+        return [self.values[k] for k in names]
+
+    def as_dict(self) -> dict[str, float]:
+        """Parameter values as a plain ``{name: value}`` dict."""
+        return dict(self.values)
+
+    def replace(self, **changes) -> Parameters:
+        """A copy with some values (or ``uncertainty``, ``noise``, ``unmodelled_gain``) changed."""
+        special = {"uncertainty", "noise", "unmodelled_gain"}
+        unknown = sorted(set(changes) - set(self.values) - special)
+        if unknown:
+            raise ParameterError(f"unknown parameter(s) {', '.join(unknown)}; valid: "
+                                 f"{', '.join(self.values)}")
+        values = {**self.values, **{k: v for k, v in changes.items() if k not in special}}
+        return Parameters(self.family, values,
+                          uncertainty=changes.get("uncertainty", self.uncertainty),
+                          noise=changes.get("noise", self.noise),
+                          unmodelled_gain=changes.get("unmodelled_gain", self.unmodelled_gain))
+
+    def perturbed(self, delta: Mapping[str, float]) -> Parameters:
+        """Values at normalized uncertainty ``delta`` (:func:`symsusp.ranges.normalized_value`):
+        ``0`` the nominal, ``-1`` ``nominal - minus``, ``+1`` ``nominal + plus``."""
+        changes = {}
+        for key, d in delta.items():
+            if key not in self.uncertainty:
+                raise ParameterError(f"parameter {key!r} has no uncertainty range; uncertain "
+                                     f"parameters: {', '.join(self.uncertainty)}")
+            minus, plus = self.uncertainty[key]
+            changes[key] = normalized_value(self.values[key], minus, plus, d)
+        return self.replace(**changes)
+
+    def to_toml(self) -> str:
+        """This parameter set as a complete TOML parameter file."""
+        units = {k: p.unit for k, p in self.family.parameters.items()}
+        lines = ["# symsusp parameter file (SI units)", f'family = "{self.family.name}"', "",
+                 "[vehicle]"]
+        lines += [f"{k} = {v!r}  # {units[k]}" for k, v in self.values.items()]
+        lines += ["", "[uncertainty]  # deviation below (minus) and above (plus) the nominal"]
+        lines += [f"{k} = {{ minus = {m!r}, plus = {p!r} }}"
+                  for k, (m, p) in self.uncertainty.items()]
+        lines += ["", "[noise]  # RMS of white sensor noise on each measured output"]
+        lines += [f"{k} = {v!r}" for k, v in self.noise.items()]
+        lines += ["", "[unmodelled]  # gain of the unmodelled-dynamics weight (3.9); thesis: 1",
+                  f"gain = {self.unmodelled_gain!r}"]
+        return "\n".join(lines) + "\n"
+
+
+def _check_sign(where: str, value: float, sign: str) -> None:
+    if sign == "positive" and not value > 0:
+        raise ParameterError(f"parameter {where} = {value!r} is not allowed; it must be > 0")
+    if sign == "nonnegative" and not value >= 0:
+        raise ParameterError(f"parameter {where} = {value!r} is not allowed; it must be >= 0")
+
+
+def _check_constraints(fam: Family, params: Parameters) -> None:
+    for m in fam.models:
+        messages = m.meta["constraints"]
+        if not messages:
+            continue
+        values = np.asarray(m.function("geometry")(params.vector(m))[1], dtype=float).ravel()
+        for message, value in zip(messages, values, strict=True):
+            if not value > 0:
+                used = [n for n in m.parameter_names if n in message.split()]
+                shown = " and ".join(f"vehicle.{n} = {params.values[n]!r}" for n in used)
+                raise ParameterError(f"parameters {shown or 'as given'} are not allowed; "
+                                     f"{message}")
+
+
+def _check_uncertainty(fam: Family, raw: dict, values: Mapping) -> dict:
+    out = {}
+    for key, value in raw.items():
+        if key not in fam.uncertainty:
+            raise ParameterError(
+                f"field uncertainty.{key} is not allowed: {key!r} is not pulled out of the "
+                f"models' LFT; parameters with an uncertainty range: "
+                f"{', '.join(fam.uncertainty)}")
+        if isinstance(value, Mapping):
+            extra = sorted(set(value) - {"minus", "plus"})
+            missing = sorted({"minus", "plus"} - set(value))
+            if extra or missing:
+                raise ParameterError(f"field uncertainty.{key} = {dict(value)!r} must have "
+                                     "exactly the keys 'minus' and 'plus'")
+            minus, plus = value["minus"], value["plus"]
+        else:
+            try:
+                minus, plus = value
+            except (TypeError, ValueError):
+                raise ParameterError(f"field uncertainty.{key} = {value!r} must be "
+                                     "{ minus = ..., plus = ... }") from None
+        minus = _number(f"uncertainty.{key}.minus", minus)
+        plus = _number(f"uncertainty.{key}.plus", plus)
+        if minus < 0 or plus < 0:
+            raise ParameterError(f"field uncertainty.{key} = (minus={minus!r}, plus={plus!r}) is "
+                                 "not allowed; deviations must be >= 0")
+        if (minus == 0) != (plus == 0):
+            raise ParameterError(
+                f"field uncertainty.{key} = (minus={minus!r}, plus={plus!r}) is a one-sided "
+                "range, which is not allowed: the normalization puts the nominal at delta = 0 "
+                "strictly inside the range; give both deviations > 0 (or both 0 for a certain "
+                "parameter)")
+        sign = fam.parameters[key].sign
+        if sign == "positive" and not values[key] - minus > 0:
+            raise ParameterError(f"field uncertainty.{key}.minus = {minus!r} is not allowed; it "
+                                 f"must be < the nominal {values[key]!r} so that {key} stays > 0")
+        if sign == "nonnegative" and not values[key] - minus >= 0:
+            raise ParameterError(f"field uncertainty.{key}.minus = {minus!r} is not allowed; it "
+                                 f"must be <= the nominal {values[key]!r} so that {key} stays "
+                                 ">= 0")
+        out[key] = (minus, plus)
+    return out
+
+
+def _check_noise(raw: dict) -> dict:
+    out = {}
+    for key, value in raw.items():
+        value = _number(f"noise.{key}", value)
+        if not value > 0:
+            raise ParameterError(f"field noise.{key} = {value!r} is not allowed; it must be > 0 "
+                                 "(the H-infinity problem needs noise on every measurement)")
+        out[key] = value
+    return out
+
+
+def VehicleParams(**values) -> Parameters:
+    """Parameters of the built-in half car (family ``half-car``) with ``values`` changed.
+
+    Keyword arguments are parameter values, and optionally ``uncertainty``, ``noise`` and
+    ``unmodelled_gain``.
+    """
+    special = {k: values.pop(k) for k in ("uncertainty", "noise", "unmodelled_gain")
+               if k in values}
+    return Parameters(family(DEFAULT_FAMILY), values, **special)
+
+
+def from_mapping(data: Mapping, generated_dir: str | Path | None = None) -> Parameters:
+    """Validated parameters from a parsed parameter file (see the module docstring)."""
+    if not isinstance(data, Mapping):
+        raise ParameterError("a parameter file must be a TOML table")
+    name = data.get("family")
+    if name is None:
+        known = families(generated_dir)
+        name = known[0] if len(known) == 1 else DEFAULT_FAMILY
+    elif not isinstance(name, str):
+        raise ParameterError(f"family = {name!r} must be a string (the model family's name)")
+    for key in data:
+        if key != "family" and key not in _SECTIONS:
+            raise ParameterError(f"unknown section [{key}]; allowed sections: "
+                                 f"{', '.join(_SECTIONS)} (and family = ...)")
+        if key != "family" and not isinstance(data[key], Mapping):
+            raise ParameterError(f"[{key}] must be a table, got {data[key]!r}")
+    fam = family(name, generated_dir)
+    unmodelled = data.get("unmodelled", {"gain": 1.0})
+    for key in unmodelled:
+        if key != "gain":
+            raise ParameterError(f"unknown field unmodelled.{key}; allowed: gain")
+    if "gain" not in unmodelled:
+        raise ParameterError("missing field unmodelled.gain (the [unmodelled] section needs it)")
+    return Parameters(fam, data.get("vehicle", {}),
+                      uncertainty=data.get("uncertainty"), noise=data.get("noise"),
+                      unmodelled_gain=unmodelled["gain"])
+
+
+def load(path: str | Path | None, generated_dir: str | Path | None = None) -> Parameters:
+    """Load a TOML parameter file; ``None`` gives the defaults of the built-in half car.
+
+    Every problem is one :class:`~symsusp.errors.ParameterError` naming the file and the
+    field: unreadable or binary files, a UTF-8 byte-order mark (accepted), invalid TOML,
+    unknown or bad fields.
+    """
+    if path is None:
+        return family(DEFAULT_FAMILY if DEFAULT_FAMILY in families(generated_dir)
+                      else families(generated_dir)[0], generated_dir).defaults()
+    path = Path(path)
+    try:
+        raw = path.read_bytes()
+    except OSError as exc:
+        raise ParameterError(f"cannot read parameter file {str(path)!r}: "
+                             f"{exc.strerror or exc}") from None
+    try:
+        text = raw.decode("utf-8-sig")  # a byte-order mark some editors write is fine
+    except UnicodeDecodeError as exc:
+        raise ParameterError(f"parameter file {str(path)!r} is not UTF-8 text (byte "
+                             f"{exc.start}: {raw[exc.start:exc.start + 1]!r}); give a TOML "
+                             "file") from None
+    if "\x00" in text:
+        raise ParameterError(f"parameter file {str(path)!r} is binary, not a TOML text file")
+    try:
+        data = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise ParameterError(f"parameter file {str(path)!r} is not valid TOML: {exc}") from None
+    try:
+        return from_mapping(data, generated_dir)
+    except ParameterError as exc:
+        raise ParameterError(f"{path}: {exc}") from None

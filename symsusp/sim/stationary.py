@@ -1,0 +1,325 @@
+"""Exact stationary statistics of a linear loop on a random road, and seeded sensor noise.
+
+:func:`stationary_rms` solves the Lyapunov equation of the loop driven by the road model of
+:mod:`symsusp.sim.roads` (every declared track, its lane and delay) and by white sensor
+noise: the RMS that a simulation converges to, without simulating.  With ``dt`` it is the
+discrete Lyapunov equation of the exact ZOH simulation of :func:`symsusp.sim.roads.make_road`
+(the same held noise, the same fractional delays as delay lines), so it is what
+:func:`symsusp.sim.linear.simulate` gives in distribution; without ``dt`` the continuous
+one (Padé delays).
+
+Examples
+--------
+>>> import control
+>>> from symsusp.sim.stationary import stationary_rms
+>>> G = control.ss([[-1.0]], [[1.0, 0.0]], [[1.0]], [[0.0, 1.0]],
+...                inputs=["h_f", "h_r"], outputs=["y"])
+>>> r = stationary_rms(G, "smooth", dt=0.0025)
+>>> round(r["y"] * 1e3, 2)
+3.39
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping
+
+import numpy as np
+import scipy.linalg
+
+from ..errors import SymsuspError
+from ..models.model import as_model
+from . import roads
+from .linear import _check_dt, zoh_matrices
+
+__all__ = ["stationary_rms", "stationary_covariance", "road_generator", "sensor_noise"]
+
+
+def sensor_noise(measured, n_samples: int, dt: float, params=None, seed: int = 0, *,
+                 order=None) -> dict[str, np.ndarray]:
+    """Seeded white sensor noise with the declared RMS levels (``params.noise``).
+
+    Each sample is independent with standard deviation ``params.noise[name]`` (the RMS per
+    sample, held over ``dt``); as continuous white noise its two-sided intensity is
+    ``rms^2 dt``.  The draws are made for every measurement of ``order`` (default: all of
+    ``params.noise``, in its order) so that a subset gets the same values as the full set.
+
+    Examples
+    --------
+    >>> n = sensor_noise(["y_travel_f"], 100000, 0.0025, seed=1)
+    >>> round(float(n["y_travel_f"].std()), 4)
+    0.002
+    """
+    from ..models.params import VehicleParams
+
+    _check_dt(dt)
+    params = VehicleParams() if params is None else params
+    if isinstance(n_samples, bool) or not isinstance(n_samples, (int, np.integer)) \
+            or n_samples < 1:
+        raise SymsuspError(f"n_samples = {n_samples!r} is not allowed; it must be an integer >= 1")
+    order = list(params.noise) if order is None else list(order)
+    measured = list(measured)
+    for name in measured:
+        if name not in order or name not in params.noise:
+            raise SymsuspError(f"no sensor noise for {name!r}; measured outputs: "
+                               f"{', '.join(order)}")
+    rng = np.random.default_rng(seed)
+    draws = rng.standard_normal((len(order), n_samples))  # fixed order: reproducible
+    return {name: params.noise[name] * draws[order.index(name)] for name in measured}
+
+
+def _model_of(sys, model):
+    if model is not None:
+        return as_model(model)
+    found = getattr(sys, "model", None)
+    return as_model("passive" if found is None else found)
+
+
+def road_generator(rm: roads.RoadModel, tracks, dt: float | None, *, delay: str = "exact",
+                   pade_order: int = 8):
+    """State-space generator of the road tracks: ``(Ag, Bg, Cg, drive variance)``.
+
+    Discrete (``dt`` given; ``delay='exact'``): per source its state, a delay line of its
+    held drive, and per delayed track a copy of the source state lagging ``m + 1`` samples;
+    the track is read at its fractional delay exactly as :func:`roads.make_road` does.
+    ``delay='independent'`` ignores the delays (each source read undelayed).  Continuous
+    (``dt`` None): ``delay='pade'`` puts a Padé approximation of the delay on the source
+    output, ``'independent'`` ignores it.  The drive has unit intensity: variance ``1/dt``
+    per held sample (discrete) or intensity 1 (continuous).
+    """
+    import control
+
+    offset = 0
+    src_offsets = []
+    discrete = dt is not None
+    if discrete and delay not in ("exact", "independent"):
+        raise SymsuspError(f"delay = {delay!r} is not allowed in discrete time; use 'exact' or "
+                           "'independent'")
+    if not discrete and delay not in ("pade", "independent"):
+        raise SymsuspError(f"delay = {delay!r} is not allowed in continuous time; use 'pade' "
+                           "or 'independent' ('exact' needs dt)")
+    n_src = len(rm.sources)
+    parts = []  # (A block, B column source index or None, ...)
+    for i, src in enumerate(rm.sources):
+        n = src.A.shape[0]
+        if discrete:
+            Phi, Gamma = src.sampled(dt)
+            parts.append(("source", i, Phi, Gamma))
+        else:
+            parts.append(("source", i, src.A, src.B))
+        src_offsets.append(offset)
+        offset += n
+    # delayed reads
+    reads = {}
+    for t in tracks:
+        for i, gain in rm.mix[t]:
+            d = 0.0 if delay == "independent" else rm.delays[t]
+            reads[(t, i)] = (gain, d)
+    lines = {}  # discrete: source -> delay-line length
+    lagged = {}  # discrete: (t, i) -> (state offset, m, tau)
+    pades = {}  # continuous: (t, i) -> (state offset, pade system)
+    for (t, i), (_gain, d) in reads.items():
+        if d == 0.0:
+            continue
+        if discrete:
+            m = int(math.floor(d / dt + 1e-12))
+            lines[i] = max(lines.get(i, 0), m + 1)
+            lagged[(t, i)] = (offset, m, (m + 1) * dt - d)
+            offset += rm.sources[i].A.shape[0]
+        else:
+            num, den = control.pade(d, pade_order)
+            P = control.tf2ss(control.tf(num, den))
+            pades[(t, i)] = (offset, P)
+            offset += P.nstates
+    line_offsets = {}
+    for i in sorted(lines):
+        line_offsets[i] = offset
+        offset += lines[i]
+    ns = offset
+    Ag = np.zeros((ns, ns))
+    Bg = np.zeros((ns, n_src))
+    for (_, i, Phi, Gamma), o in zip(parts, src_offsets):
+        n = Phi.shape[0]
+        Ag[o:o + n, o:o + n] = Phi
+        Bg[o:o + n, i] = Gamma[:, 0]
+    Cg = np.zeros((len(tracks), ns))
+    for (t, i), (gain, d) in reads.items():
+        r = list(tracks).index(t)
+        src = rm.sources[i]
+        n = src.A.shape[0]
+        o = src_offsets[i]
+        if d == 0.0:
+            Cg[r, o:o + n] += gain * src.C[0]
+        elif discrete:
+            lo, m, tau = lagged[(t, i)]
+            Phi, Gamma = src.sampled(dt)
+            # the lagged copy is driven by v_{k-m-1}, the last needed entry of the line
+            Ag[lo:lo + n, lo:lo + n] = Phi
+            Ag[lo:lo + n, line_offsets[i] + m] = Gamma[:, 0]
+            P_tau, G_tau = src.sampled(tau)
+            Cg[r, lo:lo + n] += gain * (src.C[0] @ P_tau)
+            Cg[r, line_offsets[i] + m] += gain * float(src.C[0] @ G_tau[:, 0])
+        else:
+            po, P = pades[(t, i)]
+            k = P.nstates
+            Ag[po:po + k, po:po + k] = P.A
+            Ag[po:po + k, o:o + n] = np.outer(P.B[:, 0], src.C[0])
+            Cg[r, po:po + k] += gain * P.C[0]
+            Cg[r, o:o + n] += gain * P.D[0, 0] * src.C[0]
+    for i, length in lines.items():
+        lo = line_offsets[i]
+        Bg[lo, i] = 1.0  # v_{k} enters the line
+        for j in range(1, length):
+            Ag[lo + j, lo + j - 1] = 1.0
+    variance = 1.0 / dt if discrete else 1.0
+    return Ag, Bg, Cg, variance
+
+
+def stationary_covariance(sys, road: str = "smooth", *, params=None, speed=None, dt=None,
+                          delay: str | None = None, pade_order: int = 8,
+                          noise: Mapping[str, float] | None = None, lanes: str = "independent",
+                          model=None):
+    """The stationary state covariance of ``[loop; road generator]`` and its output map.
+
+    Returns ``(P, Ct, Dn, S)``: state covariance, output matrix on the joint state, the
+    direct noise feedthrough and the noise covariance (discrete mode), so that the output
+    covariance is ``Ct P Ct' + Dn S Dn'``.  See :func:`stationary_rms`.
+    """
+    if not sys.isctime():
+        raise SymsuspError("stationary_rms needs the continuous system (it discretizes itself)")
+    model = _model_of(sys, model)
+    params = getattr(sys, "parameters", None) if params is None else params
+    params = model.default_params() if params is None else params
+    rm = roads.road_model(road, model, params, speed, lanes=lanes)
+    labels = list(sys.input_labels)
+    missing = [h for h in model.disturbances if h not in labels]
+    if missing:
+        raise SymsuspError(f"system has no input(s) {', '.join(missing)}; its inputs are "
+                           f"{', '.join(labels)}")
+    cols = [labels.index(h) for h in model.disturbances]
+    noise = dict(noise or {})
+    for name in noise:
+        if name not in labels or name in model.disturbances:
+            raise SymsuspError(f"noise input {name!r} is not a non-road input of the system "
+                               f"({', '.join(labels)})")
+    n = sys.nstates
+    C, D = np.asarray(sys.C, float), np.asarray(sys.D, float)
+    if dt is None:
+        if noise:
+            raise SymsuspError("noise inputs need dt (white noise has infinite variance in "
+                               "continuous time)")
+        Ag, Bg, Cg, var = road_generator(rm, model.disturbances, None, delay=delay or "pade",
+                                         pade_order=pade_order)
+        A, Bh = np.asarray(sys.A, float), np.asarray(sys.B, float)[:, cols]
+    else:
+        dt = _check_dt(dt)
+        Ag, Bg, Cg, var = road_generator(rm, model.disturbances, dt, delay=delay or "exact")
+        A, B = zoh_matrices(sys.A, sys.B, dt)
+        Bh = B[:, cols]
+    ng = Ag.shape[0]
+    Dh = D[:, cols]
+    At = np.block([[A, Bh @ Cg], [np.zeros((ng, n)), Ag]])
+    Ct = np.hstack([C, Dh @ Cg])
+    Bt = np.vstack([np.zeros((n, Bg.shape[1])), Bg])
+    Dn = np.zeros((C.shape[0], 0))
+    S = np.zeros((0, 0))
+    if dt is None:
+        P = lyapunov(At, var * Bt @ Bt.T, discrete=False)
+    else:
+        Q = var * Bt @ Bt.T
+        if noise:
+            nc = [labels.index(k) for k in noise]
+            Bn = np.vstack([B[:, nc], np.zeros((ng, len(nc)))])
+            S = np.diag([noise[k] ** 2 for k in noise])
+            Q = Q + Bn @ S @ Bn.T
+            Dn = D[:, nc]
+        P = lyapunov(At, Q, discrete=True)
+    return P, Ct, Dn, S
+
+
+#: Relative residual of the Lyapunov solution below which the refinement stops.
+LYAPUNOV_RESIDUAL = 1e-13
+
+
+def lyapunov(A: np.ndarray, Q: np.ndarray, *, discrete: bool, refine: int = 4) -> np.ndarray:
+    """``X`` with ``A X A' - X + Q = 0`` (discrete) or ``A X + X A' + Q = 0`` (continuous).
+
+    Solved by SLICOT's Schur method (SB03MD through :func:`control.dlyap` /
+    :func:`control.lyap`) after a diagonal balancing of ``A``, then refined with the
+    residual (a few steps, until ``|residual| <= 1e-13 |Q|``).  The loops here mix states of
+    very different scales (road filter, fast controller poles); scipy's default bilinear
+    solver left residuals of 4e-4 |Q| on the full-active loop (RMS off by 3e-8), the direct
+    Kronecker solve 1e-12 but an RMS off by 4e-7 (the system is ill-conditioned), while this
+    converges to 1e-12 and 10 stable digits.
+    """
+    import control
+
+    _, (scale, _perm) = scipy.linalg.matrix_balance(A, permute=False, separate=True)
+    Ab = A * (1.0 / scale)[:, None] * scale[None, :]
+    Qb = Q * (1.0 / scale)[:, None] * (1.0 / scale)[None, :]
+    Qb = 0.5 * (Qb + Qb.T)
+    solve = control.dlyap if discrete else control.lyap
+
+    def residual(X):
+        return (Ab @ X @ Ab.T - X + Qb) if discrete else (Ab @ X + X @ Ab.T + Qb)
+
+    X = np.asarray(solve(Ab, Qb), dtype=float)
+    norm = max(np.abs(Qb).max(), 1e-300)
+    best, best_res = X, np.abs(residual(X)).max()
+    for _ in range(refine):
+        if best_res <= LYAPUNOV_RESIDUAL * norm:
+            break
+        R = residual(best)
+        X = best + np.asarray(solve(Ab, 0.5 * (R + R.T)), dtype=float)
+        res = np.abs(residual(X)).max()
+        if not res < best_res:
+            break
+        best, best_res = X, res
+    X = best * scale[:, None] * scale[None, :]
+    return 0.5 * (X + X.T)
+
+
+def stationary_rms(sys, road: str = "smooth", *, params=None, speed: float | None = None,
+                   dt: float | None = None, delay: str | None = None, pade_order: int = 8,
+                   noise: Mapping[str, float] | None = None, lanes: str = "independent",
+                   model=None) -> dict[str, float]:
+    """Exact stationary RMS of every output of ``sys`` driven by a random road.
+
+    Parameters
+    ----------
+    sys : control.StateSpace
+        Continuous plant or closed loop (e.g. :class:`symsusp.design.genplant.ClosedLoop`)
+        with the model's road tracks as inputs (other inputs are zero unless in ``noise``).
+    road : str
+        A random road of :mod:`symsusp.sim.roads` (smooth, rough, iso-A ... iso-H).
+    params : Parameters, optional
+        Geometry (track delays); the loop's (or the model's defaults) if omitted.
+    speed : float, optional
+        Road speed (the road's default if omitted).
+    dt : float, optional
+        If given, the discrete Lyapunov equation of the ZOH simulation at this ``dt``
+        (matches :func:`symsusp.sim.linear.simulate` on :func:`roads.make_road` exactly in
+        distribution); otherwise the continuous Lyapunov equation.
+    delay : {'exact', 'pade', 'independent'}, optional
+        Delayed-track model: ``'exact'`` (default with ``dt``) as the road generator does;
+        ``'pade'`` (default without ``dt``); ``'independent'`` ignores the delays.
+    pade_order : int
+        Order of the Pade delay.
+    noise : dict, optional
+        ``{input name: RMS per sample}`` of extra white inputs (sensor noise), ``dt`` only.
+    lanes : {'independent', 'coherent'}
+        As :func:`roads.make_road`.
+    model : Model or str, optional
+        Whose tracks (default: the loop's model, else the passive half car).
+
+    Returns
+    -------
+    dict output name -> RMS
+    """
+    P, Ct, Dn, S = stationary_covariance(sys, road, params=params, speed=speed, dt=dt,
+                                         delay=delay, pade_order=pade_order, noise=noise,
+                                         lanes=lanes, model=model)
+    var = np.einsum("ij,jk,ik->i", Ct, P, Ct)
+    if S.size:
+        var = var + np.einsum("ij,jk,ik->i", Dn, S, Dn)
+    return {o: float(np.sqrt(max(v, 0.0))) for o, v in zip(sys.output_labels, var, strict=True)}

@@ -1,0 +1,123 @@
+"""Semi-active dampers against the passive and the full-active car, on the same roads.
+
+A commanded damper has no linear authority at the equilibrium (``B2 = 0``), so its command
+comes from a law (:mod:`symsusp.sim.laws`) in the nonlinear simulation.  :func:`compare`
+runs, on the same road realization and sensor-noise draw:
+
+* ``passive`` -- the family's model without actuators;
+* ``skyhook`` -- the semi-active model with :class:`~symsusp.sim.laws.Skyhook`;
+* ``clipped-optimal`` -- the semi-active model asked for the force of the family's
+  full-active H-infinity design (its default design, same measurements), clipped to what
+  the dampers can deliver (:class:`~symsusp.sim.laws.ClippedOptimal`);
+* ``full-active`` -- that full-active design itself.
+
+All four run through :func:`symsusp.sim.nonlinear.simulate_nonlinear` (exact geometry, no
+limits unless given), so the comparison differs only by the control.
+
+Examples
+--------
+>>> from symsusp.study import semiactive
+>>> runs = semiactive.compare(roads=["bump"], duration=1.0, laws=["skyhook"], active=False)
+>>> list(runs), list(runs["skyhook"])
+(['passive', 'skyhook'], ['bump'])
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+from ..errors import ModelError, SymsuspError
+from ..log import logger
+from ..models.model import Model, as_model
+from ..sim import SAMPLE_TIME
+from ..sim.laws import ClippedOptimal, Skyhook
+from ..sim.nonlinear import simulate_nonlinear
+from ..sim.roads import make_road
+from ..sim.stationary import sensor_noise
+from . import designs, evaluation
+
+__all__ = ["LAWS", "active_counterpart", "compare"]
+
+#: The shipped laws, by the name :func:`compare` and ``symsusp simulate --law`` use.
+LAWS: tuple[str, ...] = ("skyhook", "clipped-optimal")
+
+
+def _semi_active(model) -> Model:
+    model = as_model(model)
+    if not model.capabilities.get("semi_active"):
+        raise ModelError(f"model {model.name!r} has no commanded damper; semi-active laws "
+                         "need one (e.g. the model 'semi-active')")
+    return model
+
+
+def active_counterpart(model) -> Model:
+    """The full-active model of ``model``'s family: force actuators of linear authority on the
+    same struts (one per damper) and the same measurements."""
+    model = _semi_active(model)
+    dampers = [a for a in model.actuators if a.kind == "damper"]
+    for m in model.default_params().family.models:
+        forces = [a for a in m.actuators if a.kind == "force"]
+        if m.has_linear_control and len(forces) == len(dampers) == len(m.actuators) \
+                and m.measured == model.measured:
+            return m
+    raise ModelError(f"the family {model.family!r} has no full-active model matching "
+                     f"{model.name!r} (force actuators on the same struts, same measurements)")
+
+
+def compare(model="semi-active", roads: Sequence[str] = evaluation.THESIS_ROADS, *,
+            duration: float = evaluation.DURATION, seed: int = 0, params=None,
+            laws: Sequence[str] = LAWS, c_sky: float = 2500.0, active: bool = True,
+            limits=None) -> dict:
+    """``{system: {road: SimulationResult}}`` for passive, each law and the full-active car.
+
+    Parameters
+    ----------
+    model : Model or str
+        A model with commanded dampers.
+    roads : sequence of str
+        Roads of :mod:`symsusp.sim.roads` (the same realization for every system).
+    duration, seed : float, int
+        Record length [s] and road seed (sensor noise: :func:`evaluation.noise_seed`).
+    params : Parameters, optional
+        The family's parameters (defaults if omitted).
+    laws : sequence of str
+        Which of :data:`LAWS` to run.
+    c_sky : float
+        Sky damping of the skyhook law [N s/m].
+    active : bool
+        Also run the full-active design (the clipped-optimal law needs its controller anyway).
+    limits : symsusp.sim.nonlinear.Limits, optional
+        Nonlinearities for every run (default none: exact geometry only).
+    """
+    model = _semi_active(model)
+    params = model.default_params() if params is None else params
+    unknown = [law for law in laws if law not in LAWS]
+    if unknown or not laws:
+        raise SymsuspError(f"law(s) {', '.join(map(repr, unknown)) or '(none)'} not allowed; "
+                           f"give one or more of {', '.join(LAWS)}")
+    roads = evaluation.check_roads(roads)
+    reference = designs.reference(model)
+    design = None
+    if active or "clipped-optimal" in laws:
+        counterpart = active_counterpart(model)
+        logger.info(f"synthesizing the {counterpart.name} design for the clipped-optimal law")
+        design = designs.default_design(counterpart, params)
+    systems = {"passive": (reference, {})}
+    for law in laws:
+        systems[law] = (model, {"law": Skyhook(c_sky) if law == "skyhook"
+                                else ClippedOptimal(design.K)})
+    if active:
+        systems[design.model] = (design.closed_loop.model, {"K": design.K})
+    out: dict = {name: {} for name in systems}
+    for road_name in roads:
+        road = make_road(road_name, duration, dt=SAMPLE_TIME, seed=seed, params=params,
+                         model=model)
+        noise = sensor_noise(model.measured, len(road.t), road.dt, params,
+                             seed=evaluation.noise_seed(seed))
+        for name, (m, control) in systems.items():
+            logger.info(f"{name}, {road_name}")
+            r = simulate_nonlinear(m, road, params=params, limits=limits,
+                                   noise=noise if control else None, **control)
+            r.meta.update({"road": road_name, "system": name, "duration": road.duration})
+            out[name][road_name] = r
+    return out
