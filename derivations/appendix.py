@@ -22,7 +22,7 @@ state symbols.
 
 Examples
 --------
->>> from symsusp import appendix
+>>> from derivations import appendix
 >>> [len(r) for r in appendix.printed_rows("slow-active", "A")][:3]
 [13, 12, 13]
 >>> appendix.matrix("slow-active", "A").shape
@@ -410,8 +410,9 @@ def _replace_fracs(text: str) -> str:
     return text
 
 
+@functools.lru_cache(maxsize=4096)
 def parse_latex(text: str, context: str = "slow-active") -> sp.Expr:
-    """Read one printed LaTeX expression into sympy.
+    """Read one printed LaTeX expression into sympy (cached: a few hundred distinct texts).
 
     ``context`` is the model (``'slow-active'`` or ``'full-active'``); in the
     full-active model ``z_{b_f} - z_{w_f}`` is the travel state ``T.tr_f``.

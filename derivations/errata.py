@@ -16,11 +16,16 @@
    (:data:`KINDS`).
 4. **Consequences.**  Eigenvalues, stability, DC gains and frequency responses
    of the printed model (after only the minimal repairs) against the derived one
-   (:func:`consequences`).
+   (:func:`consequences`: the runtime's :func:`symsusp.study.errata.compare` of the
+   matrices evaluated here with sympy).
+
+``symsusp generate`` writes all of this to ``generated/appendix/``
+(:mod:`derivations.appendix_export`), from which :mod:`symsusp.study.errata` rebuilds
+:func:`report` at any parameter set without sympy.
 
 Examples
 --------
->>> from symsusp import errata
+>>> from derivations import errata
 >>> errata.convention("full-active")
 1
 >>> sorted({d.kind for d in errata.discrepancies("full-active")})
@@ -30,7 +35,7 @@ Examples
 from __future__ import annotations
 
 import functools
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, field, fields, replace
 
 import numpy as np
 import sympy as sp
@@ -40,6 +45,7 @@ from derivations.symbols import P
 from symsusp.errors import SymsuspError
 from symsusp.model import names
 from symsusp.model.params import VehicleParams
+from symsusp.study import errata as runtime
 
 from . import appendix
 from .appendix import STATES, V
@@ -161,6 +167,8 @@ class Discrepancy:
 
     ``row``/``col`` are 1-based in the thesis' numbering (``row`` is ``None`` for an
     equation; then ``col`` is ``None`` and ``col_label`` names the variable).
+    ``printed_expr``/``derived_expr`` are the expressions ``printed_value`` and
+    ``derived_value`` are evaluated from (not part of the report, see :func:`as_dict`).
     """
 
     source: str
@@ -174,6 +182,8 @@ class Discrepancy:
     note: str
     printed_value: float
     derived_value: float
+    printed_expr: sp.Expr = field(default=sp.S.Zero, compare=False, repr=False)
+    derived_expr: sp.Expr = field(default=sp.S.Zero, compare=False, repr=False)
 
     @property
     def location(self) -> str:
@@ -184,6 +194,11 @@ class Discrepancy:
     def key(self) -> tuple[str, str, str]:
         """``(source, location, kind)``: what the pinned list in the tests holds."""
         return (self.source, self.location, self.kind)
+
+    def as_dict(self) -> dict:
+        """The report's fields (everything but the expressions) and ``key``."""
+        return {f.name: getattr(self, f.name) for f in fields(self) if not f.name.endswith("_expr")} \
+            | {"key": list(self.key())}
 
 
 #: A generic parameter point (distinct, non-special values) for a quick numeric
@@ -340,9 +355,9 @@ def _compare_rows(source: str, printed_rows, derived_rows, row_labels, col_label
         p, d = it["printed_expr"], it["derived_expr"]
         disc = Discrepancy(source, it["row"], it["col"], it["row_label"], it["col_label"],
                            "", latex(sp.simplify(d)), it["kind"], "", _value(p, values),
-                           _value(d, values))
+                           _value(d, values), p, d)
         note = _NOTES.get(disc.key()) or it["note"] or _auto_note(it["kind"], p, d)
-        out.append(Discrepancy(**{**asdict(disc), "note": note}))
+        out.append(replace(disc, note=note))
     return out
 
 
@@ -373,7 +388,7 @@ def _discrepancies(model: str, pitch: int) -> tuple[Discrepancy, ...]:
                               _row_labels(model, block), _col_labels(model, block), values,
                               "position")
         for d in found:
-            out.append(Discrepancy(**{**asdict(d), "printed": latex_rows[d.row - 1][d.col - 1]}))
+            out.append(replace(d, printed=latex_rows[d.row - 1][d.col - 1]))
     return tuple(out)
 
 
@@ -493,8 +508,8 @@ def check_equation(label: str) -> EquationCheck:
     shown = appendix.equation(label, expand=False)
     shown_coeffs = dict(zip(keys, _coefficients(shown.rhs.subs(
         appendix._EQUATION_REPLACEMENTS.get(label, {})), keys), strict=True))
-    found = tuple(Discrepancy(**{**asdict(d), "printed": latex(sp.factor(shown_coeffs[d.col_label]))
-                                 if shown_coeffs[d.col_label] != 0 else "0"}) for d in found)
+    found = tuple(replace(d, printed=latex(sp.factor(shown_coeffs[d.col_label]))
+                          if shown_coeffs[d.col_label] != 0 else "0") for d in found)
     app = _appendix_row(eq.model, eq.state, keys)
 
     def differing(expr):
@@ -527,7 +542,7 @@ def kinematics_discrepancies() -> list[Discrepancy]:
                 out.append(Discrepancy(
                     f"(2.18{axle})", None, None, "u'", key, latex(p), latex(d), kind,
                     "(2.18) contradicts (2.17) with (2.11): it is the nose-up convention, "
-                    "the one appendix 6.1 uses", _value(p, values), _value(d, values)))
+                    "the one appendix 6.1 uses", _value(p, values), _value(d, values), p, d))
     return out
 
 
@@ -553,133 +568,28 @@ def numeric_derived(model: str, params: VehicleParams | None = None,
     return _numeric(derived_in_thesis_coordinates(model, pitch), _param_values(params))
 
 
-def _match_eigenvalues(a: np.ndarray, b: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    from scipy.optimize import linear_sum_assignment
+def model_info(model: str) -> dict:
+    """What the numeric comparison needs to know of the printed ``model``.
 
-    cost = np.abs(a[:, None] - b[None, :])
-    i, j = linear_sum_assignment(cost)
-    order = np.argsort([(abs(b[k]), b[k].imag) for k in j], axis=0)[:, 0]
-    return a[i][order], b[j][order]
-
-
-def _frequency_response(m: dict[str, np.ndarray], omegas: np.ndarray) -> np.ndarray:
-    """|G(jω)| of the performance outputs from [w, u]: shape (len(ω), n_z, 4)."""
-    A, C, D = m["A"], m["C1"], np.hstack([m["D11"], m["D12"]])
-    B = np.hstack([m["B1"], m["B2"]])
-    n = A.shape[0]
-    return np.array([np.abs(C @ np.linalg.solve(1j * w * np.eye(n) - A, B) + D) for w in omegas])
-
-
-def _mode(lam: complex) -> str:
-    wn = abs(lam)
-    return f"{wn / (2 * np.pi):.3g} Hz, ζ = {-lam.real / wn:.3g}" if wn > 0 else "at 0"
+    The dict :meth:`symsusp.study.errata.Appendix.model` returns: ``name``,
+    ``derived_model``, ``section``, ``pitch`` (:func:`convention`), ``inputs`` (the
+    columns of ``[B1 B2]``), ``outputs`` (the rows of ``C1``) and ``shapes``.
+    """
+    derived = appendix.MODELS[_check_model(model)]
+    return {"name": model, "derived_model": derived, "section": appendix.SECTIONS[model][0],
+            "pitch": convention(model), "inputs": list(appendix.DISTURBANCES + appendix.CONTROLS),
+            "outputs": list(names.performance(derived)),
+            "shapes": {b: list(appendix.matrix(model, b).shape) for b in appendix.BLOCKS}}
 
 
 def consequences(model: str, params: VehicleParams | None = None) -> dict:
     """Coordinate-free comparison of the printed ``model`` with the derived one.
 
-    Returns a dict with eigenvalues (matched pairs), stability, DC gains from
-    ``[h_f, h_r, u_f, u_r]`` to the performance outputs, the largest
-    peak-normalized difference of ``|G(jω)|`` over 0.1-100 Hz per channel, and
-    a one-sentence ``verdict``.
+    :func:`symsusp.study.errata.compare` (eigenvalues, stability, DC gains, frequency
+    responses, verdict) of the matrices evaluated here, with sympy, at ``params``.
     """
-    _check_model(model)
-    mp, md = numeric_printed(model, params), numeric_derived(model, params)
-    ep, ed = _match_eigenvalues(np.linalg.eigvals(mp["A"]), np.linalg.eigvals(md["A"]))
-    rel_eig = np.abs(ep - ed) / np.abs(ed)
-    worst_eig = int(np.argmax(rel_eig))
-    inputs = list(appendix.DISTURBANCES + appendix.CONTROLS)
-    outputs = list(names.performance(appendix.MODELS[model]))
-
-    def dc(m):
-        B = np.hstack([m["B1"], m["B2"]])
-        return -m["C1"] @ np.linalg.solve(m["A"], B) + np.hstack([m["D11"], m["D12"]])
-
-    dcp, dcd = dc(mp), dc(md)
-    # A DC gain that is zero in exact arithmetic (accelerations; travel from the road, since
-    # the two-axle body is statically determinate) comes out at ~1e-13 in floating point:
-    # below 1e-9 of the largest gain (or of 1) it counts as zero.
-    zero = 1e-9 * max(1.0, float(np.max(np.abs(dcd))))
-    with np.errstate(divide="ignore", invalid="ignore"):
-        dc_rel = np.where(np.abs(dcd) > zero, np.abs(dcp - dcd) / np.abs(dcd),
-                          np.where(np.abs(dcp) > zero, np.inf, 0.0))
-    omegas = 2 * np.pi * np.logspace(-1, 2, 301)
-    gp, gd = _frequency_response(mp, omegas), _frequency_response(md, omegas)
-    peak = gd.max(axis=0)
-    diff = np.abs(gp - gd).max(axis=0)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        fr_rel = np.where(peak > 0, diff / np.where(peak > 0, peak, 1),
-                          np.where(diff > 0, np.inf, 0.0))
-
-    def worst(rel, cols):
-        sub = rel[:, cols]
-        i, j = np.unravel_index(int(np.argmax(sub)), sub.shape)
-        return {"value": float(sub[i, j]), "output": outputs[i], "input": inputs[cols[j]],
-                "printed": None, "derived": None}
-
-    dc_worst = worst(dc_rel, [0, 1, 2, 3])
-    at = (outputs.index(dc_worst["output"]), inputs.index(dc_worst["input"]))
-    dc_worst["printed"], dc_worst["derived"] = float(dcp[at]), float(dcd[at])
-    if abs(dc_worst["derived"]) <= zero:
-        dc_worst["derived"] = 0.0
-    result = {
-        "model": model, "derived_model": appendix.MODELS[model],
-        "pitch_convention": convention(model),
-        "eigenvalues": [{"printed": [float(a.real), float(a.imag)],
-                         "derived": [float(b.real), float(b.imag)],
-                         "relative_difference": float(r)}
-                        for a, b, r in zip(ep, ed, rel_eig, strict=True)],
-        "max_eigenvalue_difference": float(rel_eig[worst_eig]),
-        "worst_mode": {"printed": _mode(ep[worst_eig]), "derived": _mode(ed[worst_eig])},
-        "stable_printed": bool(np.max(ep.real) < 0), "stable_derived": bool(np.max(ed.real) < 0),
-        "dc_gain_max_relative_difference": dc_worst,
-        "dc_gain": {"printed": dcp.tolist(), "derived": dcd.tolist(), "inputs": inputs,
-                    "outputs": outputs},
-        "frequency_response": {
-            "band_hz": [0.1, 100.0], "points": len(omegas),
-            "road": worst(fr_rel, [0, 1]), "actuator": worst(fr_rel, [2, 3]),
-            "channels": {f"{inputs[j]}->{outputs[i]}": float(fr_rel[i, j])
-                         for i in range(len(outputs)) for j in range(4)},
-        },
-    }
-    result["verdict"] = _verdict(result)
-    return result
-
-
-#: Below this relative difference two numbers computed in double precision from
-#: the same system are "the same" (eigenvalues of a 12x12 with entries up to 1e4
-#: carry ~1e-12 relative rounding; 1e-8 leaves four orders of margin).
-SAME_TOLERANCE = 1e-8
-
-
-def _pct(x: float) -> str:
-    return "∞" if not np.isfinite(x) else f"{100 * x:.3g} %"
-
-
-def _verdict(r: dict) -> str:
-    fr = r["frequency_response"]
-    worst_all = max(fr["channels"].values())
-    label = f"The printed {r['model']} model of appendix {appendix.SECTIONS[r['model']][0]}"
-    if max(r["max_eigenvalue_difference"], r["dc_gain_max_relative_difference"]["value"],
-           worst_all) < SAME_TOLERANCE:
-        return (f"{label} (after the minimal repairs) is dynamically the same system as the "
-                f"derived {r['derived_model']} model: eigenvalues, DC gains and frequency "
-                f"responses agree to within {SAME_TOLERANCE:g} relative.")
-    stable = "is stable" if r["stable_printed"] else "is UNSTABLE"
-    dc = r["dc_gain_max_relative_difference"]
-    if dc["derived"] == 0:
-        dc_text = (f"the DC gain {dc['input']} -> {dc['output']} is {dc['printed']:.3g} where the "
-                   "derivation has 0")
-    else:
-        dc_text = f"DC gains differ by up to {_pct(dc['value'])} ({dc['input']} -> {dc['output']})"
-    return (f"{label} (after the minimal repairs) {stable} but is not the same system: its "
-            f"eigenvalues move by up to {_pct(r['max_eigenvalue_difference'])} (derived mode "
-            f"{r['worst_mode']['derived']} becomes {r['worst_mode']['printed']}), {dc_text}, "
-            f"and |G(jω)| over "
-            f"0.1-100 Hz differs by up to {_pct(fr['road']['value'])} of its peak from the road "
-            f"({fr['road']['input']} -> {fr['road']['output']}) and "
-            f"{_pct(fr['actuator']['value'])} from the actuator ({fr['actuator']['input']} -> "
-            f"{fr['actuator']['output']}).")
+    return runtime.compare(model_info(model), numeric_printed(model, params),
+                           numeric_derived(model, params))
 
 
 # ---------------------------------------------------------------------------
@@ -687,23 +597,18 @@ def _verdict(r: dict) -> str:
 # ---------------------------------------------------------------------------
 
 
-def report(params: VehicleParams | None = None) -> dict:
-    """Everything ``symsusp appendix`` prints: repairs, discrepancies, equations, consequences.
+def symbolic_report(params: VehicleParams | None = None) -> dict:
+    """:func:`report` without the consequences: repairs, conventions, discrepancies, equations.
 
-    Symbolic results do not depend on ``params``; the printed/derived values and
-    the consequences are evaluated at ``params`` (thesis defaults if ``None``).
+    Only the discrepancy values depend on ``params``: those of the matrix entries are
+    evaluated at ``params`` (thesis defaults if ``None``); the coefficients of the chapter-2
+    equations and of (2.18) keep their values at the thesis defaults.
     """
-    values = _param_values(params)
-    entries = []
-    for model in appendix.MODELS:
-        for d in discrepancies(model):
-            entries.append(d)
-    checks = check_equations()
-    for c in checks:
-        entries.extend(c.vs_derivation)
-    entries.extend(kinematics_discrepancies())
+    entries = report_entries()
     if params is not None:
+        values = _param_values(params)
         entries = [_revalue(d, values) for d in entries]
+    checks = check_equations()
     counts: dict[str, int] = {}
     for d in entries:
         counts[d.kind] = counts.get(d.kind, 0) + 1
@@ -712,7 +617,7 @@ def report(params: VehicleParams | None = None) -> dict:
         "conventions": {m: {"pitch": convention(m), "meaning": PITCH[convention(m)],
                             "differences": {str(s): differing_entries(m, s) for s in (1, -1)}}
                         for m in appendix.MODELS},
-        "discrepancies": [asdict(d) | {"key": list(d.key())} for d in entries],
+        "discrepancies": [d.as_dict() for d in entries],
         "counts": dict(sorted(counts.items())),
         "equations": [{"label": c.label, "model": c.model, "state": c.state, "pitch": c.pitch,
                        "agrees_with_derivation": c.agrees_with_derivation,
@@ -721,8 +626,25 @@ def report(params: VehicleParams | None = None) -> dict:
                        "differs_from_appendix": list(c.vs_appendix),
                        "differs_from_appendix_pitch_flipped": list(c.vs_appendix_flipped)}
                       for c in checks],
-        "consequences": _finite({m: consequences(m, params) for m in appendix.MODELS}),
     }
+
+
+def report_entries() -> list[Discrepancy]:
+    """Every discrepancy of :func:`report`, in its order (with the expressions)."""
+    entries = [d for model in appendix.MODELS for d in discrepancies(model)]
+    entries += [d for c in check_equations() for d in c.vs_derivation]
+    return entries + kinematics_discrepancies()
+
+
+def report(params: VehicleParams | None = None) -> dict:
+    """Everything ``symsusp appendix`` prints: repairs, discrepancies, equations, consequences.
+
+    Symbolic results do not depend on ``params``; the printed/derived values of the matrix
+    entries and the consequences are evaluated at ``params`` (thesis defaults if ``None``),
+    see :func:`symbolic_report`.
+    """
+    return symbolic_report(params) | {
+        "consequences": _finite({m: consequences(m, params) for m in appendix.MODELS})}
 
 
 def _finite(obj):
@@ -737,13 +659,8 @@ def _finite(obj):
 
 
 def _revalue(d: Discrepancy, values: dict) -> Discrepancy:
-    # re-evaluate at other parameters: re-parse is not needed, the keys identify the entry
-    model = next(m for m in appendix.MODELS if d.source.startswith(appendix.SECTIONS[m][0]))\
-        if d.row is not None else None
-    if model is None:
+    """``d`` with the values at ``values`` if it is a matrix entry (equation coefficients stay)."""
+    if d.row is None:
         return d
-    block = d.source.split()[1]
-    p = appendix.matrix(model, block)[d.row - 1, d.col - 1]
-    q = derived_in_thesis_coordinates(model, convention(model))[block][d.row - 1, d.col - 1]
-    return Discrepancy(**{**asdict(d), "printed_value": _value(p, values),
-                          "derived_value": _value(q, values)})
+    return replace(d, printed_value=_value(d.printed_expr, values),
+                   derived_value=_value(d.derived_expr, values))

@@ -13,6 +13,7 @@ from derivations.symbols import P
 from symsusp import cli
 from symsusp.cli import appendix as cli_appendix
 from symsusp.errors import SymsuspError
+from symsusp.study import errata as runtime
 
 # ---------------------------------------------------------------------------
 # The pinned list: every (source, location, class) the comparison finds.  A
@@ -149,7 +150,7 @@ def test_state_transformation_is_invertible_and_keeps_eigenvalues(model, pitch):
                    .evalf(), dtype=float)
     A_t = errata.numeric_derived(model, pitch=pitch)["A"]
     # matched pairwise (the front and rear low-pass poles coincide, so sorting is fragile)
-    e_t, e_d = errata._match_eigenvalues(np.linalg.eigvals(A_t), np.linalg.eigvals(A_d))
+    e_t, e_d = runtime.match_eigenvalues(np.linalg.eigvals(A_t), np.linalg.eigvals(A_d))
     # a similarity transform with entries O(1): eigenvalues agree to rounding (1e-9 relative
     # leaves >3 orders of margin over double precision on these 8/12-state matrices)
     np.testing.assert_allclose(e_t, e_d, rtol=1e-9, atol=1e-9)
@@ -256,8 +257,8 @@ def test_equation_2_14_differs_from_appendix_only_in_the_pitch_rate_term():
 
 def test_full_active_print_is_the_same_system(report):
     c = report["consequences"]["full-active"]
-    assert c["max_eigenvalue_difference"] < errata.SAME_TOLERANCE
-    assert max(c["frequency_response"]["channels"].values()) < errata.SAME_TOLERANCE
+    assert c["max_eigenvalue_difference"] < runtime.SAME_TOLERANCE
+    assert max(c["frequency_response"]["channels"].values()) < runtime.SAME_TOLERANCE
     assert "is dynamically the same system" in c["verdict"]
 
 
