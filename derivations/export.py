@@ -37,7 +37,8 @@ PROJECT_ROOT = Path(__file__).resolve().parent.parent
 SOURCE_FILES = ("derivations/__init__.py", "derivations/actuators.py", "derivations/halfcar.py",
                 "derivations/models.py", "derivations/symbols.py", "derivations/uncertainty.py",
                 "derivations/export.py", "symsusp/model/names.py", "symsusp/model/params.py",
-                "symsusp/model/plants.py")
+                "symsusp/model/plants.py", "derivations/appendix.py", "derivations/errata.py",
+                "derivations/appendix_export.py")
 #: The package marker of generated/ (it ships as the package data ``symsusp.generated``).
 PACKAGE_MARKER = ('"""Artefacts written by ``symsusp generate`` from ``derivations/``; do not '
                   'edit (see manifest.json)."""\n')
@@ -268,6 +269,8 @@ def derive_all(jobs: int | None = None) -> tuple[dict[str, bytes], dict[str, str
     from concurrent.futures import ProcessPoolExecutor
     from concurrent.futures.process import BrokenProcessPool
 
+    from . import appendix_export
+
     if jobs is None:
         jobs = _jobs_from_env()
     jobs = max(1, min(jobs, len(names.MODELS)))
@@ -286,6 +289,7 @@ def derive_all(jobs: int | None = None) -> tuple[dict[str, bytes], dict[str, str
     items["__init__.py"] = PACKAGE_MARKER.encode()
     for model_items, _ in results:
         items.update(model_items)
+    items.update(appendix_export.artefacts())
     hashes = {m: h for m, (_, h) in zip(names.MODELS, results, strict=True)}
     return dict(sorted(items.items())), hashes
 
