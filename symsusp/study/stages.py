@@ -33,8 +33,8 @@ def generated(run) -> dict:
 
 
 def appendix(run) -> dict:
-    """Thesis appendix cross-check (the errata of :mod:`derivations.errata`)."""
-    from derivations import errata
+    """Thesis appendix cross-check (the errata, from ``generated/appendix/``: no sympy)."""
+    from . import errata
 
     rep = errata.report(run.params)
     repairs: dict[str, int] = {}

@@ -1,8 +1,11 @@
-"""The thesis appendix cross-check: transcription, coordinates, discrepancies, consequences."""
+"""The thesis appendix cross-check: transcription, coordinates, discrepancies, consequences.
+
+The symbolic engine (:mod:`derivations.errata`) and, against it, the runtime that evaluates
+its artefacts in ``generated/appendix/`` without sympy (:mod:`symsusp.study.errata`; its
+own tests are in ``tests/study/test_errata.py``).
+"""
 
 from __future__ import annotations
-
-import json
 
 import numpy as np
 import pytest
@@ -10,9 +13,10 @@ import sympy as sp
 
 from derivations import appendix, errata, models
 from derivations.symbols import P
-from symsusp import cli
 from symsusp.cli import appendix as cli_appendix
 from symsusp.errors import SymsuspError
+from symsusp.model import names
+from symsusp.model.params import VehicleParams
 from symsusp.study import errata as runtime
 
 # ---------------------------------------------------------------------------
@@ -77,7 +81,22 @@ EXPECTED_EQUATIONS = {
 
 @pytest.fixture(scope="module")
 def report():
-    return cli_appendix.default_report()  # computed once, shared with the CLI tests
+    return cli_appendix.default_report()  # the runtime's, from generated/appendix/ (fast)
+
+
+@pytest.fixture(scope="module")
+def other_params():
+    """A second parameter set: every vehicle parameter scaled by a seeded factor in 0.8-1.25."""
+    rng = np.random.default_rng(20251216)
+    d = VehicleParams().as_dict()
+    return VehicleParams().replace(**{k: d[k] * float(rng.uniform(0.8, 1.25))
+                                      for k in names.PARAMETERS})
+
+
+@pytest.fixture(scope="module")
+def symbolic_reports(other_params):
+    """:func:`derivations.errata.report` (sympy) at the defaults and at ``other_params``."""
+    return {"defaults": errata.report(), "other": errata.report(other_params)}
 
 
 def _diff_message(expected: set, actual: set) -> str:
@@ -273,39 +292,96 @@ def test_slow_active_print_is_a_different_stable_system(report):
     assert "is not the same system" in c["verdict"]
 
 
-# --- CLI and docs/errata.md ----------------------------------------------------
+# --- the runtime (generated/appendix/, no sympy) against the symbolic engine -----------
 
 
-def test_docs_errata_is_up_to_date():
-    expected = cli_appendix.current_markdown()
-    path = cli_appendix.errata_path()
-    on_disk = path.read_text(encoding="utf-8") if path.exists() else ""
-    assert on_disk == expected, "docs/errata.md is stale: run `symsusp appendix --write-docs`"
+def _none_for_inf(obj):
+    """The runtime writes a non-finite float as "inf" (symsusp.files policy), the engine None."""
+    if isinstance(obj, dict):
+        return {k: _none_for_inf(v) for k, v in obj.items()}
+    if isinstance(obj, list):
+        return [_none_for_inf(v) for v in obj]
+    return None if obj == "inf" else obj
 
 
-def test_errata_markdown_names_thesis_entries():
-    text = cli_appendix.current_markdown()
-    assert "| 6.1 A | 10 ($\\frac{d}{dt} \\dot{z}_{act,f}$) | 11 ($z_{act,r}$) | $-k_{b_f} a_2$" \
-        in text
-    assert "coefficient of $z_{b_r}$" in text
-    assert text == cli_appendix.current_markdown()  # deterministic
+def _assert_reports_close(actual, expected, path="", scale=1.0):
+    """Same structure, strings, booleans and None; floats to 1e-9 of their scale.
+
+    Both sides evaluate the same closed-form entries in double precision, CasADi's operation
+    order against sympy's (measured: <= 1e-14 relative per matrix entry).  Eigenvalues, DC
+    gains and |G(jω)| of these systems (distinct eigenvalues at the parameter set used) carry
+    that over amplified by far less than 1e5, so 1e-9 relative separates round-off from a
+    different formula.  Gains that are 0 in exact arithmetic come out at ~1e-13 on both
+    sides: their scale is the largest gain of their table (the engine's own zero threshold
+    is 1e-9 of it); relative differences and |G| ratios are dimensionless (scale 1).
+    """
+    if isinstance(expected, dict):
+        assert isinstance(actual, dict) and actual.keys() == expected.keys(), path
+        for key, value in expected.items():
+            inner = scale
+            if key == "dc_gain":
+                inner = max(1e-300, *(abs(x) for side in ("printed", "derived")
+                                      for row in value[side] for x in row))
+            _assert_reports_close(actual[key], value, f"{path}/{key}", inner)
+        if "dc_gain" in expected:  # the worst DC gain shares the table's scale
+            _assert_reports_close(actual["dc_gain_max_relative_difference"],
+                                  expected["dc_gain_max_relative_difference"],
+                                  f"{path}/dc_gain_max_relative_difference",
+                                  max(abs(x) for row in expected["dc_gain"]["derived"] for x in row))
+    elif isinstance(expected, list):
+        assert isinstance(actual, list) and len(actual) == len(expected), path
+        for i, (a, b) in enumerate(zip(actual, expected, strict=True)):
+            _assert_reports_close(a, b, f"{path}/{i}", scale)
+    elif isinstance(expected, float):
+        assert isinstance(actual, float), (path, actual)
+        assert abs(actual - expected) <= 1e-9 * max(abs(expected), scale), (path, actual, expected)
+    else:
+        assert actual == expected, (path, actual, expected)
 
 
-def test_cli_writes_and_checks(tmp_path, monkeypatch, capsys):
-    target = tmp_path / "docs" / "errata.md"
-    monkeypatch.setattr(cli_appendix, "errata_path", lambda: target)
-    assert cli.main(["appendix", "--check"]) == 1
-    assert "run `symsusp appendix --write-docs`" in capsys.readouterr().err
-    assert cli.main(["appendix", "--json"]) == 0
-    data = json.loads(capsys.readouterr().out)
-    assert {tuple(d["key"]) for d in data["discrepancies"]} == EXPECTED_DISCREPANCIES
-    assert not target.exists()  # nothing is written unless asked
-    assert cli.main(["appendix", "--write-docs"]) == 0
-    assert target.read_text(encoding="utf-8") == cli_appendix.current_markdown()
-    assert cli.main(["appendix", "--check"]) == 0
-    assert cli.main(["appendix"]) == 0
-    out = capsys.readouterr().out
-    assert "6.1 A[10,11] | -k_{b_f} a_2 |" in out and "Consequences:" in out
+def test_runtime_report_is_the_symbolic_one_at_the_defaults(symbolic_reports):
+    # no tolerance: at the thesis defaults the runtime computes from the matrices and values
+    # the derivation side evaluated (stored in generated/appendix/), so that docs/errata.md,
+    # whose eigenvalue table shows rounding-level differences, is reproduced digit for digit
+    assert _none_for_inf(runtime.report()) == symbolic_reports["defaults"]
+
+
+def test_runtime_report_is_the_symbolic_one_at_other_parameters(other_params, symbolic_reports):
+    expected = symbolic_reports["other"]
+    actual = _none_for_inf(runtime.report(other_params))
+    _assert_reports_close(actual, expected)
+    # the parameter set is not the defaults in disguise: values and consequences moved
+    default = symbolic_reports["defaults"]
+    moved = [d for d, e in zip(expected["discrepancies"], default["discrepancies"], strict=True)
+             if d["row"] is not None and d["printed_value"] != e["printed_value"]]
+    assert len(moved) == sum(d["row"] is not None for d in default["discrepancies"])
+    assert expected["consequences"]["slow-active"]["eigenvalues"] != \
+        default["consequences"]["slow-active"]["eigenvalues"]
+
+
+def test_exported_functions_are_the_symbolic_expressions(other_params):
+    """``<model>.casadi`` and ``discrepancies.casadi`` against sympy, every block and entry."""
+    app = runtime.load()
+    values = errata._param_values(other_params)
+    for model in appendix.MODELS:
+        got = app.thesis_matrices(model, other_params)
+        want = {"printed": errata.numeric_printed(model, other_params),
+                "derived": errata.numeric_derived(model, other_params)}
+        for side in ("printed", "derived"):
+            for block in appendix.BLOCKS:
+                a, b = got[side][block], want[side][block]
+                # the same formula in double precision: 1e-12 of the block's largest entry
+                # (round-off is ~1e-14 relative, see _assert_reports_close)
+                scale = max(np.max(np.abs(b)), 1.0)
+                assert a.shape == b.shape and np.max(np.abs(a - b)) <= 1e-12 * scale, \
+                    (model, side, block)
+    entries = errata.report_entries()
+    got = app.discrepancy_values(other_params)
+    assert len(got) == len(entries)
+    for d, (printed, derived) in zip(entries, got, strict=True):
+        for a, expr in ((printed, d.printed_expr), (derived, d.derived_expr)):
+            b = errata._value(expr, values)
+            assert abs(a - b) <= 1e-12 * max(abs(b), 1.0), (d.key(), a, b)
 
 
 def test_bad_names_are_user_errors():
