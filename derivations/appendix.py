@@ -618,7 +618,14 @@ def matrix(model: str, block: str, *, repaired: bool = True, expand: bool = True
     if len({len(r) for r in rows}) != 1:
         raise SymsuspError(f"{SECTIONS[model][1]} {block} as printed has rows of lengths "
                            f"{[len(r) for r in rows]}; use repaired=True")
-    out = sp.Matrix([[parse_latex(e, model) for e in row] for row in rows])
+    return sp.Matrix(_parsed_matrix(tuple(tuple(r) for r in rows), model, expand))
+
+
+@functools.lru_cache(maxsize=256)
+def _parsed_matrix(rows: tuple[tuple[str, ...], ...], model: str,
+                   expand: bool) -> sp.ImmutableMatrix:
+    # keyed by the LaTeX itself, so an edited transcription is parsed again
+    out = sp.ImmutableMatrix([[parse_latex(e, model) for e in row] for row in rows])
     return out.subs(A_COEFFICIENTS) if expand else out
 
 

@@ -144,9 +144,15 @@ def output_signs(model: str, pitch: int) -> tuple[sp.Matrix, sp.Matrix]:
 
 
 @functools.lru_cache(maxsize=None)
+def _jacobians(model: str) -> dict[str, sp.Matrix]:
+    # shared by both pitch conventions; never modified (every use builds a new matrix)
+    return models.jacobians(models.build(appendix.MODELS[model]))
+
+
+@functools.lru_cache(maxsize=None)
 def derived_in_thesis_coordinates(model: str, pitch: int) -> dict[str, sp.Matrix]:
     """The derived linear model as ``A ... D22`` in the thesis' coordinates (cancelled)."""
-    jac = models.jacobians(models.build(appendix.MODELS[model]))
+    jac = _jacobians(model)
     T = transformation(model, pitch)
     Ti = T.inv()
     S1, S2 = output_signs(model, pitch)
@@ -253,9 +259,17 @@ def classify(printed: sp.Expr, derived: sp.Expr) -> str | None:
 def _one_substitution(printed: sp.Expr, derived: sp.Expr) -> bool:
     """Does replacing one parameter symbol of ``printed`` by another make it ``derived``?"""
     params = sorted(P.values(), key=sp.default_sort_key)
+    target = derived.xreplace(_GENERIC_POINT)
     for s in sorted(printed.free_symbols & set(params), key=sp.default_sort_key):
         for r in params:
-            if r != s and _is_zero(printed.xreplace({s: r}) - derived):
+            if r == s:
+                continue
+            # _is_zero's numeric pre-test without building the substituted expression first:
+            # a candidate that is not close at the generic point certainly differs
+            value = printed.xreplace({**_GENERIC_POINT, s: _GENERIC_POINT[r]})
+            if value.is_number and target.is_number and abs(complex(value - target)) > 1e-6:
+                continue
+            if _is_zero(printed.xreplace({s: r}) - derived):
                 return True
     return False
 
