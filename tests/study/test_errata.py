@@ -48,6 +48,18 @@ def test_every_appendix_file_is_in_the_manifest(app):
     assert len(on_disk) == 2 + len(app.models) * (1 + 2 * len(errata.BLOCKS))
 
 
+def test_an_edited_appendix_artefact_is_named(tmp_path):
+    copy = tmp_path / "generated"
+    shutil.copytree(resources.generated_dir(), copy, ignore=shutil.ignore_patterns("__pycache__"))
+    assert generated.verify(copy) == []
+    target = copy / "appendix" / "slow-active" / "printed" / "A.npy"
+    data = bytearray(target.read_bytes())
+    data[-1] ^= 0x01
+    target.write_bytes(bytes(data))
+    assert generated.verify(copy) == ["modified: appendix/slow-active/printed/A.npy does not "
+                                      "match its manifest hash"]
+
+
 def test_casadi_functions_agree_with_the_stored_defaults(app):
     """The CasADi path (any parameters) against the stored sympy values at the defaults."""
     for model in app.models:
