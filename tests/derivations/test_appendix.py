@@ -11,11 +11,11 @@ import numpy as np
 import pytest
 import sympy as sp
 
-from derivations import appendix, errata, models
+from derivations import appendix, appendix_export, errata, models
 from derivations.symbols import P
 from symsusp.cli import appendix as cli_appendix
 from symsusp.errors import SymsuspError
-from symsusp.model import names
+from symsusp.model import generated, names
 from symsusp.model.params import VehicleParams
 from symsusp.study import errata as runtime
 
@@ -357,6 +357,12 @@ def test_runtime_report_is_the_symbolic_one_at_other_parameters(other_params, sy
     assert len(moved) == sum(d["row"] is not None for d in default["discrepancies"])
     assert expected["consequences"]["slow-active"]["eigenvalues"] != \
         default["consequences"]["slow-active"]["eigenvalues"]
+
+
+def test_export_writes_the_listed_files():
+    manifest = generated.manifest()["artefacts"]
+    assert sorted(k for k in manifest if k.startswith(f"{runtime.FOLDER}/")) == \
+        appendix_export.paths()
 
 
 def test_exported_functions_are_the_symbolic_expressions(other_params):
