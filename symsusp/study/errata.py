@@ -71,12 +71,9 @@ _SIDES = ("printed", "derived")
 SAME_TOLERANCE = 1e-8
 
 
-def _defaults_vector() -> list[float]:
-    return VehicleParams().vector()
-
-
 def _is_default(params: VehicleParams | None) -> bool:
-    return params is None or params.vector() == _defaults_vector()
+    """Are ``params`` the thesis defaults (the vehicle parameters are all that matter here)?"""
+    return params is None or params.vector() == VehicleParams().vector()
 
 
 @dataclass(frozen=True)
@@ -150,13 +147,15 @@ class Appendix:
 
     def matrices(self, model: str,
                  params: VehicleParams | None = None) -> dict[str, dict[str, np.ndarray]]:
-        """The matrices the consequences are computed from: :meth:`thesis_matrices`, except
-        at the thesis defaults (``params`` None or equal to them), where they are the stored
-        ``<model>/{printed,derived}/<block>.npy`` (evaluated by the derivation side, so the
-        errata page is reproduced to the last digit)."""
+        """The matrices the consequences are computed from, at ``params``.
+
+        :meth:`thesis_matrices`, except at the thesis defaults (``params`` None or equal to
+        them): there the stored ``<model>/{printed,derived}/<block>.npy``, evaluated by the
+        derivation side, so that the errata page is reproduced to the last digit.
+        """
         if not _is_default(params):
             return self.thesis_matrices(model, params)
-        self.model(model)
+        self.model(model)  # an unknown name is a ModelError, not a missing file
         return {side: {b: np.load(self.root / model / side / f"{b}.npy", allow_pickle=False)
                        for b in BLOCKS} for side in _SIDES}
 
