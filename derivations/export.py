@@ -394,8 +394,17 @@ def model_artefacts(name: str, models_dir: str | None = None) -> tuple[dict[str,
     return out, expressions_hash(d)
 
 
+#: The work item of the thesis-appendix errata (built-in models only), next to the models.
+APPENDIX = ":appendix"
+
+
 def _worker(args):
-    return model_artefacts(*args)
+    name, models_dir = args
+    if name == APPENDIX:
+        from . import appendix_export
+
+        return appendix_export.artefacts(), None
+    return model_artefacts(name, models_dir)
 
 
 def derive_all(jobs: int | None = None, models_dir: str | Path | None = None
@@ -417,7 +426,9 @@ def derive_all(jobs: int | None = None, models_dir: str | Path | None = None
     names = registry.names(models_dir)
     # the largest models first, so two workers finish at about the same time
     work = sorted(names, key=lambda n: -len(registry.declaration(n, models_dir).state_names))
-    jobs = max(1, min(jobs, len(names)))
+    if models_dir is None:  # the errata of the thesis appendix are about the built-in half car
+        work.insert(1, APPENDIX)
+    jobs = max(1, min(jobs, len(work)))
     results = None
     if jobs > 1 and "fork" in multiprocessing.get_all_start_methods():
         # fork: the workers inherit the imported sympy/CasADi (no second import cost)
@@ -427,9 +438,9 @@ def derive_all(jobs: int | None = None, models_dir: str | Path | None = None
         except (OSError, BrokenProcessPool) as exc:  # e.g. no /dev/shm in a sandbox
             logger.info(f"worker processes unavailable ({exc}); deriving in this process")
     if results is None:
-        results = {n: model_artefacts(n, models_dir) for n in work}
+        results = {n: _worker((n, models_dir)) for n in work}
     items: dict[str, bytes] = {"__init__.py": PACKAGE_MARKER.encode()}
-    for n in names:
+    for n in work:
         items.update(results[n][0])
     hashes = {n: results[n][1] for n in names}
     return dict(sorted(items.items())), hashes

@@ -41,8 +41,8 @@ def _params_of(run, name: str):
 
 
 def appendix(run) -> dict:
-    """Thesis appendix cross-check (the errata of :mod:`derivations.errata`)."""
-    from derivations import errata
+    """Thesis appendix cross-check (the errata, from ``generated/appendix/``: no sympy)."""
+    from . import errata
 
     rep = errata.report(run.params)
     repairs: dict[str, int] = {}
