@@ -71,7 +71,7 @@ def run(args) -> int:
     if not args.no_plots:
         with stage(f"writing plots to {out_dir}"):
             for road in roads:
-                figures += ev_figures(results[model], model, road, out_dir)
+                figures += ev_figures(results[model], model, road, out_dir, seed, params)
     if args.json:
         doc = {"command": "simulate", "model": model, "roads": roads, "duration": duration,
                "dt": SAMPLE_TIME, "seed": seed, "noise_seed": ev.noise_seed(seed),
@@ -93,8 +93,10 @@ def run(args) -> int:
     return 0
 
 
-def ev_figures(results_by_road: dict, model: str, road: str, out_dir: Path):
+def ev_figures(results_by_road: dict, model: str, road: str, out_dir: Path, seed=None,
+               params=None):
     """Time-series and PSD figures of one model on one road."""
     from ..study import plots
 
-    return plots.road_figures({model: results_by_road[road]}, road, out_dir, f"{model}_")
+    return plots.road_figures({model: results_by_road[road]}, road, out_dir, f"{model}_",
+                              seed=seed, params=params)

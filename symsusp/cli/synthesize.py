@@ -97,12 +97,13 @@ def result_tables(data: dict) -> list[ev.Table]:
     return tables
 
 
-def _figures(results, loops, spectra, out_dir: Path, params) -> list[Path]:
+def _figures(results, loops, spectra, out_dir: Path, params, seed=None) -> list[Path]:
     from ..study import plots
 
     written = []
     for road in ev.THESIS_ROADS:
-        written += plots.road_figures({m: results[m][road] for m in results}, road, out_dir)
+        written += plots.road_figures({m: results[m][road] for m in results}, road, out_dir,
+                                      seed=seed, params=params)
     sigmas = {m: ev.singular_values(loop) for m, loop in loops.items()}
     written += plots.sigma_plot(sigmas, out_dir / "sigma")
     for road, spec in spectra.items():
@@ -156,7 +157,7 @@ def run(args) -> int:
     figures = []
     if not args.no_plots:
         with stage(f"writing plots to {out_dir}"):
-            figures = _figures(results, loops, spectra, out_dir, params)
+            figures = _figures(results, loops, spectra, out_dir, params, seed)
     info = {m: ev.design_summary(d) for m, d in designs.items()}
     fractions = {r: s["fraction_above_cutoff"] for r, s in spectra.items()}
     passed = {r: s["fraction_passed"] for r, s in spectra.items()}

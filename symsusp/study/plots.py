@@ -1,9 +1,16 @@
-"""Figures of the evaluation: time series, PSDs, σ-plots, slow-active command vs its LPF.
+"""Figures of the evaluation: time series, PSDs, σ-plots, slow-active command vs its LPF, μ.
 
-Every function draws one figure with matplotlib's Agg backend (no display needed),
-saves it as PNG and SVG through :func:`symsusp.files.write_figure` (deterministic:
-no dates, fixed SVG hash salt) and returns the written paths.  Axes carry the
-quantity's label and unit; every overlay has a legend.
+Every function draws one figure on a :class:`matplotlib.figure.Figure` (no pyplot, no
+backend change, nothing left in ``rcParams``), saves it as PNG and SVG through
+:func:`symsusp.files.write_figure` (deterministic: no dates, fixed SVG hash salt) and
+returns the written paths.  Conventions, so that a figure reads at a glance:
+
+* every frequency axis is in Hz (μ plots too: ``f = ω / 2π``);
+* one legend per figure, above the axes (it never covers data);
+* road figures say the road, its speed, the seed and the record length in the title;
+  time series show a 3 s window (:func:`window`) under a panel with the road input;
+* PSD axes run to 80 Hz, the upper end of the ISO 2631-1 Wk band;
+* μ plots draw the line μ = 1 and name the margin and the critical frequency.
 
 Examples
 --------
@@ -13,12 +20,15 @@ Examples
 >>> loop = evaluation.default_loop("passive")
 >>> res = {"passive": evaluation.run_road(loop, "passive", "bump", duration=2.0)}
 >>> out = Path(tempfile.mkdtemp())
->>> [p.suffix for p in plots.time_series(res, "bump", out / "ts_bump")]
+>>> [p.suffix for p in plots.time_series(res, "bump", out / "ts_bump", seed=0)]
 ['.png', '.svg']
+>>> plots.window("smooth", 60.0), plots.window("bump", 5.0), plots.window("rough", 2.0)
+((2.0, 5.0), (0.0, 3.0), (0.0, 2.0))
 """
 
 from __future__ import annotations
 
+import math
 from collections.abc import Mapping, Sequence
 from pathlib import Path
 
@@ -26,25 +36,58 @@ import numpy as np
 from matplotlib.figure import Figure
 
 from .. import files
-from ..sim import metrics
+from ..sim import metrics, roads
 from . import evaluation
 
 #: Line colours per model (fixed, so figures are comparable across runs).
 COLORS = {"passive": "0.35", "slow-active": "tab:blue", "full-active": "tab:red",
           "full-active-ideal": "tab:green"}
-#: Time window shown in time-series plots [s] (a 60 s record is unreadable at once).
-WINDOW = {"bump": 3.0}
-DEFAULT_WINDOW = 10.0
+#: Length of the time window shown in time-series plots [s] (a whole record is unreadable).
+WINDOW_LENGTH = 3.0
+#: Start of that window on random roads [s]: the car starts at rest, so the first
+#: seconds show the response building up rather than the ride.
+RANDOM_ROAD_WINDOW_START = 2.0
+#: Upper end of the PSD axes [Hz]: the ISO 2631-1 Wk band runs from 0.5 to 80 Hz.
+PSD_F_MAX = 80.0
 
 
-def _grid(n: int):
+def window(road: str, record: float) -> tuple[float, float]:
+    """The ``(start, end)`` [s] of the time window shown for ``road`` in a ``record`` s run.
+
+    The bump from its start (0 to 3 s); a random road from 2 s to 5 s, moved earlier and
+    shortened when the record is shorter.
+    """
+    start = 0.0 if road == "bump" else RANDOM_ROAD_WINDOW_START
+    start = max(0.0, min(start, record - WINDOW_LENGTH))
+    return start, min(record, start + WINDOW_LENGTH)
+
+
+def _record(results: Mapping) -> float:
+    """Record length [s] of the results (the longest one)."""
+    return max(float(np.asarray(r.t)[-1]) for r in results.values())
+
+
+def road_title(road: str, record: float, seed: int | None = None, what: str = "") -> str:
+    """``'smooth road, V = 30 m/s, seed 0, 10 s record: <what>'`` (the seed when known)."""
+    speed = roads.default_speed(road)
+    parts = [f"{road} road, V = {speed:g} m/s"]
+    if seed is not None:
+        parts.append(f"seed {seed}")
+    parts.append(f"{record:g} s record")
+    return ", ".join(parts) + (f": {what}" if what else "")
+
+
+def _grid(n: int, *, top_panel: bool = False, height: float = 2.2):
+    """``n`` axes in two columns (and a full-width panel on top); the Figure and the axes."""
     cols = 2
     rows = -(-n // cols)
-    fig = Figure(figsize=(10, 2.4 * rows))
-    axes = fig.subplots(rows, cols, squeeze=False)
-    for ax in axes.flat[n:]:
-        ax.set_visible(False)
-    return fig, axes.flat
+    total = rows + (1 if top_panel else 0)
+    fig = Figure(figsize=(10, height * total + 0.9))
+    grid = fig.add_gridspec(total, cols)
+    top = fig.add_subplot(grid[0, :]) if top_panel else None
+    first = 1 if top_panel else 0
+    axes = [fig.add_subplot(grid[first + i // cols, i % cols]) for i in range(n)]
+    return fig, axes, top
 
 
 def _quantities(results: Mapping, names_: Sequence[str] | None):
@@ -69,42 +112,97 @@ def _log_axes(ax) -> None:
     ax.grid(True, which="major", lw=0.3)
 
 
-def _save(fig, base) -> list[Path]:
-    fig.tight_layout()
+def _legend(fig, axes, title: str, title_size: float = 11, ncols: int = 5):
+    """The figure's title and, under it, one legend of the labelled lines of ``axes``
+    (each label once), in a band above the axes (:func:`_save` keeps the axes out of it),
+    so that the legend never covers data.  Returns the legend.
+    """
+    handles, labels = [], []
+    for ax in axes:
+        for h, label in zip(*ax.get_legend_handles_labels()):
+            if label not in labels:
+                handles.append(h)
+                labels.append(label)
+    return fig.legend(handles, labels, loc="upper center", bbox_to_anchor=(0.5, 1.0),
+                      ncols=max(1, min(len(labels), ncols)), fontsize=8, frameon=False,
+                      title=title, title_fontsize=title_size)
+
+
+def _save(fig, base, legend=None) -> list[Path]:
+    """Lay the axes out below the band of ``legend`` (:func:`_legend`) and save PNG + SVG.
+
+    ``tight_layout`` in the rectangle under the legend: one layout pass, where the
+    constrained layout (which can place figure legends itself) took about twice as long.
+    """
+    top = 1.0
+    if legend is not None:
+        height = legend.get_window_extent().height  # the figure's own renderer
+        top = 1.0 - (height + 4.0) / fig.bbox.height
+    fig.tight_layout(rect=(0.0, 0.0, 1.0, top), h_pad=0.6)
     return files.write_figure(fig, base)
 
 
+def _road_panel(ax, profile: roads.Road, span: tuple[float, float]) -> None:
+    t = np.asarray(profile.t)
+    keep = (t >= span[0]) & (t <= span[1])
+    ax.plot(t[keep], 1e3 * np.asarray(profile.h_f)[keep], color="k", lw=0.9)
+    ax.plot(t[keep], 1e3 * np.asarray(profile.h_r)[keep], color="k", lw=0.9, ls="--")
+    ax.set_ylabel("road height [mm]", fontsize=8)
+    ax.set_title(f"road input under the front tyre (solid) and the rear tyre (dashed, the same "
+                 f"profile {profile.delay:.3g} s later)", fontsize=9)
+    ax.grid(True, lw=0.3)
+    ax.set_xlim(*span)
+
+
+def road_profile(road: str, results: Mapping, seed: int, params=None) -> roads.Road:
+    """The road profile the runs in ``results`` were driven on (regenerated from the seed).
+
+    :func:`symsusp.sim.roads.make_road` with the record length and sampling time of the
+    results, as :func:`symsusp.study.evaluation.run_road` calls it.
+    """
+    t = np.asarray(next(iter(results.values())).t)
+    return roads.make_road(road, float(t[-1]), dt=float(t[1] - t[0]), seed=seed, params=params)
+
+
 def time_series(results: Mapping, road: str, base, quantities: Sequence[str] | None = None,
-                window: float | None = None) -> list[Path]:
+                span: tuple[float, float] | None = None, *, seed: int | None = None,
+                profile: roads.Road | None = None) -> list[Path]:
     """Time series of the evaluated quantities on one road, one line per model.
 
-    ``results`` is ``{model: SimulationResult}``; the first ``window`` seconds are shown
-    (3 s for the bump, 10 s otherwise).
+    ``results`` is ``{model: SimulationResult}``; ``span`` is the time window shown
+    (default :func:`window`); ``profile`` (the road the runs were driven on, see
+    :func:`road_profile`) is drawn in a panel on top; ``seed`` goes into the title.
     """
     qs = _quantities(results, quantities)
-    window = WINDOW.get(road, DEFAULT_WINDOW) if window is None else window
-    fig, axes = _grid(len(qs))
+    record = _record(results)
+    span = window(road, record) if span is None else span
+    fig, axes, top = _grid(len(qs), top_panel=profile is not None)
+    if top is not None:
+        _road_panel(top, profile, span)
     for ax, q in zip(axes, qs):
         for model, res in results.items():
             if q.name not in res:
                 continue
             t = np.asarray(res.t)
-            keep = t <= window
-            ax.plot(t[keep], np.asarray(res[q.name])[keep], lw=0.8, label=model,
+            keep = (t >= span[0]) & (t <= span[1])
+            ax.plot(t[keep], np.asarray(res[q.name])[keep], lw=0.9, label=model,
                     color=COLORS.get(model))
-        ax.set_xlabel("time [s]")
-        ax.set_ylabel(q.axis_label, fontsize=8)
+        ax.set_title(q.axis_label, fontsize=9)
         ax.grid(True, lw=0.3)
-        ax.legend(fontsize=7, loc="upper right")
-    fig.suptitle(f"road {road}: time series")
-    return _save(fig, base)
+        ax.set_xlim(*span)
+    for ax in axes[-2:]:
+        ax.set_xlabel("time [s]")
+    legend = _legend(fig, axes, road_title(road, record, seed, f"time series, {span[0]:g} to "
+                                                               f"{span[1]:g} s shown"))
+    return _save(fig, base, legend)
 
 
 def psd(results: Mapping, road: str, base, quantities: Sequence[str] | None = None,
-        f_max: float = 30.0) -> list[Path]:
+        f_max: float = PSD_F_MAX, *, seed: int | None = None) -> list[Path]:
     """Welch PSDs (module defaults of :mod:`symsusp.sim.metrics`) on one road, per model."""
     qs = _quantities(results, quantities)
-    fig, axes = _grid(len(qs))
+    record = _record(results)
+    fig, axes, _ = _grid(len(qs))
     for ax, q in zip(axes, qs):
         for model, res in results.items():
             if q.name not in res:
@@ -113,13 +211,15 @@ def psd(results: Mapping, road: str, base, quantities: Sequence[str] | None = No
             f, P = metrics.psd(np.asarray(res[q.name]), dt)
             keep = (f > 0) & (f <= f_max)
             ax.loglog(f[keep], P[keep], lw=0.8, label=model, color=COLORS.get(model))
-        ax.set_xlabel("frequency [Hz]")
         ax.set_ylabel(f"PSD [{q.psd_unit}]", fontsize=8)
         ax.set_title(q.label, fontsize=9)
         _log_axes(ax)
-        ax.legend(fontsize=7, loc="lower left")
-    fig.suptitle(f"road {road}: power spectral density")
-    return _save(fig, base)
+        ax.set_xlim(right=f_max)
+    for ax in axes[-2:]:
+        ax.set_xlabel("frequency [Hz]")
+    legend = _legend(fig, axes, road_title(road, record, seed, f"power spectral density "
+                                                               f"(Welch, one-sided) to {f_max:g} Hz"))
+    return _save(fig, base, legend)
 
 
 def sigma_plot(sigmas: Mapping[str, dict], base) -> list[Path]:
@@ -130,32 +230,34 @@ def sigma_plot(sigmas: Mapping[str, dict], base) -> list[Path]:
     outputs: list[str] = []
     for sv in sigmas.values():
         outputs += [o for o in sv["sigma"] if o not in outputs and not o.startswith("cmd_")]
-    fig, axes = _grid(len(outputs))
+    fig, axes, _ = _grid(len(outputs))
     for ax, out in zip(axes, outputs):
         q = evaluation.quantity(out)
         for model, sv in sigmas.items():
             if out in sv["sigma"]:
                 f = np.asarray(sv["omega"]) / (2 * np.pi)
                 ax.loglog(f, sv["sigma"][out], lw=0.9, label=model, color=COLORS.get(model))
-        ax.set_xlabel("frequency [Hz]")
         ax.set_ylabel(f"σ [{q.unit}/m]", fontsize=8)
         ax.set_title(f"road (h_f, h_r) -> {q.label}", fontsize=9)
         _log_axes(ax)
-        ax.legend(fontsize=7, loc="lower left")
-    fig.suptitle("largest singular value, road -> performance output")
-    return _save(fig, base)
+    for ax in axes[-2:]:
+        ax.set_xlabel("frequency [Hz]")
+    legend = _legend(fig, axes, "largest singular value, road -> performance output")
+    return _save(fig, base, legend)
 
 
-def command_spectrum(spectrum: dict, base, road: str = "") -> list[Path]:
+def command_spectrum(spectrum: dict, base, road: str = "", *, seed: int | None = None,
+                     record: float | None = None) -> list[Path]:
     """Slow-active command PSD (front, rear) next to the actuator LPF magnitude.
 
-    ``spectrum`` is :func:`symsusp.study.evaluation.command_spectrum_vs_lpf`'s result.
+    ``spectrum`` is :func:`symsusp.study.evaluation.command_spectrum_vs_lpf`'s result;
+    ``road``, ``seed`` and ``record`` (its length [s]) go into the title.
     """
     from matplotlib.ticker import NullFormatter
 
     f = np.asarray(spectrum["f"])
     keep = (f > 0) & (f <= 100.0)
-    fig = Figure(figsize=(8, 4))
+    fig = Figure(figsize=(8, 4.4))
     ax = fig.subplots()
     for axle, name in (("f", "front"), ("r", "rear")):
         frac = spectrum["fraction_above_cutoff"][axle]
@@ -166,49 +268,89 @@ def command_spectrum(spectrum: dict, base, road: str = "") -> list[Path]:
     _log_axes(ax)
     right = ax.twinx()
     right.loglog(f[keep], np.asarray(spectrum["lpf_magnitude"])[keep], "k--", lw=1.0,
-                 label="|LPF(j2πf)|")
-    right.axvline(spectrum["cutoff_hz"]["f"], color="k", lw=0.6, ls=":")
+                 label="|LPF(j2πf)| (right axis)")
+    right.axvline(spectrum["cutoff_hz"]["f"], color="k", lw=0.6, ls=":",
+                  label=f"cutoff {spectrum['cutoff_hz']['f']:.2f} Hz")
     right.set_ylabel("|LPF| [-]")
     right.yaxis.set_minor_formatter(NullFormatter())
-    lines = ax.get_legend_handles_labels()
-    more = right.get_legend_handles_labels()
-    ax.legend(lines[0] + more[0], lines[1] + more[1], fontsize=7, loc="lower left")
-    ax.set_title(f"slow-active command vs actuator low-pass"
-                 f"{' (road ' + road + ')' if road else ''}; cutoff "
-                 f"{spectrum['cutoff_hz']['f']:.2f} Hz", fontsize=9)
-    return _save(fig, base)
+    what = f"slow-active command vs actuator low-pass (cutoff {spectrum['cutoff_hz']['f']:.2f} Hz)"
+    if road and record is not None:
+        what = road_title(road, record, seed, what)
+    elif road:
+        what = f"{road} road: {what}"
+    legend = _legend(fig, [ax, right], what, 10, ncols=2)
+    return _save(fig, base, legend)
 
 
-def road_figures(results: Mapping, road: str, out_dir, prefix: str = "") -> list[Path]:
-    """Time series and PSD of one road into ``out_dir`` (``<prefix>timeseries_<road>``...)."""
+def road_figures(results: Mapping, road: str, out_dir, prefix: str = "", *,
+                 seed: int | None = None, params=None) -> list[Path]:
+    """Time series and PSD of one road into ``out_dir`` (``<prefix>timeseries_<road>``...).
+
+    With ``seed`` (the seed the runs used) the titles name it and the time series show the
+    road input, regenerated by :func:`road_profile` (``params`` gives the wheelbase).
+    """
     out_dir = Path(out_dir)
-    return (time_series(results, road, out_dir / f"{prefix}timeseries_{road}")
-            + psd(results, road, out_dir / f"{prefix}psd_{road}"))
+    profile = None if seed is None else road_profile(road, results, seed, params)
+    return (time_series(results, road, out_dir / f"{prefix}timeseries_{road}", seed=seed,
+                        profile=profile)
+            + psd(results, road, out_dir / f"{prefix}psd_{road}", seed=seed))
+
+
+def _mu_panel(ax, item: dict, title: str, note: str) -> None:
+    """One μ sweep in Hz: the bounds, the line μ = 1, the peak level (1/margin) and the
+    critical frequency; ``note`` (what the peak means) in an empty strip above the data."""
+    sw = item["sweep"] if "sweep" in item else item
+    f = np.asarray(sw["omega"], dtype=float) / (2 * np.pi)
+    upper, low = np.asarray(sw["upper"], dtype=float), np.asarray(sw["lower"], dtype=float)
+    ax.semilogx(f, upper, color="tab:blue", lw=1.2, label="μ upper bound")
+    found = low > 0  # with the default lower='peak' only the peak points have one
+    if found.sum() > 3:
+        ax.semilogx(f, low, "--", color="tab:orange", lw=1.0, label="μ lower bound")
+    else:
+        ax.semilogx(f[found], low[found], "o", color="tab:orange", ms=4,
+                    label="μ lower bound (at the peak)")
+    ax.axhline(1.0, color="tab:red", lw=1.0, ls=":", label="μ = 1")
+    peak = float(item.get("peak_upper", sw.get("peak_upper", np.max(upper))))
+    ax.axhline(peak, color="0.3", lw=0.7, ls="-.", label="peak μ = 1 / margin")
+    f_peak = float(item.get("critical_frequency", sw["peak_frequency"])) / (2 * np.pi)
+    top = max(1.0, peak, float(np.max(upper)))
+    if math.isfinite(f_peak) and f_peak > 0:
+        ax.vlines(f_peak, 0.0, top, color="0.3", lw=0.8, ls="--", label="critical frequency")
+    ax.set_ylim(0.0, 1.25 * top)  # the strip above 'top' holds the note, never data
+    ax.text(0.01, 0.97, note, transform=ax.transAxes, va="top", ha="left", fontsize=8)
+    ax.set_ylabel("μ")
+    ax.grid(True, which="both", lw=0.3)
+    ax.set_title(title, fontsize=9)
 
 
 def mu_plot(result: dict, base) -> list[Path]:
-    """mu upper and lower bounds over frequency (PNG + SVG)."""
-    panels = [("parametric", "robust stability, parametric")]
+    """μ upper and lower bounds over frequency [Hz], with μ = 1, the margin and the
+    critical frequency marked (PNG + SVG).
+
+    ``result`` is :func:`symsusp.study.margins.analyze`'s (or its JSON form).
+    """
+    def stability(item):
+        f, margin = float(item["critical_frequency"]) / (2 * np.pi), float(item["margin"])
+        verdict = "robust" if margin >= 1 else "NOT robust"
+        return (f"peak μ {float(item['peak_upper']):.3g} at {f:.3g} Hz (critical frequency): "
+                f"certified margin {margin:.3g} × the Table 3.1 box, {verdict}")
+
+    def performance(item):
+        f = float(item["peak_frequency"]) / (2 * np.pi)
+        return (f"peak μ_RP {float(item['peak_upper']):.3g} at {f:.3g} Hz (≤ 1 would mean: "
+                "weighted norm ≤ γ over the whole box)")
+
+    panels = [("parametric", "robust stability, Table 3.1 parameters", stability)]
     if "parametric_unmodelled" in result:
-        panels.append(("parametric_unmodelled", "robust stability, parametric + unmodelled"))
+        panels.append(("parametric_unmodelled", "robust stability, parameters + unmodelled "
+                       "actuator dynamics (3.9)", stability))
     if result.get("robust_performance"):
-        panels.append(("robust_performance", "robust performance (e / gamma)"))
-    fig = Figure(figsize=(7, 2.6 * len(panels)))
-    axes = fig.subplots(len(panels), 1, squeeze=False)
-    for ax, (key, title) in zip(axes[:, 0], panels):
-        item = result[key]
-        sw = item["sweep"] if "sweep" in item else item
-        ax.semilogx(sw["omega"], sw["upper"], label="mu upper")
-        omega, low = np.asarray(sw["omega"]), np.asarray(sw["lower"])
-        found = low > 0  # with the default lower='peak' only the peak points have one
-        if found.sum() > 3:
-            ax.semilogx(omega, low, "--", label="mu lower")
-        else:
-            ax.semilogx(omega[found], low[found], "o", ms=4, label="mu lower (at the peak)")
-        ax.axvline(sw["peak_frequency"], color="grey", lw=0.8)
-        ax.set_title(f"{result['model']}: {title}", fontsize=9)
-        ax.set_ylabel("mu")
-        ax.grid(True, which="both", lw=0.3)
-        ax.legend(fontsize=8)
-    axes[-1, 0].set_xlabel("frequency [rad/s]")
-    return _save(fig, base)
+        panels.append(("robust_performance", "robust performance (e / γ)", performance))
+    fig = Figure(figsize=(8, 2.7 * len(panels) + 0.6))
+    axes = fig.subplots(len(panels), 1, squeeze=False)[:, 0]
+    for ax, (key, title, note) in zip(axes, panels):
+        _mu_panel(ax, result[key], title, note(result[key]))
+    axes[-1].set_xlabel("frequency [Hz]")
+    legend = _legend(fig, axes, f"{result['model']}: μ over frequency (μ < 1 at every "
+                                "frequency: stable over the whole uncertainty box)", 10)
+    return _save(fig, base, legend)

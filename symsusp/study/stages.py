@@ -117,7 +117,8 @@ def passive(run) -> dict:
     data = ev.evaluate(results, params=run.params)
     for road in ROADS:
         paths = plots.road_figures({"passive": results["passive"][road]}, road,
-                                   run.out / "figures", prefix="passive_")
+                                   run.out / "figures", prefix="passive_", seed=run.seed,
+                                   params=run.params)
         run.register(f"passive_timeseries_{road}", paths[0],
                      f"Passive car on the {road} road: time series")
         run.register(f"passive_psd_{road}", paths[2], f"Passive car on the {road} road: PSD")
@@ -136,7 +137,8 @@ def closed_loop(run) -> dict:
     run.cache["metrics"] = data
     for road in ROADS:
         paths = plots.road_figures({m: results[m][road] for m in MODELS}, road,
-                                   run.out / "figures", prefix="compare_")
+                                   run.out / "figures", prefix="compare_", seed=run.seed,
+                                   params=run.params)
         run.register(f"compare_timeseries_{road}", paths[0],
                      f"Passive, slow-active and full-active on the {road} road: time series")
         run.register(f"compare_psd_{road}", paths[2],
@@ -152,7 +154,7 @@ def closed_loop(run) -> dict:
                          "fraction_passed_by_lpf": spec["fraction_passed"],
                          "cutoff_hz": spec["cutoff_hz"]}
         path = plots.command_spectrum(spec, run.out / "figures" / f"command_spectrum_{road}",
-                                      road)[0]
+                                      road, seed=run.seed, record=_durations(run)[road])[0]
         run.register(f"command_spectrum_{road}", path,
                      f"Slow-active command spectrum vs the actuator low-pass ({road} road)")
     return {"metrics": {m: data["metrics"][m] for m in ACTIVE},
