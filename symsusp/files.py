@@ -8,6 +8,8 @@
   change with last-bit noise) and the non-finite floats ``inf``, ``-inf`` and ``nan``,
   which JSON cannot hold, become the strings ``"inf"``, ``"-inf"`` and ``"nan"``.
 * :func:`write_figure` saves a matplotlib figure as PNG and SVG deterministically.
+* :func:`check_output_folder` checks, before any work is done, that an output folder can
+  be written (raises :class:`~symsusp.errors.OutputError` naming the path and why).
 
 Examples
 --------
@@ -24,14 +26,20 @@ import json
 import math
 import os
 import secrets
+import tempfile
 from pathlib import Path
 from typing import Any
 
+from .errors import OutputError
+
 __all__ = ["write_bytes", "write_text", "write_json", "dumps_json", "jsonable", "write_figure",
-           "NON_FINITE"]
+           "check_output_folder", "NON_FINITE", "SYSTEM_FOLDERS"]
 
 #: How the JSON policy writes the non-finite floats.
 NON_FINITE = {math.inf: "inf", -math.inf: "-inf"}
+
+#: Folders of the operating system (devices, kernel state) that are never output folders.
+SYSTEM_FOLDERS = ("/proc", "/sys", "/dev")
 
 
 def write_bytes(path: str | os.PathLike, data: bytes) -> Path:
@@ -114,3 +122,91 @@ def write_figure(fig, path_without_suffix: str | os.PathLike, formats=("png", "s
             fig.savefig(buffer, format=fmt, metadata=metadata, dpi=dpi)
         written.append(write_bytes(base.with_suffix("." + fmt), buffer.getvalue()))
     return written
+
+
+def check_output_folder(path: str | os.PathLike, *, replace: bool = False) -> Path:
+    """The absolute path of output folder ``path`` once it is known to be writable.
+
+    Checked before any work is done, so a bad ``--out`` costs nothing: ``path`` must not be
+    an existing file or device, nor lie in a folder of the operating system
+    (:data:`SYSTEM_FOLDERS`), and the folder that will be written (``path`` itself if it
+    exists, else its nearest existing ancestor, where the missing folders are created) must
+    accept a new entry: an empty probe folder is created there and removed again (a
+    permission check alone would pass for root on any file system).  With ``replace`` the
+    folder is built elsewhere and renamed into place (``symsusp reproduce``), so it is the
+    folder *containing* ``path`` that must accept new entries.  Nothing is left behind.
+
+    Parameters
+    ----------
+    path : str or path-like
+        The output folder, existing or not.
+    replace : bool
+        The caller replaces the whole folder by a sibling (check the parent instead).
+
+    Returns
+    -------
+    Path
+        ``path`` made absolute, symbolic links resolved.
+
+    Raises
+    ------
+    OutputError
+        One line naming ``path`` and why it cannot be an output folder.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> from pathlib import Path
+    >>> base = Path(tempfile.mkdtemp())
+    >>> check_output_folder(base / "new" / "out") == (base / "new" / "out").resolve()
+    True
+    >>> (base / "new").exists()  # nothing created by the check
+    False
+    >>> (base / "a-file").write_text("x")
+    1
+    >>> check_output_folder(base / "a-file")  # doctest: +ELLIPSIS
+    Traceback (most recent call last):
+    ...
+    symsusp.errors.OutputError: output folder ... is an existing file, not a folder; ...
+    >>> check_output_folder("/dev/null")  # doctest: +ELLIPSIS
+    Traceback (most recent call last):
+    ...
+    symsusp.errors.OutputError: output folder /dev/null is in /dev, a folder of the operating ...
+    """
+    text = os.fspath(path)
+    if not str(text).strip():
+        raise OutputError("the output folder is an empty path; give a folder path")
+    given = Path(text)
+    try:
+        return _check_output_folder(given, replace)
+    except PermissionError as exc:  # a folder on the way cannot even be looked into
+        raise OutputError(f"output folder {given} cannot be written: {exc.filename} cannot be "
+                          f"accessed ({exc.strerror}); give a writable folder") from None
+
+
+def _check_output_folder(given: Path, replace: bool) -> Path:
+    real = Path(os.path.abspath(given)).resolve()
+    for system in SYSTEM_FOLDERS:
+        if real == Path(system) or Path(system) in real.parents:
+            raise OutputError(f"output folder {given} is in {system}, a folder of the operating "
+                              "system (devices, kernel state); give a folder on an ordinary file "
+                              "system")
+    if real.exists() and not real.is_dir():
+        kind = "an existing file" if real.is_file() else "a device or special file"
+        raise OutputError(f"output folder {given} is {kind}, not a folder; give a folder path "
+                          "(it is created if missing)")
+    written = real.parent if replace else real
+    existing = written
+    while not existing.exists():
+        existing = existing.parent
+    if not existing.is_dir():
+        raise OutputError(f"output folder {given} cannot be created: {existing} is a file, not a "
+                          "folder")
+    try:
+        os.rmdir(tempfile.mkdtemp(prefix=".symsusp-probe-", dir=existing))
+    except OSError as exc:
+        where = "its folder " if existing != real else ""
+        raise OutputError(f"output folder {given} cannot be written: {where}{existing} does not "
+                          f"accept new files ({exc.strerror or exc}); give a writable folder"
+                          ) from None
+    return real

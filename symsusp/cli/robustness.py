@@ -49,6 +49,7 @@ def _grid(points: int) -> np.ndarray:
 
 def run(args) -> int:
     params = load_params(args.params)
+    files.check_output_folder(args.out)  # before the analysis: a bad --out costs nothing
     result = margins.analyze(args.model, params, omega=_grid(args.points),
                              samples=args.samples, seed=args.seed,
                              lower=True if args.lower_everywhere else "peak")

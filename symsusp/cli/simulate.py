@@ -53,6 +53,8 @@ def run(args) -> int:
     model, duration, seed = args.model, args.duration, args.seed
     roads = ev.check_roads(args.road)
     params = load_params(args.params)
+    if not args.no_plots:
+        files.check_output_folder(args.out)  # before any work: a bad --out costs nothing
     out_dir = Path(args.out)
     design_info = None
     with stage(f"preparing {model}"):

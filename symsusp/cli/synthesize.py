@@ -131,6 +131,8 @@ def _print_design(info: dict, main: bool) -> None:
 def run(args) -> int:
     model, duration, seed = args.model, args.duration, args.seed
     params = load_params(args.params)
+    if not args.no_plots:
+        files.check_output_folder(args.out)  # before any work: a bad --out costs nothing
     out_dir = Path(args.out)
     if args.save is not None and not (args.tune or args.tune_variant):
         raise SymsuspError("--save stores a tuned record; give it with --tune or --tune-variant")
