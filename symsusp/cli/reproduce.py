@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from .. import files
 from ..log import stage
 from ..model.params import load as load_params
 from .options import add_params, seed
@@ -26,11 +27,11 @@ def run(args) -> int:
     from ..study import reproduce
 
     params = load_params(args.params)  # before anything is written: a bad file writes nothing
+    files.check_output_folder(args.out, replace=True)  # and a bad --out costs nothing
     out = Path(args.out)
     with stage(f"reproducing the study into {out}/"
                         + (" (quick)" if args.quick else "")):
         state = reproduce.run(out, params=params, seed=args.seed, quick=args.quick)
-        reproduce.finish(state)
     total = sum(state.timings.values())
     print(f"wrote {out}/report.md, {out}/report.html, {out}/results.json and "
           f"{len(state.figures)} figures in {total:.1f} s")

@@ -3,27 +3,51 @@
 Stages, in order (:data:`STAGES`): check that ``generated/`` is fresh, the appendix
 cross-check, the passive baseline, both H-infinity designs, the closed-loop simulations on
 all roads, the mu-analysis, the report.  Each stage returns a JSON-serializable fragment of
-``results.json`` and the figures it drew; its fragment is written to
-``<out>/stages/<stage>.json`` as soon as it finishes, so a failed stage leaves what finished
-before it intact.  ``results.json`` and the report are written last.  Everything is written
-atomically; nothing that depends on the clock goes into ``results.json`` (wall times go to
-``timings.json``), so two runs with the same seed give identical ``results.json``.
+``results.json`` and the figures it drew; its fragment is written to ``stages/<stage>.json``
+with the run it belongs to (seed, quick, SHA-256 of the parameters) as soon as it finishes.
+``results.json`` and the report are written last.  Nothing that depends on the clock goes
+into ``results.json`` (wall times go to ``timings.json``), so two runs with the same seed
+give identical ``results.json``.
+
+The output folder is written completely or not at all
+------------------------------------------------------
+The run builds everything in a hidden sibling of the output folder
+(``.<name>.tmp-<random>``) and only when every stage has succeeded puts it in the place of
+the output folder, in one atomic ``renameat2(RENAME_EXCHANGE)`` where the system offers it
+(else two renames); the previous run is then deleted.  A failed or interrupted run deletes
+its sibling and leaves the previous folder as it was, so an output folder always holds one
+complete run (results.json, report, figures and stage files of the same seed).  A lock on
+``.<name>.lock`` next to the folder (``flock``, released by the kernel even if the process
+is killed) refuses a second run into the same folder while one is running, and a run
+removes the siblings a killed run (``SIGKILL``) could not remove.  As the whole folder is
+replaced, a folder holding anything but a previous run's files is refused.
 """
 
 from __future__ import annotations
 
 import base64
+import ctypes
+import errno
+import fcntl
+import hashlib
+import os
+import secrets
+import shutil
 import time
+from contextlib import contextmanager
 from dataclasses import dataclass, field
 from pathlib import Path
 
 from .. import files
-from ..errors import SymsuspError
-from ..log import stage
+from ..errors import OutputError, SymsuspError
+from ..log import logger, stage
 from ..model.params import VehicleParams
 
 STAGES = ("generated", "appendix", "passive", "designs", "closed-loop", "robustness", "report")
 SIGNIFICANT_DIGITS = 10
+#: What a reproduce output folder holds; a folder with anything else is not replaced.
+OUTPUT_ENTRIES = frozenset({"report.md", "report.html", "results.json", "timings.json",
+                            "figures", "stages"})
 
 
 @dataclass
@@ -69,6 +93,19 @@ def rounded(obj, digits: int = SIGNIFICANT_DIGITS):
     return obj
 
 
+def parameters_sha256(params: VehicleParams) -> str:
+    """SHA-256 of the complete parameter file of ``params`` (:meth:`VehicleParams.to_toml`).
+
+    Examples
+    --------
+    >>> from symsusp.model.params import VehicleParams
+    >>> a = parameters_sha256(VehicleParams())
+    >>> a == parameters_sha256(VehicleParams()), a == parameters_sha256(VehicleParams(M_b=900))
+    (True, False)
+    """
+    return hashlib.sha256(params.to_toml().encode("utf-8")).hexdigest()
+
+
 def provenance(run: Run) -> dict:
     """Parameters, seeds, tool versions and generated/ hashes: what a result depends on."""
     import json
@@ -89,6 +126,7 @@ def provenance(run: Run) -> dict:
         "quick": run.quick,
         "duration_s": run.duration,
         "parameters": run.params.as_dict(),
+        "parameters_sha256": parameters_sha256(run.params),
         "uncertainty": {k: list(v) for k, v in run.params.uncertainty.items()},
         "noise": dict(run.params.noise),
         "unmodelled_gain": run.params.unmodelled_gain,
@@ -109,10 +147,184 @@ def _stage_functions():
             "report": s.report}
 
 
+def check_out(out: str | Path) -> Path:
+    """The absolute output folder, once it can be replaced by a run (before any work).
+
+    :func:`symsusp.files.check_output_folder` with ``replace=True``, and an existing folder
+    must hold nothing but a previous run's files (:data:`OUTPUT_ENTRIES`): the run replaces
+    the whole folder, so another folder (``--out ~``) is refused, not emptied.
+    """
+    target = files.check_output_folder(out, replace=True)
+    cwd = Path.cwd().resolve()
+    if target == cwd or target in cwd.parents:
+        where = "the root folder" if target.parent == target else "the current folder or holds it"
+        raise OutputError(f"output folder {out} is {where}; reproduce replaces the whole folder, "
+                          "so give a folder of its own (e.g. out/)")
+    if target.is_dir():
+        foreign = sorted(p.name for p in target.iterdir() if p.name not in OUTPUT_ENTRIES)
+        if foreign:
+            shown = ", ".join(foreign[:5]) + (f" and {len(foreign) - 5} more" if len(foreign) > 5
+                                               else "")
+            raise OutputError(f"output folder {out} holds files that are not from symsusp "
+                              f"reproduce ({shown}); reproduce replaces the whole folder, so give "
+                              "a new or empty folder, or move those files")
+    return target
+
+
+def _lock_path(target: Path) -> Path:
+    return target.parent / f".{target.name}.lock"
+
+
+def _temp_prefix(target: Path) -> str:
+    return f".{target.name}.tmp-"
+
+
+@contextmanager
+def locked(target: Path):
+    """Hold the lock of output folder ``target``; :class:`OutputError` if a run holds it.
+
+    ``flock`` on ``.<name>.lock`` next to the folder (the file holds the PID of the holder
+    and is removed on release; a holder that dies releases it with its file descriptor).
+    """
+    path = _lock_path(target)
+    while True:
+        fd = os.open(path, os.O_RDWR | os.O_CREAT, 0o666)
+        try:
+            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except OSError as exc:
+            if exc.errno not in (errno.EAGAIN, errno.EACCES):
+                os.close(fd)
+                raise OutputError(f"output folder {target}: cannot lock {path} ({exc.strerror})"
+                                  ) from None
+            holder = os.pread(fd, 32, 0).decode("ascii", "replace").strip() or "unknown"
+            os.close(fd)
+            raise OutputError(f"output folder {target} is being written by another symsusp "
+                              f"reproduce (pid {holder}, lock {path}); wait for it to finish or "
+                              "give another --out") from None
+        # the previous holder removes the file on release: a descriptor locked after that
+        # belongs to a removed file, so open the path again
+        try:
+            current = os.stat(path).st_ino == os.fstat(fd).st_ino
+        except FileNotFoundError:
+            current = False
+        if current:
+            break
+        os.close(fd)
+    try:
+        os.ftruncate(fd, 0)
+        os.pwrite(fd, f"{os.getpid()}\n".encode("ascii"), 0)
+        yield path
+    finally:
+        try:
+            os.unlink(path)
+        except FileNotFoundError:
+            pass
+        os.close(fd)
+
+
+def _remove_stale(target: Path) -> None:
+    """Remove siblings a killed run left (call with the lock held: no run is using them)."""
+    prefix = _temp_prefix(target)
+    for entry in target.parent.iterdir():
+        if entry.name.startswith(prefix) and entry.is_dir() and not entry.is_symlink():
+            logger.info(f"removing {entry.name}, left by an interrupted run")
+            shutil.rmtree(entry, ignore_errors=True)
+
+
+_RENAME_EXCHANGE = 2
+_AT_FDCWD = -100
+
+
+def _exchange(a: Path, b: Path) -> bool:
+    """Swap folders ``a`` and ``b`` atomically (Linux ``renameat2``); False if unsupported."""
+    try:
+        renameat2 = ctypes.CDLL(None, use_errno=True).renameat2
+    except (AttributeError, OSError):
+        return False
+    renameat2.argtypes = [ctypes.c_int, ctypes.c_char_p, ctypes.c_int, ctypes.c_char_p,
+                          ctypes.c_uint]
+    if renameat2(_AT_FDCWD, os.fsencode(a), _AT_FDCWD, os.fsencode(b), _RENAME_EXCHANGE) == 0:
+        return True
+    code = ctypes.get_errno()
+    if code in (errno.ENOSYS, errno.EINVAL, errno.ENOTSUP, errno.EOPNOTSUPP):
+        return False
+    raise OSError(code, os.strerror(code), str(b))
+
+
+def _replace(built: Path, target: Path) -> None:
+    """Put folder ``built`` in the place of ``target``; the previous ``target`` is deleted."""
+    if not target.exists():
+        os.rename(built, target)
+        return
+    if _exchange(built, target):
+        old = built  # now holds the previous run
+    else:
+        old = target.parent / f"{_temp_prefix(target)}{secrets.token_hex(6)}"
+        os.rename(target, old)
+        try:
+            os.rename(built, target)
+        except BaseException:
+            os.rename(old, target)
+            raise
+    shutil.rmtree(old, ignore_errors=True)
+
+
+@contextmanager
+def _building(target: Path):
+    """Lock ``target`` and yield a new hidden sibling to build in.
+
+    The sibling is removed unless it replaced ``target`` (:func:`_replace`) before the
+    block ended; on failure, the missing parent folders created for the lock are removed too.
+    """
+    missing = [p for p in (target.parent, *target.parent.parents) if not p.exists()]
+    target.parent.mkdir(parents=True, exist_ok=True)
+    try:
+        with locked(target):
+            _remove_stale(target)
+            built = target.parent / f"{_temp_prefix(target)}{secrets.token_hex(6)}"
+            built.mkdir()
+            try:
+                yield built
+            except BaseException:
+                shutil.rmtree(built, ignore_errors=True)
+                raise
+    except BaseException:
+        for folder in missing:  # innermost first
+            try:
+                folder.rmdir()
+            except OSError:
+                break
+        raise
+
+
+def _stage_file(state: Run, name: str, fragment) -> dict:
+    """What ``stages/<name>.json`` holds: the fragment and the run it belongs to."""
+    return {"stage": name, "seed": state.seed, "quick": state.quick,
+            "parameters_sha256": parameters_sha256(state.params), "result": fragment}
+
+
 def run(out: str | Path, *, params: VehicleParams, seed: int = 0, quick: bool = False) -> Run:
-    """Run every stage; raises :class:`SymsuspError` naming the stage that failed."""
-    state = Run(out=Path(out), params=params, seed=seed, quick=quick)
+    """Run every stage into a new folder and put it in the place of ``out``.
+
+    Raises :class:`~symsusp.errors.OutputError` before any work if ``out`` cannot be
+    written or another run is writing it, and :class:`~symsusp.errors.SymsuspError`
+    naming the stage that failed (``out`` then is as it was before the run).  Returns
+    the finished :class:`Run` (its ``out`` is ``out``, absolute).
+    """
+    target = check_out(out)
     functions = _stage_functions()
+    with _building(target) as built:
+        state = Run(out=built, params=params, seed=seed, quick=quick)
+        _run_stages(state, functions, out)
+        finish(state)
+        _replace(built, target)
+    state.out = target
+    return state
+
+
+def _run_stages(state: Run, functions: dict, out) -> None:
+    untouched = (f"{out} is as it was before the run" if Path(out).exists()
+                 else f"{out} was not created")
     for index, name in enumerate(STAGES, 1):
         label = f"stage {index}/{len(STAGES)}: {name}"
         start = time.perf_counter()
@@ -120,21 +332,21 @@ def run(out: str | Path, *, params: VehicleParams, seed: int = 0, quick: bool = 
             with stage(label):
                 fragment = functions[name](state)
         except SymsuspError as exc:
-            raise SymsuspError(f"reproduce stopped: stage '{name}' failed: {exc}. The stages "
-                               f"before it are in {state.out}/stages/") from None
+            raise SymsuspError(f"reproduce stopped: stage '{name}' failed: {exc}. Nothing was "
+                               f"written: {untouched}") from None
         except Exception as exc:  # a bug, but the user still needs to know where
             raise SymsuspError(f"reproduce stopped: stage '{name}' failed with "
-                               f"{type(exc).__name__}: {exc}. The stages before it are in "
-                               f"{state.out}/stages/") from exc
+                               f"{type(exc).__name__}: {exc}. Nothing was written: {untouched}"
+                               ) from exc
         state.timings[name] = time.perf_counter() - start
         if fragment is not None:
             state.results[name] = rounded(fragment)
-            files.write_json(state.out / "stages" / f"{name}.json", state.results[name])
-    return state
+            files.write_json(state.out / "stages" / f"{name}.json",
+                             _stage_file(state, name, state.results[name]))
 
 
 def finish(state: Run) -> None:
-    """Write results.json (with provenance) and timings.json."""
+    """Write results.json (with provenance) and timings.json into ``state.out``."""
     doc = {"provenance": rounded(provenance(state)), **state.results,
            "figures": {key: {"png": f"{rel}.png", "svg": f"{rel}.svg", "caption": caption}
                        for key, rel, caption in state.figures}}

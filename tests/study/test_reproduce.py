@@ -10,7 +10,6 @@ import pytest
 
 from symsusp import cli
 from symsusp.study import reproduce
-from symsusp.study import stages as reproduce_stages
 
 
 @pytest.fixture(scope="module")
@@ -78,20 +77,3 @@ def test_invalid_parameter_file_writes_nothing(tmp_path, capsys):
     err = capsys.readouterr().err
     assert "symsusp: error:" in err and "Traceback" not in err
     assert not out.exists()
-
-
-def test_failed_stage_says_which_and_keeps_earlier_stages(tmp_path, capsys, monkeypatch):
-    def broken(run):
-        raise RuntimeError("simulated failure")
-
-    monkeypatch.setattr(reproduce_stages, "passive", broken)
-    out = tmp_path / "out"
-    assert cli.main(["reproduce", "--quick", "--out", str(out)]) == 2
-    err = capsys.readouterr().err
-    assert "stage 'passive' failed" in err and "simulated failure" in err
-    assert (out / "stages" / "generated.json").is_file()
-    assert (out / "stages" / "appendix.json").is_file()
-    assert not (out / "stages" / "passive.json").exists()
-    assert not (out / "results.json").exists() and not (out / "report.md").exists()
-    leftovers = [p for p in out.rglob("*") if p.name.endswith(".tmp")]
-    assert leftovers == []
