@@ -2,16 +2,23 @@
 
 Every number in the report is read from the run's results (what ``results.json``
 holds), never recomputed here, so the report and ``results.json`` cannot disagree.
-The structure follows the thesis: models, roads, weights and synthesis, passive results,
+It opens with a summary read in a minute (:func:`summary`: per system comfort, road
+holding, travel, effort and robustness, each number with its verdict against the passive
+car and the JSON pointer of its place in ``results.json``), then the detail in the
+structure of the thesis: models, roads, weights and synthesis, passive results,
 H-infinity results, comparison against passive, actuator effort, robustness, errata.
+``report.html`` embeds every figure as a data URI and links nothing outside itself, so it
+can be mailed or moved alone.
 """
 
 from __future__ import annotations
 
+import math
 import re
 
 from .. import files
 from ..design import weights
+from ..errors import SymsuspError
 from ..model import names
 from . import evaluation as ev
 from .reproduce import embed_png
@@ -28,15 +35,205 @@ def _fmt(value, digits: int = 4) -> str:
     return str(value)
 
 
+def _hz(omega) -> str:
+    """An angular frequency [rad/s] shown in Hz (the unit of every figure)."""
+    if not isinstance(omega, (int, float)) or isinstance(omega, bool):
+        return _fmt(omega)
+    return f"{omega / (2 * math.pi):.4g}"
+
+
 def _metrics_doc(results: dict) -> dict:
     metrics = {"passive": results["passive"]["metrics"], **results["closed-loop"]["metrics"]}
     models = [m for m in ev.MODEL_ORDER if m in metrics]
     return {"models": models, "roads": list(metrics["passive"]), "metrics": metrics}
 
 
-def _figures(figures, prefix: str) -> list[str]:
-    return [f"![{caption}]({rel}.png)\n\n*Figure: {caption}* ([SVG]({rel}.svg))\n"
+def _figures(figures, prefix: str, svg_links: bool = True) -> list[str]:
+    """Markdown of the figures whose key starts with ``prefix`` (the HTML gets no SVG links:
+    they would break when report.html is moved alone)."""
+    svg = (lambda rel: f" ([SVG]({rel}.svg))") if svg_links else (lambda rel: "")
+    return [f"![{caption}]({rel}.png)\n\n*Figure: {caption}*{svg(rel)}\n"
             for key, rel, caption in figures if key.startswith(prefix)]
+
+
+# --------------------------------------------------------------------------- summary
+#: Changes smaller than this [%] are called "same" in the summary.
+SAME_WITHIN_PERCENT = 1.0
+#: The random roads the summary covers (the bump, a transient, is in the detail).
+SUMMARY_ROADS = ("smooth", "rough")
+#: Aspect -> (label, quantity names (one per axle or one), statistic, unit).
+SUMMARY_ASPECTS = {
+    "comfort": ("comfort: heave acceleration RMS", ("heave_acc",), "m/s²"),
+    "road_holding": ("road holding: tyre compression RMS, front / rear", ("tyre_f", "tyre_r"),
+                     "m"),
+    "travel": ("travel: suspension travel RMS, front / rear", ("travel_f", "travel_r"), "m"),
+}
+EFFORT_LABEL = ("effort: mean positive actuator power, front / rear", "W")
+ROBUSTNESS_CASES = {"parametric": "Table 3.1 parameters",
+                    "parametric + unmodelled": "parameters + unmodelled actuator dynamics (3.9)"}
+VERDICT_RULE = (
+    "**How to read the verdicts.** Comfort, road holding and travel: a system is *better* than "
+    "the passive car if its RMS is lower by more than {same:g} %, *worse* if it is higher by "
+    "more than {same:g} %, otherwise the *same*; with two axles it is better (worse) only if "
+    "both axles are, and *mixed* otherwise. Effort: the passive car has no actuator, so every "
+    "watt is a *cost*. Robustness: a loop is *robust* if its certified μ margin is at least 1 "
+    "(stable for every parameter set in the uncertainty box, and beyond it by that factor), "
+    "*not robust* otherwise. Every number is copied from `results.json` (its JSON pointer is "
+    "in `report.summary` there); the percentages are the `percent_vs_passive` of section 6.")
+
+
+def _pointer(*keys) -> str:
+    """RFC 6901 JSON pointer of ``keys`` in ``results.json``."""
+    return "".join("/" + str(k).replace("~", "~0").replace("/", "~1") for k in keys)
+
+
+def resolve(doc: dict, pointer: str):
+    """The value at JSON pointer ``pointer`` in ``doc``.
+
+    Examples
+    --------
+    >>> resolve({"a": {"b/c": [1, 2]}}, "/a/b~1c/1")
+    2
+    """
+    value = doc
+    for part in pointer.split("/")[1:]:
+        key = part.replace("~1", "/").replace("~0", "~")
+        value = value[int(key)] if isinstance(value, list) else value[key]
+    return value
+
+
+def _verdict(percent: float | None) -> str:
+    if percent is None:
+        return "—"
+    if percent < -SAME_WITHIN_PERCENT:
+        return "better"
+    if percent > SAME_WITHIN_PERCENT:
+        return "worse"
+    return "same"
+
+
+def _combined(verdicts: list[str]) -> str:
+    return verdicts[0] if len(set(verdicts)) == 1 else "mixed"
+
+
+def summary(results: dict) -> dict:
+    """The one-minute summary: numbers chosen from ``results``, each with its verdict.
+
+    Nothing is computed but the verdict (:data:`VERDICT_RULE`): every ``value`` and
+    ``percent`` is copied from ``results`` (the fragments of the stages, as in
+    ``results.json``) and carries ``source`` / ``percent_source``, its JSON pointer there.
+    """
+    roads_out = {}
+    for road in SUMMARY_ROADS:
+        systems = {}
+        for model in ev.MODEL_ORDER:
+            base = (("passive", "metrics") if model == "passive"
+                    else ("closed-loop", "metrics", model))
+            if model != "passive" and model not in results["closed-loop"]["metrics"]:
+                continue
+            row = {}
+            for aspect, (_, qnames, _unit) in SUMMARY_ASPECTS.items():
+                cells = []
+                for q in qnames:
+                    src = _pointer(*base, road, "quantities", q, "rms")
+                    cell = {"quantity": q, "value": resolve(results, src), "source": src}
+                    if model != "passive":
+                        psrc = _pointer(*base, road, "percent_vs_passive", q, "rms")
+                        cell |= {"percent": resolve(results, psrc), "percent_source": psrc,
+                                 "verdict": _verdict(resolve(results, psrc))}
+                    cells.append(cell)
+                entry = {"axles": cells}
+                if model != "passive":
+                    entry["verdict"] = _combined([c["verdict"] for c in cells])
+                row[aspect] = entry
+            if model != "passive":
+                cells = []
+                for axle in ("f", "r"):
+                    src = _pointer(*base, road, "effort", axle, "power_mean_positive")
+                    cells.append({"axle": axle, "value": resolve(results, src), "source": src})
+                row["effort"] = {"axles": cells, "verdict": "cost"}
+            systems[model] = row
+        roads_out[road] = {
+            "speed_m_s": results["passive"]["roads"][road]["speed_m_s"],
+            "record_s": results["passive"]["durations_s"][road], "systems": systems}
+    robustness = {}
+    loops = results["robustness"]["loops"]
+    for model in [m for m in ev.MODEL_ORDER if m in loops]:
+        loop = loops[model]
+        robustness[model] = {}
+        for case in ROBUSTNESS_CASES:
+            if case in loop["cases"]:
+                src = _pointer("robustness", "loops", model, "cases", case, "margin")
+                margin = resolve(results, src)
+                robustness[model][case] = {"value": margin, "source": src,
+                                           "verdict": "robust" if margin >= 1 else "not robust"}
+    return {"same_within_percent": SAME_WITHIN_PERCENT, "roads": roads_out,
+            "robustness": robustness,
+            "rule": VERDICT_RULE.format(same=SAME_WITHIN_PERCENT).replace("**", "")}
+
+
+def _percent_text(value: float) -> str:
+    return f"{value:+.1f} %".replace("-", "−")
+
+
+def _cell_text(entry: dict, passive: bool) -> str:
+    """``**verdict**: value (change) / value (change)`` (the passive car: the values)."""
+    values = " / ".join(_fmt(c["value"], 3) + ("" if passive else
+                                               f" ({_percent_text(c['percent'])})")
+                        for c in entry["axles"])
+    return values if passive else f"**{entry['verdict']}**: {values}"
+
+
+def _summary_section(s: dict, provenance: dict) -> list[str]:
+    quick = provenance["quick"]
+    out = ["## Summary", "",
+           f"Seed {provenance['seed']}, {'quick' if quick else 'full'} run; random roads only "
+           "(the bump, a transient, is in sections 4 to 6). Each number comes from one record of "
+           "the length given" + (", a short one: `--quick` trades accuracy for time, so treat "
+                                 "these as rough estimates" if quick else "") + ".", ""]
+    effort_label, effort_unit = EFFORT_LABEL
+    for road, r in s["roads"].items():
+        out += [f"**{road.capitalize()} road** (V = {_fmt(r['speed_m_s'])} m/s, "
+                f"{_fmt(r['record_s'])} s record, seed {provenance['seed']})", "",
+                "| system | " + " | ".join(f"{label} [{unit}]" for label, _, unit
+                                           in SUMMARY_ASPECTS.values())
+                + f" | {effort_label} [{effort_unit}] |",
+                "|---|" + "---|" * (len(SUMMARY_ASPECTS) + 1)]
+        for model, row in r["systems"].items():
+            passive = model == "passive"
+            cells = [_cell_text(row[a], passive) for a in SUMMARY_ASPECTS]
+            if passive:
+                cells.append("none (no actuator)")
+            else:
+                e = row["effort"]
+                cells.append(f"*{e['verdict']}*: "
+                             + " / ".join(_fmt(c["value"], 3) for c in e["axles"]))
+            out.append(f"| {model} | " + " | ".join(cells) + " |")
+        out.append("")
+    out += ["**Robustness** (certified μ margin, a multiple of the Table 3.1 uncertainty box; "
+            "section 8)", "",
+            "| system | " + " | ".join(ROBUSTNESS_CASES.values()) + " |",
+            "|---|" + "---|" * len(ROBUSTNESS_CASES)]
+    for model, cases in s["robustness"].items():
+        cells = [f"**{cases[c]['verdict']}**: {_fmt(cases[c]['value'], 3)}" if c in cases
+                 else "— (no actuator)" for c in ROBUSTNESS_CASES]
+        out.append(f"| {model} | " + " | ".join(cells) + " |")
+    return out + ["", VERDICT_RULE.format(same=s["same_within_percent"]), ""]
+
+
+def _slug(title: str) -> str:
+    """The id markdown2's ``header-ids`` (and GitHub) give a heading."""
+    import unicodedata
+
+    value = unicodedata.normalize("NFKD", title).encode("utf-8", "ignore").decode()
+    value = re.sub(r"[^\w\s-]", "", value).strip().lower()
+    return re.sub(r"[-\s]+", "-", value)
+
+
+def _contents(lines: list[str]) -> list[str]:
+    """One line of links to the sections (``## `` headings) of ``lines``."""
+    titles = [line[3:] for line in lines if line.startswith("## ")]
+    return ["Contents: " + " · ".join(f"[{t}](#{_slug(t)})" for t in titles), ""]
 
 
 def _models_section(results: dict, provenance: dict) -> list[str]:
@@ -109,14 +306,14 @@ def _tables(tables) -> list[str]:
     return out
 
 
-def _passive_section(doc: dict, figures) -> list[str]:
+def _passive_section(doc: dict, figures, svg_links: bool = True) -> list[str]:
     out = ["## 4. Passive car", "",
            "One table per quantity, one row per road (thesis layout).", ""]
     out += _tables([ev.model_table(doc, "passive", q.name) for q in ev.quantities("passive")])
-    return out + _figures(figures, "passive_")
+    return out + _figures(figures, "passive_", svg_links)
 
 
-def _hinf_section(doc: dict, figures) -> list[str]:
+def _hinf_section(doc: dict, figures, svg_links: bool = True) -> list[str]:
     out = ["## 5. H∞ results", "",
            "Closed loops with Table 3.1 sensor noise; RMS and PSD maximum per quantity.", ""]
     tables = []
@@ -124,7 +321,8 @@ def _hinf_section(doc: dict, figures) -> list[str]:
         tables += [ev.table(doc, q, "rms"), ev.table(doc, q, "psd_max")]
     tables += [ev.table(doc, "heave_acc", "wk_rms"), ev.table(doc, "heave_acc", "vdv")]
     out += _tables(tables)
-    return out + _figures(figures, "compare_") + _figures(figures, "sigma")
+    return (out + _figures(figures, "compare_", svg_links)
+            + _figures(figures, "sigma", svg_links))
 
 
 def _comparison_section(doc: dict) -> list[str]:
@@ -138,7 +336,7 @@ def _comparison_section(doc: dict) -> list[str]:
     return out + _tables(tables)
 
 
-def _effort_section(doc: dict, results: dict, figures) -> list[str]:
+def _effort_section(doc: dict, results: dict, figures, svg_links: bool = True) -> list[str]:
     out = ["## 7. Actuator effort, by comparable measures", "",
            "The slow-active command is a displacement [m], the full-active one a force [N]; "
            "they are compared by the force each actuator transmits, the mechanical power "
@@ -151,17 +349,19 @@ def _effort_section(doc: dict, results: dict, figures) -> list[str]:
         out.append(f"| {road} | {100 * above['f']:.1f} % | {100 * above['r']:.1f} % | "
                    f"{100 * passed['f']:.1f} % | {100 * passed['r']:.1f} % |")
     out.append("")
-    return out + _figures(figures, "command_spectrum")
+    return out + _figures(figures, "command_spectrum", svg_links)
 
 
-def _robustness_section(results: dict, figures) -> list[str]:
+def _robustness_section(results: dict, figures, svg_links: bool = True) -> list[str]:
     rob = results["robustness"]
     lo, hi = rob["frequency_range"]
     out = ["## 8. Robustness (μ-analysis)", "", rob["summary"], "",
-           f"Grid: {rob['frequencies']} frequencies, {lo:g} to {hi:g} rad/s (log-spaced), refined "
-           "around the peak; μ at infinite frequency is computed separately.", "",
+           f"Grid: {rob['frequencies']} frequencies, {lo:g} to {hi:g} rad/s ({_hz(lo)} to "
+           f"{_hz(hi)} Hz, log-spaced), refined around the peak; μ at infinite frequency is "
+           "computed separately.", "",
            "| loop | uncertainty | certified margin | destabilizing level | μ upper / lower "
-           "(peak) | critical frequency [rad/s] | worst case verified | Monte-Carlo unstable |",
+           "(peak) | critical frequency [Hz] (rad/s) | worst case verified | Monte-Carlo "
+           "unstable |",
            "|---|---|---:|---:|---:|---:|---|---:|"]
     for model, r in rob["loops"].items():
         for case, c in r["cases"].items():
@@ -170,7 +370,8 @@ def _robustness_section(results: dict, figures) -> list[str]:
                        f"{mc['samples'] + mc['vertices']}") if mc else "—"
             out.append(f"| {model} | {case} | {_fmt(c['margin'])} | "
                        f"{_fmt(c['destabilizing_level'])} | {_fmt(c['peak_upper'])} / "
-                       f"{_fmt(c['peak_lower'])} | {_fmt(c['critical_frequency'])} | "
+                       f"{_fmt(c['peak_lower'])} | {_hz(c['critical_frequency'])} "
+                       f"({_fmt(c['critical_frequency'])}) | "
                        f"{'yes' if c['verified'] else 'no'} | {mc_text} |")
     gain = rob.get("unmodelled_gain", 1.0)
     W = weights.unmodelled(gain, "u_f")
@@ -187,12 +388,13 @@ def _robustness_section(results: dict, figures) -> list[str]:
     out += ["", "**Robust performance** (parametric blocks + a full performance block on the "
             "weighted outputs divided by the design's γ; μ_RP = β: the weighted norm stays "
             "≤ βγ for every parameter set within 1/β of the box)", "",
-            "| loop | γ | μ_RP upper / lower | frequency [rad/s] |", "|---|---:|---:|---:|"]
+            "| loop | γ | μ_RP upper / lower | frequency [Hz] (rad/s) |", "|---|---:|---:|---:|"]
     for model, r in rob["loops"].items():
         rp = r.get("robust_performance")
         if rp:
             out.append(f"| {model} | {_fmt(rp['gamma'])} | {_fmt(rp['peak_upper'])} / "
-                       f"{_fmt(rp['peak_lower'])} | {_fmt(rp['peak_frequency'])} |")
+                       f"{_fmt(rp['peak_lower'])} | {_hz(rp['peak_frequency'])} "
+                       f"({_fmt(rp['peak_frequency'])}) |")
     out += ["", "**Worst case over the 32 vertices of the Table 3.1 box** (stationary RMS, "
             "smooth road)", "", "| loop | quantity | nominal | worst | ratio |",
             "|---|---|---:|---:|---:|"]
@@ -213,7 +415,7 @@ def _robustness_section(results: dict, figures) -> list[str]:
                 f"{_fmt(row['tolerated_minus'])} | +{_fmt(row['tolerated_plus'])} | "
                 f"{'yes' if row['reaches_zero'] else 'no'} |" for row in r["tolerated"]]
     out.append("")
-    return out + _figures(figures, "mu_")
+    return out + _figures(figures, "mu_", svg_links)
 
 
 def _beyond_section(results: dict) -> list[str]:
@@ -275,7 +477,9 @@ def _errata_section(results: dict) -> list[str]:
     return out + [""]
 
 
-def markdown(run, provenance: dict) -> str:
+def markdown(run, provenance: dict, *, svg_links: bool = True) -> str:
+    """The report as Markdown: the summary, then the detail (``svg_links``: link each
+    figure's SVG next to it, for report.md; report.html gets none)."""
     results = run.results
     doc = _metrics_doc(results)
     lines = [f"# {TITLE}", "",
@@ -283,42 +487,54 @@ def markdown(run, provenance: dict) -> str:
              f"{'quick' if provenance['quick'] else 'full'} run, {provenance['duration_s']:g} s "
              f"random-road records). Every number is in `results.json` with its provenance "
              f"(parameters, seeds, tool versions, hashes of `generated/`).", ""]
-    lines += _models_section(results, provenance)
-    lines += _roads_section(results)
-    lines += _synthesis_section(results)
-    lines += _passive_section(doc, run.figures)
-    lines += _hinf_section(doc, run.figures)
-    lines += _comparison_section(doc)
-    lines += _effort_section(doc, results, run.figures)
-    lines += _robustness_section(results, run.figures)
-    lines += _errata_section(results)
-    lines += _beyond_section(results)
+    summary_lines = _summary_section(summary(results), provenance)
+    detail = _models_section(results, provenance)
+    detail += _roads_section(results)
+    detail += _synthesis_section(results)
+    detail += _passive_section(doc, run.figures, svg_links)
+    detail += _hinf_section(doc, run.figures, svg_links)
+    detail += _comparison_section(doc)
+    detail += _effort_section(doc, results, run.figures, svg_links)
+    detail += _robustness_section(results, run.figures, svg_links)
+    detail += _errata_section(results)
+    detail += _beyond_section(results)
+    lines += _contents(summary_lines + detail) + summary_lines + detail
     return "\n".join(lines) + "\n"
 
 
 def html(markdown_text: str, out_dir) -> str:
-    """Self-contained HTML: the Markdown rendered, every PNG embedded as a data URI."""
+    """Self-contained HTML: the Markdown rendered, every PNG embedded as a data URI.
+
+    Raises :class:`~symsusp.errors.SymsuspError` if a link or image would still point
+    outside the file (anything but a data URI or an anchor in the page).
+    """
     import markdown2
 
-    body = markdown2.markdown(markdown_text, extras=["tables", "fenced-code-blocks"])
+    body = markdown2.markdown(markdown_text, extras=["tables", "fenced-code-blocks", "header-ids"])
 
     def embed(match):
         return f'src="{embed_png(out_dir / match.group(1))}"'
 
     body = re.sub(r'src="([^"]+\.png)"', embed, body)
-    style = ("body{max-width:70em;margin:auto;font-family:sans-serif;line-height:1.4}"
-             "table{border-collapse:collapse;margin:0.5em 0}td,th{border:1px solid #ccc;"
-             "padding:2px 6px}img{max-width:100%}")
-    return (f"<!doctype html><html><head><meta charset='utf-8'><title>symsusp report</title>"
-            f"<style>{style}</style></head><body>{body}</body></html>\n")
+    outside = [m for m in re.findall(r'(?:src|href)="([^"]*)"', body)
+               if not m.startswith(("data:", "#"))]
+    if outside:
+        raise SymsuspError(f"report.html would link outside itself: {', '.join(outside[:3])}")
+    style = ("body{max-width:72em;margin:auto;padding:0 1em;font-family:sans-serif;"
+             "line-height:1.4}table{border-collapse:collapse;margin:0.5em 0}"
+             "td,th{border:1px solid #ccc;padding:2px 6px}img{max-width:100%;height:auto}")
+    return (f"<!doctype html><html lang='en'><head><meta charset='utf-8'>"
+            f"<meta name='viewport' content='width=device-width, initial-scale=1'>"
+            f"<title>symsusp report</title><style>{style}</style></head><body>{body}</body>"
+            f"</html>\n")
 
 
-def write(run) -> None:
-    """Write ``report.md`` and ``report.html`` into the run's folder."""
+def write(run) -> dict:
+    """Write ``report.md`` and ``report.html`` into the run's folder; return the summary."""
     from .reproduce import provenance as provenance_of
     from .reproduce import rounded
 
     prov = rounded(provenance_of(run))
-    text = markdown(run, prov)
-    files.write_text(run.out / "report.md", text)
-    files.write_text(run.out / "report.html", html(text, run.out))
+    files.write_text(run.out / "report.md", markdown(run, prov))
+    files.write_text(run.out / "report.html", html(markdown(run, prov, svg_links=False), run.out))
+    return summary(run.results)

@@ -259,7 +259,9 @@ def robustness(run) -> dict:
                         "and verified by re-deriving the plant there.")}
 
 
-def report(run) -> None:
+def report(run) -> dict:
+    """Write report.md and report.html; the fragment is the report's summary (numbers
+    chosen from the fragments above, each with the JSON pointer it comes from)."""
     from . import report as report_mod
 
-    report_mod.write(run)
+    return {"summary": report_mod.write(run)}
