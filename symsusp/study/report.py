@@ -522,7 +522,8 @@ def html(markdown_text: str, out_dir) -> str:
         raise SymsuspError(f"report.html would link outside itself: {', '.join(outside[:3])}")
     style = ("body{max-width:72em;margin:auto;padding:0 1em;font-family:sans-serif;"
              "line-height:1.4}table{border-collapse:collapse;margin:0.5em 0}"
-             "td,th{border:1px solid #ccc;padding:2px 6px}img{max-width:100%;height:auto}")
+             "td,th{border:1px solid #ccc;padding:2px 6px}td:first-child{white-space:nowrap}"
+             "img{max-width:100%;height:auto}")
     return (f"<!doctype html><html lang='en'><head><meta charset='utf-8'>"
             f"<meta name='viewport' content='width=device-width, initial-scale=1'>"
             f"<title>symsusp report</title><style>{style}</style></head><body>{body}</body>"
