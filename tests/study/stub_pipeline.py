@@ -61,7 +61,11 @@ def install(set_attribute=setattr) -> None:
 
 
 if __name__ == "__main__":
+    import signal
+
     from symsusp import cli
 
+    # a child of a background job inherits SIGINT ignored; a user's terminal delivers it
+    signal.signal(signal.SIGINT, signal.default_int_handler)
     install()
     sys.exit(cli.main(sys.argv[1:]))

@@ -209,7 +209,7 @@ def test_concurrent_runs_in_two_processes(tmp_path, stubbed, capsys):
         assert cli.main(["-q", "reproduce", "--seed", "3", "--out", str(out)]) == 2
         assert f"another symsusp reproduce (pid {child.pid}" in capsys.readouterr().err
         child.send_signal(signal.SIGINT)
-        _, err = child.communicate(timeout=60)
+        _, err = child.communicate(timeout=30)
     finally:
         child.kill()
     assert child.returncode == 130 and "symsusp: interrupted" in err
