@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import signal
+import threading
 from pathlib import Path
 
 from .. import files
@@ -30,7 +32,7 @@ def run(args) -> int:
     files.check_output_folder(args.out, replace=True)  # and a bad --out costs nothing
     out = Path(args.out)
     with stage(f"reproducing the study into {out}/"
-                        + (" (quick)" if args.quick else "")):
+                        + (" (quick)" if args.quick else "")), _terminate_as_interrupt():
         state = reproduce.run(out, params=params, seed=args.seed, quick=args.quick)
     total = sum(state.timings.values())
     print(f"wrote {out}/report.md, {out}/report.html, {out}/results.json and "
@@ -40,3 +42,22 @@ def run(args) -> int:
     return 0
 
 
+
+
+class _terminate_as_interrupt:
+    """While the run lasts, ``kill`` (SIGTERM) stops it like Ctrl-C, so that it removes its
+    temporary folder (the previous handler is restored afterwards)."""
+
+    def __enter__(self):
+        self.previous = None
+        if threading.current_thread() is threading.main_thread():
+            self.previous = signal.signal(signal.SIGTERM, self._raise)
+
+    @staticmethod
+    def _raise(signum, frame):
+        raise KeyboardInterrupt
+
+    def __exit__(self, *exc):
+        if self.previous is not None:
+            signal.signal(signal.SIGTERM, self.previous)
+        return False

@@ -196,9 +196,10 @@ def _start_blocked_run(tmp_path: Path, out: Path, seed: int) -> tuple[subprocess
     return child, marker
 
 
-def test_concurrent_runs_in_two_processes(tmp_path, stubbed, capsys):
-    """A second process is refused while the first runs; interrupted (SIGINT), the first
-    leaves the previous run as it was and removes its temporary folder."""
+@pytest.mark.parametrize("stop", [signal.SIGINT, signal.SIGTERM], ids=["SIGINT", "SIGTERM"])
+def test_concurrent_runs_in_two_processes(tmp_path, stubbed, capsys, stop):
+    """A second process is refused while the first runs; interrupted (Ctrl-C or kill), the
+    first leaves the previous run as it was and removes its temporary folder."""
     out = tmp_path / "runs" / "out"
     assert cli.main(["-q", "reproduce", "--seed", "0", "--out", str(out)]) == 0
     before = snapshot(out)
@@ -208,7 +209,7 @@ def test_concurrent_runs_in_two_processes(tmp_path, stubbed, capsys):
         assert any(name.startswith(".out.tmp-") for name in siblings(out))
         assert cli.main(["-q", "reproduce", "--seed", "3", "--out", str(out)]) == 2
         assert f"another symsusp reproduce (pid {child.pid}" in capsys.readouterr().err
-        child.send_signal(signal.SIGINT)
+        child.send_signal(stop)
         _, err = child.communicate(timeout=30)
     finally:
         child.kill()
