@@ -2,8 +2,11 @@
 
 from __future__ import annotations
 
+import signal
+import threading
 from pathlib import Path
 
+from .. import files
 from ..log import stage
 from ..models.params import load as load_params
 from .options import add_params, seed
@@ -26,11 +29,11 @@ def run(args) -> int:
     from ..study import reproduce
 
     params = load_params(args.params)  # before anything is written: a bad file writes nothing
+    files.check_output_folder(args.out, replace=True)  # and a bad --out costs nothing
     out = Path(args.out)
     with stage(f"reproducing the study into {out}/"
-                        + (" (quick)" if args.quick else "")):
+                        + (" (quick)" if args.quick else "")), _terminate_as_interrupt():
         state = reproduce.run(out, params=params, seed=args.seed, quick=args.quick)
-        reproduce.finish(state)
     total = sum(state.timings.values())
     print(f"wrote {out}/report.md, {out}/report.html, {out}/results.json and "
           f"{len(state.figures)} figures in {total:.1f} s")
@@ -39,3 +42,22 @@ def run(args) -> int:
     return 0
 
 
+
+
+class _terminate_as_interrupt:
+    """While the run lasts, ``kill`` (SIGTERM) stops it like Ctrl-C, so that it removes its
+    temporary folder (the previous handler is restored afterwards)."""
+
+    def __enter__(self):
+        self.previous = None
+        if threading.current_thread() is threading.main_thread():
+            self.previous = signal.signal(signal.SIGTERM, self._raise)
+
+    @staticmethod
+    def _raise(signum, frame):
+        raise KeyboardInterrupt
+
+    def __exit__(self, *exc):
+        if self.previous is not None:
+            signal.signal(signal.SIGTERM, self.previous)
+        return False

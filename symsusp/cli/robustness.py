@@ -51,6 +51,7 @@ def _grid(points: int) -> np.ndarray:
 def run(args) -> int:
     model = symsusp_model(args.model, args.generated)
     params = params_for(args, model)
+    files.check_output_folder(args.out)  # before the analysis: a bad --out costs nothing
     result = margins.analyze(model, params, omega=_grid(args.points),
                              samples=args.samples, seed=args.seed,
                              lower=True if args.lower_everywhere else "peak")

@@ -64,6 +64,8 @@ def run(args) -> int:
     model = symsusp_model(args.model, args.generated)
     roads = ev.check_roads(args.road)
     params = params_for(args, model)
+    if not args.no_plots:
+        files.check_output_folder(args.out)  # before any work: a bad --out costs nothing
     out_dir = Path(args.out)
     if model.capabilities.get("semi_active"):
         return _semi_active(args, model, roads, params, out_dir)
@@ -87,7 +89,8 @@ def run(args) -> int:
     if not args.no_plots:
         with stage(f"writing plots to {out_dir}"):
             for road in roads:
-                figures += ev_figures(results[model.name], model.name, road, out_dir)
+                figures += ev_figures(results[model.name], model.name, road, out_dir, seed,
+                                      params)
     if args.json:
         doc = {"command": "simulate", "model": model.name, "roads": roads, "duration": duration,
                "dt": SAMPLE_TIME, "seed": seed, "noise_seed": ev.noise_seed(seed),
@@ -109,11 +112,13 @@ def run(args) -> int:
     return 0
 
 
-def ev_figures(results_by_road: dict, model: str, road: str, out_dir: Path):
+def ev_figures(results_by_road: dict, model: str, road: str, out_dir: Path, seed=None,
+               params=None):
     """Time-series and PSD figures of one model on one road."""
     from ..study import plots
 
-    return plots.road_figures({model: results_by_road[road]}, road, out_dir, f"{model}_")
+    return plots.road_figures({model: results_by_road[road]}, road, out_dir, f"{model}_",
+                              seed=seed, params=params)
 
 
 def _semi_active(args, model, roads, params, out_dir: Path) -> int:
@@ -136,7 +141,8 @@ def _semi_active(args, model, roads, params, out_dir: Path) -> int:
         with stage(f"writing plots to {out_dir}"):
             for road in roads:
                 figures += plots.road_figures({s: results[s][road] for s in results}, road,
-                                              out_dir, f"{model.name}_")
+                                              out_dir, f"{model.name}_", seed=args.seed,
+                                              params=params)
     if args.json:
         doc = {"command": "simulate", "model": model.name, "systems": list(results),
                "laws": laws, "roads": roads, "duration": args.duration, "dt": SAMPLE_TIME,

@@ -109,13 +109,14 @@ def _has(data: dict, measure: str) -> bool:
                for k, row in r["effort"].items() if k != "cmd_unit")
 
 
-def _figures(results, loops, spectra, out_dir: Path) -> list[Path]:
+def _figures(results, loops, spectra, out_dir: Path, params, seed=None) -> list[Path]:
     from ..study import plots
 
     written = []
     roads = next(iter(results.values())).keys()
     for road in roads:
-        written += plots.road_figures({m: results[m][road] for m in results}, road, out_dir)
+        written += plots.road_figures({m: results[m][road] for m in results}, road, out_dir,
+                                      seed=seed, params=params)
     sigmas = {m: singular_values(loop) for m, loop in loops.items()}
     written += plots.sigma_plot(sigmas, out_dir / "sigma",
                                 models={m: loop.model for m, loop in loops.items()})
@@ -159,6 +160,8 @@ def run(args) -> int:
     duration, seed = args.duration, args.seed
     model = symsusp_model(args.model, args.generated)
     params = params_for(args, model)
+    if not args.no_plots:
+        files.check_output_folder(args.out)  # before any work: a bad --out costs nothing
     out_dir = Path(args.out)
     if args.save is not None and not (args.tune or args.tune_variant):
         raise SymsuspError("--save stores a tuned record; give it with --tune or --tune-variant")
@@ -187,7 +190,7 @@ def run(args) -> int:
     figures = []
     if not args.no_plots:
         with stage(f"writing plots to {out_dir}"):
-            figures = _figures(results, loops, spectra, out_dir)
+            figures = _figures(results, loops, spectra, out_dir, params, seed)
     info = {m: ev.design_summary(d) for m, d in designs.items()}
     fractions = {r: s["fraction_above_cutoff"] for r, s in spectra.items()}
     passed = {r: s["fraction_passed"] for r, s in spectra.items()}
