@@ -233,7 +233,8 @@ def _attempt(P, data, nmeas, ncon, gamma, y_names, u_names, min_decay) -> _Attem
     return _Attempt(gamma, "certified", cert.reason, K, rcond, cert)
 
 
-def synthesize(P: control.StateSpace, nmeas: int, ncon: int, *, gamma_tol: float = 1e-3,
+def synthesize(P: control.StateSpace, nmeas: int | None = None, ncon: int | None = None, *,
+               gamma_tol: float = 1e-3,
                gamma_max: float | None = None, gamma_start: float | None = None,
                backoff: float = 1.0, balance: bool = True, min_decay: float = 1e-9,
                max_iter: int = 100) -> HinfResult:
@@ -243,9 +244,10 @@ def synthesize(P: control.StateSpace, nmeas: int, ncon: int, *, gamma_tol: float
     ----------
     P : control.StateSpace
         Continuous generalized plant; inputs (w, u), outputs (z, y).
-    nmeas, ncon : int
+    nmeas, ncon : int, optional
         K maps the last ``nmeas`` outputs to the last ``ncon`` inputs; the closed
-        loop is ``P.lft(K, ncon, nmeas)`` (positive feedback u = K y).
+        loop is ``P.lft(K, ncon, nmeas)`` (positive feedback u = K y).  A generalized plant
+        of :func:`symsusp.design.genplant.generalized_plant` carries both.
     gamma_tol : float
         Relative width of the final bracket: stop when hi <= (1 + gamma_tol) lo.
     gamma_max : float, optional
@@ -277,6 +279,12 @@ def synthesize(P: control.StateSpace, nmeas: int, ncon: int, *, gamma_tol: float
     (True, True)
     """
     started = time.perf_counter()
+    if nmeas is None or ncon is None:
+        if not (hasattr(P, "nmeas") and hasattr(P, "ncon")):
+            raise SymsuspError("give nmeas and ncon, or a generalized plant that carries them "
+                               "(symsusp.design.genplant.generalized_plant)")
+        nmeas = P.nmeas if nmeas is None else nmeas
+        ncon = P.ncon if ncon is None else ncon
     for arg, value, ok, allowed in (
             ("gamma_tol", gamma_tol, lambda v: 0 < v < 1, "0 < gamma_tol < 1"),
             ("backoff", backoff, lambda v: v >= 1, "backoff >= 1"),

@@ -110,13 +110,7 @@ def provenance(run: Run) -> dict:
     """Parameters, seeds, tool versions and generated/ hashes: what a result depends on."""
     import json
     import platform
-
-    import casadi
-    import control
-    import numpy
-    import scipy
-    import slycot
-    import sympy
+    from importlib.metadata import version
 
     from .. import resources
 
@@ -130,10 +124,10 @@ def provenance(run: Run) -> dict:
         "uncertainty": {k: list(v) for k, v in run.params.uncertainty.items()},
         "noise": dict(run.params.noise),
         "unmodelled_gain": run.params.unmodelled_gain,
-        "tools": {"python": platform.python_version(), "numpy": numpy.__version__,
-                  "scipy": scipy.__version__, "sympy": sympy.__version__,
-                  "casadi": casadi.__version__, "control": control.__version__,
-                  "slycot": slycot.__version__},
+        # read from the installed distributions: no import (sympy is not a runtime import)
+        "tools": {"python": platform.python_version(),
+                  **{name: version(name) for name in ("numpy", "scipy", "sympy", "casadi",
+                                                      "control", "slycot")}},
         "generated": {"derivation_sources_sha256": manifest["derivation_sources_sha256"]["*"],
                       "artefacts": {k: v["sha256"] for k, v in manifest["artefacts"].items()}},
     }

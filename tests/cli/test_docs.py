@@ -13,7 +13,8 @@ ROOT = Path(__file__).resolve().parents[2]
 def test_docs_build_writes_pages_and_api_reference(tmp_path):
     out = tmp_path / "site"
     assert cli.main(["docs", "--out", str(out)]) == 0
-    for page in ("index", "getting-started", "derivation", "errata", "roads", "simulation",
+    for page in ("index", "getting-started", "architecture", "derivation", "errata", "roads",
+                 "simulation",
                  "synthesis", "robustness"):
         assert (out / f"{page}.html").is_file(), page
     api = out / "api" / "symsusp"
@@ -35,3 +36,18 @@ def test_example_script_runs(tmp_path):
     rms = example.main(["--out", str(tmp_path)])
     assert rms["slow-active"] < rms["passive"]  # the controller improves comfort
     assert (tmp_path / "heave_acc.png").is_file() and (tmp_path / "heave_acc.svg").is_file()
+
+
+def test_getting_started_ten_line_path_runs_as_written():
+    import doctest
+
+    result = doctest.testfile(str(ROOT / "docs" / "getting-started.md"), module_relative=False,
+                              optionflags=doctest.NORMALIZE_WHITESPACE)
+    assert result.attempted == 13 and result.failed == 0, result  # every line of the example
+
+
+def test_own_model_page_shows_the_model_files_as_they_are():
+    page = (ROOT / "docs" / "own-model.md").read_text()
+    for name in ("quarter_car.py", "full_car.py"):
+        source = (ROOT / "derivations" / "models" / name).read_text()
+        assert f"```python\n{source}```" in page, name
