@@ -28,8 +28,8 @@ def test_show_latex(capsys):
 
 
 def test_unknown_names_list_valid_ones(capsys):
-    assert cli.main(["show", "quarter-car"]) == 2
-    assert "invalid choice: 'quarter-car' (choose from 'passive', 'slow-active'" \
+    assert cli.main(["show", "quarter-bus"]) == 2
+    assert "invalid choice: 'quarter-bus' (choose from 'passive', 'slow-active'" \
         in capsys.readouterr().err
     assert cli.main(["show", "passive", "--matrix", "X"]) == 2
     assert "invalid choice: 'X' (choose from 'A', 'B1'" in capsys.readouterr().err

@@ -50,7 +50,7 @@ def test_simulate_active_text_has_effort_rows(tmp_path, capsys):
     (["simulate", "--seed", "-3"], "argument --seed: -3 is not allowed"),
     (["synthesize", "--model", "passive"],
      "invalid choice: 'passive' (choose from 'slow-active', 'full-active', "
-     "'full-active-ideal')"),
+     "'full-active-ideal', 'quarter-car-active', 'full-car-active')"),
     (["synthesize", "--save", "x.json"], "--save stores a tuned record"),
 ])
 def test_bad_arguments_are_clear_errors(argv, words, capsys, tmp_path):

@@ -115,7 +115,9 @@ def test_percent_change_is_against_passive_per_quantity_and_stat():
     assert pct["heave_acc"]["wk_rms"] == pytest.approx(-50.0, abs=1e-9)
     assert pct["heave_acc"]["vdv"] == pytest.approx(-50.0, abs=1e-9)
     assert data["metrics"]["passive"]["smooth"]["percent_vs_passive"]["tyre_f"]["rms"] == 0.0
-    json.dumps(data, allow_nan=False)  # JSON-serializable
+    assert {m.name for m in data["model_of"].values()} == {"passive", "full-active"}
+    # everything but the in-memory model objects is JSON, without NaN or inf
+    json.dumps({k: v for k, v in data.items() if k != "model_of"}, allow_nan=False)
 
 
 def test_evaluate_metrics_values_and_effort():
