@@ -307,9 +307,26 @@ def _travel_output(d: lagrange.Derived, actuator) -> str | None:
 
     extension = _plain(d, actuator.top.height - actuator.bottom.height)
     for o in d.outputs("performance"):
-        if o.role == "travel" and sp.simplify(_plain(d, o.expr) - extension) == 0:
+        if o.role == "travel" and _identically_zero(sp.expand(_plain(d, o.expr) - extension)):
             return o.name
     return None
+
+
+def _identically_zero(expr) -> bool:
+    """Whether ``expr`` is zero for every value of its symbols.
+
+    A nonzero value at one exact rational point disproves it cheaply (the usual case for the
+    other travel outputs); only a candidate that vanishes there goes to ``simplify``.
+    """
+    import sympy as sp
+
+    if expr == 0:
+        return True
+    point = {s: sp.Rational(2 * k + 3, 7 * k + 11)
+             for k, s in enumerate(sp.ordered(expr.free_symbols))}
+    if abs(expr.xreplace(point).evalf(30)) > 1e-12:  # 30 digits: far from round-off
+        return False
+    return sp.simplify(expr) == 0
 
 
 def uncertain_markdown(d: lagrange.Derived) -> str:

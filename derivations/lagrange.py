@@ -222,7 +222,8 @@ def _solve_preloads(model: Model, unknown: dict, rest, coords, act_state) -> dic
     at |= {s: 0 for s in act_state.values()}
     at |= {tr.symbol: 0 for tr in model.tracks} | {u: 0 for u in model.controls}
     at |= {e.symbol: 0 for e in model.element_forces}
-    equations = [sp.expand(r.subs(at)) for r in rest]
+    # xreplace: plain symbols -> 0 (much faster than subs on the large residuals)
+    equations = [sp.expand(r.xreplace(at)) for r in rest]
     if not unknown:
         return {}
     symbols = list(unknown.values())
@@ -259,7 +260,14 @@ def jacobians(d: Derived) -> dict[str, sp.Matrix]:
     """Symbolic linear blocks ``A ... Dm2`` at the static equilibrium.
 
     ``sin``/``cos`` of angles at zero evaluate exactly; no other simplification is applied.
+    Computed once per derivation (the export, its metadata and the LFT all need them); each
+    call returns fresh copies, so a caller may modify what it gets.
     """
+    return {block: matrix.copy() for block, matrix in _jacobians(d).items()}
+
+
+@functools.lru_cache(maxsize=32)
+def _jacobians(d: Derived) -> dict[str, sp.Matrix]:
     at = d.operating_point()
     groups = {"states": d.x, "disturbances": d.w, "controls": d.u}
     rows = {"states": d.f, "performance": d.z, "measured": d.y, "monitor": d.m}

@@ -156,21 +156,43 @@ def implicit_form(model: str):
     acc = [sym.f[i] for i in acc_rows]
     to_q = dict(zip(acc, Q, strict=True))
     mass = mass_matrix(sym)
-    mass_res = mass * sp.Matrix([Q[k] - acc[k] for k in range(n_q)])
-    state_rows = sp.Matrix([Q[acc_rows.index(i)] if i in acc_rows else sym.f[i]
-                            for i in range(len(sym.x))])
     outputs = sp.Matrix(list(sym.z) + list(sym.y) + list(sym.m)).xreplace(to_q)
     xi = sp.Matrix(sym.x + sym.w + sym.u + Q)
     at = sym.operating_point() | {q: 0 for q in Q}
-    stacked = sp.Matrix.vstack(mass_res, state_rows, outputs)
+    # d/dxi [M(x) (Q - acc)] at the equilibrium is M(0) d(Q - acc)/dxi: the other term
+    # carries the factor Q - acc, which vanishes there (Q = 0, acc = 0 at the equilibrium).
+    # d acc/d(x, w, u) are rows of the linear plant's [A B1 B2] (computed once per model).
+    jac = lagrange.jacobians(sym)
+    f_lin = sp.Matrix.hstack(jac["A"], jac["B1"], jac["B2"], sp.zeros(len(sym.x), n_q))
+    mass_rows = mass.xreplace(at) * (sp.Matrix.hstack(sp.zeros(n_q, len(xi) - n_q), sp.eye(n_q))
+                                     - f_lin.extract(acc_rows, list(range(len(xi)))))
+    state_lin = sp.Matrix([[1 if col == len(xi) - n_q + acc_rows.index(i) else 0
+                            for col in range(len(xi))] if i in acc_rows else f_lin.row(i)
+                           for i in range(len(sym.x))])
+    linear = sp.Matrix.vstack(mass_rows, state_lin, outputs.jacobian(xi).xreplace(at))
     # cancel: the mass times the explicit accelerations is polynomial in the parameters
     # (the preload terms cancel at the equilibrium); without it 1/M_b * M_b stays unexpanded
-    J = stacked.jacobian(xi).xreplace(at).applyfunc(lambda e: sp.expand(sp.cancel(e)))
+    J = linear.applyfunc(lambda e: sp.expand(sp.cancel(e)))
     if any(s in J.free_symbols for s in sym.x + sym.w + sym.u + sym.e + Q):
         raise AssertionError(f"{sym.model.name}: implicit form is not linear at the operating point")
     rows = (n_q, len(sym.x), outputs.shape[0])
     cols = (len(sym.x), len(sym.w), len(sym.u), n_q)
     return J, rows, cols
+
+
+def _nonzero(expr) -> bool:
+    """Whether ``expr`` is not identically zero.
+
+    At the equilibrium the entries are rational functions of the parameters (sines and
+    cosines of zero angles are numbers), for which ``cancel`` decides exactly and fast;
+    anything else (a square root of a geometry parameter, say) goes to ``simplify``.
+    """
+    if expr.is_Number:
+        return expr != 0
+    reduced = sp.cancel(expr)
+    if reduced == 0:
+        return False
+    return reduced.is_rational_function() or sp.simplify(reduced) != 0
 
 
 def rank_one_factors(matrix: sp.Matrix) -> tuple[sp.Matrix, sp.Matrix]:
@@ -180,14 +202,13 @@ def rank_one_factors(matrix: sp.Matrix) -> tuple[sp.Matrix, sp.Matrix]:
     it; the product is then checked entry by entry (exact cancellation).
     """
     entries = [(i, j) for i in range(matrix.rows) for j in range(matrix.cols)
-               if sp.simplify(matrix[i, j]) != 0]
+               if _nonzero(matrix[i, j])]
     if not entries:
         raise AssertionError("parameter does not enter the model (zero derivative)")
     i, j = entries[0]
     u = matrix[:, j]
     v = (matrix[i, :] / matrix[i, j]).T
-    residual = (matrix - u * v.T).applyfunc(sp.simplify)
-    if residual != sp.zeros(*matrix.shape):
+    if any(_nonzero(e) for e in matrix - u * v.T):
         raise AssertionError("derivative is not rank one: a 1x1 block cannot represent it")
     return u, v
 
@@ -204,7 +225,7 @@ def affine_derivatives(model, J: sp.Matrix) -> dict[str, sp.Matrix]:
     for n in names:
         d = J.diff(P[n])
         for m in names:
-            if d.diff(P[m]).applyfunc(sp.simplify) != sp.zeros(*J.shape):
+            if any(_nonzero(e) for e in d.diff(P[m])):
                 raise AssertionError(f"the model is not affine in {n} (term with {m})")
         out[n] = d
     return out

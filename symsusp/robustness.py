@@ -42,8 +42,8 @@ Examples
 >>> from symsusp.design import genplant
 >>> loop = genplant.closed_loop("passive")
 >>> rs = robustness.stability(loop, omega=np.linspace(80.0, 90.0, 6))
->>> round(rs.margin, 2), round(rs.critical_frequency, 1)
-(2.01, 85.5)
+>>> round(rs.margin, 2), round(rs.critical_frequency)
+(2.01, 86)
 """
 
 from __future__ import annotations

@@ -23,7 +23,7 @@ printed.
 
 Examples
 --------
->>> from symsusp import weights
+>>> from symsusp.design import weights
 >>> W = weights.tyre(300.0, ["tyre_f", "tyre_r"])
 >>> W.input_labels, W.output_labels
 (['tyre_f', 'tyre_r'], ['e_tyre_f', 'e_tyre_r'])

@@ -20,7 +20,7 @@ rational fits (3.1) (fifth order) and (3.12) (second order) are available as
 Examples
 --------
 >>> import numpy as np
->>> from symsusp import metrics
+>>> from symsusp.sim import metrics
 >>> t = np.arange(0, 10, 0.001)
 >>> round(metrics.rms(np.sin(2 * np.pi * 5 * t)), 4)  # 1/sqrt(2)
 0.7071

@@ -46,6 +46,7 @@ def test_the_contracts_catch_a_planted_violation(tmp_path):
     assert "Contracts: 1 kept, 2 broken." in result.stdout
 
 
+@pytest.mark.slow
 def test_the_runtime_imports_without_sympy_or_the_derivations():
     modules = [p.relative_to(ROOT).with_suffix("").as_posix().replace("/", ".")
                for p in sorted((ROOT / "symsusp").rglob("*.py"))

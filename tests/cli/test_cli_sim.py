@@ -9,6 +9,7 @@ from symsusp.study import designs as design
 from symsusp.study import evaluation
 
 
+@pytest.mark.slow
 def test_simulate_passive_json_and_plots(tmp_path, capsys):
     out = tmp_path / "sim"
     code = cli.main(["simulate", "--model", "passive", "--road", "bump", "--duration", "3",
@@ -59,6 +60,7 @@ def test_bad_arguments_are_clear_errors(argv, words, capsys, tmp_path):
     assert words in err and "Traceback" not in err
 
 
+@pytest.mark.slow
 def test_synthesize_json_tables_and_figures(tmp_path, capsys):
     out = tmp_path / "syn"
     code = cli.main(["synthesize", "--model", "full-active", "--duration", "3", "--json",

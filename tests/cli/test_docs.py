@@ -5,11 +5,14 @@ from __future__ import annotations
 import importlib.util
 from pathlib import Path
 
+import pytest
+
 from symsusp import cli
 
 ROOT = Path(__file__).resolve().parents[2]
 
 
+@pytest.mark.slow
 def test_docs_build_writes_pages_and_api_reference(tmp_path):
     out = tmp_path / "site"
     assert cli.main(["docs", "--out", str(out)]) == 0

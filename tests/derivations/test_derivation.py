@@ -14,6 +14,7 @@ import symsusp
 from derivations import lagrange, registry
 from symsusp.models.model import MATRIX_BLOCKS
 from tests.derivations import newton_euler
+from tests.registry import by_cost
 
 MODELS = symsusp.model_names()
 HALF_CAR = [m for m in MODELS if symsusp.model(m).family == "half-car"]
@@ -58,7 +59,7 @@ def _params_strategy():
 
 
 # ----------------------------------------------------------------------------- every model
-@pytest.mark.parametrize("name", MODELS)
+@pytest.mark.parametrize("name", by_cost(MODELS))
 def test_equilibrium_at_the_origin_for_every_parameter_set_and_gravity_drops_out(name):
     d = _derived(name)
     # symbolic: f(0) = 0 for every parameter set (the preloads balance gravity)
@@ -81,7 +82,7 @@ def test_equilibrium_at_the_origin_for_every_parameter_set_and_gravity_drops_out
     assert np.max(np.abs(x_eq)) < 1e-9
 
 
-@pytest.mark.parametrize("name", MODELS)
+@pytest.mark.parametrize("name", by_cost(MODELS))
 def test_casadi_jacobians_equal_sympy_jacobians(name):
     d = _derived(name)
     jac = lagrange.jacobians(d)
@@ -99,7 +100,7 @@ def test_casadi_jacobians_equal_sympy_jacobians(name):
             assert _relative_close(numeric[block], ref, 1e-12), f"{name} {block}"
 
 
-@pytest.mark.parametrize("name", MODELS)
+@pytest.mark.parametrize("name", by_cost(MODELS))
 def test_generated_matrices_equal_casadi_at_defaults(name):
     model = symsusp.model(name)
     stored, computed = model.default_matrices(), model.matrices()
@@ -107,13 +108,13 @@ def test_generated_matrices_equal_casadi_at_defaults(name):
         np.testing.assert_array_equal(stored[block], computed[block])
 
 
-@pytest.mark.parametrize("name", MODELS)
+@pytest.mark.parametrize("name", by_cost(MODELS))
 def test_open_loop_is_asymptotically_stable(name):
     A = symsusp.model(name).matrices()["A"]
     assert np.max(np.linalg.eigvals(A).real) < -0.1
 
 
-@pytest.mark.parametrize("name", MODELS)
+@pytest.mark.parametrize("name", by_cost(MODELS))
 def test_a_static_road_lift_compresses_nothing(name):
     model = symsusp.model(name)
     P = model.plant()
@@ -126,7 +127,7 @@ def test_a_static_road_lift_compresses_nothing(name):
     np.testing.assert_allclose(dc[np.ix_(rows, cols)] @ np.ones(len(cols)), 0.0, atol=1e-9)
 
 
-@pytest.mark.parametrize("name", MODELS)
+@pytest.mark.parametrize("name", by_cost(MODELS))
 def test_mechanical_energy_never_increases_in_free_response(name):
     """Nonlinear free response (exact kinematics, gravity, preloads) from an offset."""
     d = _derived(name)

@@ -32,6 +32,7 @@ def _run(project: Path, *args: str, hashseed: str = "0") -> subprocess.Completed
                           capture_output=True, text=True, timeout=300)
 
 
+@pytest.mark.slow
 def test_checked_in_generated_is_up_to_date():
     assert export.check() == []
 
@@ -99,6 +100,7 @@ def test_matrices_are_plain_numpy_files():
     assert A.shape == (12, 12)
 
 
+@pytest.mark.slow
 def test_worker_processes_give_the_same_bytes_as_one_process():
     serial_items, serial_hashes = export.derive_all(jobs=1)
     parallel_items, parallel_hashes = export.derive_all(jobs=2)
@@ -117,6 +119,7 @@ def test_bad_jobs_setting_is_a_clear_error(monkeypatch, value):
         export.derive_all()
 
 
+@pytest.mark.slow
 def test_unavailable_worker_processes_fall_back_to_one_process(monkeypatch, caplog):
     import concurrent.futures
 

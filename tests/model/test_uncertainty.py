@@ -17,6 +17,7 @@ from symsusp.design import weights
 from symsusp.errors import SymsuspError
 from symsusp.models import uncertainty
 from symsusp.models.params import VehicleParams
+from tests.registry import by_cost
 
 ACTIVE = tuple(m for m in symsusp.model_names() if symsusp.model(m).has_linear_control)
 
@@ -58,7 +59,7 @@ def _deltas(model, seed=0, n_random=10):
     return vertices + inner
 
 
-@pytest.mark.parametrize("model", symsusp.model_names())
+@pytest.mark.parametrize("model", by_cost())
 def test_lft_closed_at_delta_equals_plant_rederived_at_perturbed_params(model):
     params = symsusp.model(model).default_params()
     P = uncertainty.uncertain_plant(model, params)
@@ -68,7 +69,7 @@ def test_lft_closed_at_delta_equals_plant_rederived_at_perturbed_params(model):
         assert uncertainty.rederivation_error(model, delta, params) <= RTOL
 
 
-@pytest.mark.parametrize("model", symsusp.model_names())
+@pytest.mark.parametrize("model", by_cost())
 def test_delta_zero_is_the_nominal_plant(model):
     P = uncertainty.uncertain_plant(model)
     _assert_same_plant(uncertainty.close_upper(P, {}), symsusp.plant(model))
@@ -77,7 +78,7 @@ def test_delta_zero_is_the_nominal_plant(model):
     assert _close(P.D[k:, k:], symsusp.plant(model).D)
 
 
-@pytest.mark.parametrize("model", symsusp.model_names())
+@pytest.mark.parametrize("model", by_cost())
 def test_channel_names_and_block_structure(model):
     P = uncertainty.uncertain_plant(model)
     names = uncertainty.parametric_names(model)
@@ -90,7 +91,7 @@ def test_channel_names_and_block_structure(model):
     assert uncertainty.block_names(model) == names
 
 
-@pytest.mark.parametrize("model", symsusp.model_names())
+@pytest.mark.parametrize("model", by_cost())
 def test_block_sizes_are_one_and_minimal(model):
     # numeric lower bound from the re-derived plant (CasADi Jacobian of `linear`)
     report = uncertainty.minimality_report(model, samples=4, seed=3)
@@ -111,7 +112,7 @@ def test_rank_bound_detects_a_parameter_that_is_not_rank_one():
     assert uncertainty._rank_of_column(J, passive, "M_b", 1e-9) == 1
 
 
-@pytest.mark.parametrize("model", symsusp.model_names())
+@pytest.mark.parametrize("model", by_cost())
 def test_symbolic_closure_is_exact_in_rational_arithmetic(model):
     # exact arithmetic: a zero residual is an identity at this point, not a round-off match
     car = symsusp.model(model)
@@ -164,7 +165,7 @@ def test_subset_of_uncertain_parameters_and_certain_parameter():
                        symsusp.plant("slow-active", params.perturbed(delta)))
 
 
-@pytest.mark.parametrize("model", ACTIVE)
+@pytest.mark.parametrize("model", by_cost(ACTIVE))
 def test_unmodelled_channels_closed_at_zero_give_the_nominal_plant(model):
     P = robustness.uncertain_plant(model, unmodelled=True)
     car = symsusp.model(model)
@@ -184,7 +185,7 @@ def test_unmodelled_channels_closed_at_zero_give_the_nominal_plant(model):
         assert _close(part, getattr(nominal, name)), name
 
 
-@pytest.mark.parametrize("model", ACTIVE)
+@pytest.mark.parametrize("model", by_cost(ACTIVE))
 def test_unmodelled_complex_delta_gives_multiplicative_input_perturbation(model):
     omega = 2 * np.pi * 45.0
     car = symsusp.model(model)
@@ -237,6 +238,7 @@ def test_bad_input_is_a_clear_error():
         uncertainty.close_upper(symsusp.plant("passive"), {})
 
 
+@pytest.mark.slow
 def test_numeric_side_does_not_import_sympy():
     code = ("import sys; from symsusp.models import uncertainty as u; "
             "u.uncertain_plant('full-active'); u.minimality_report('passive'); "

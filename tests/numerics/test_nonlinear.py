@@ -87,6 +87,7 @@ def test_passive_smooth_road_equals_linear():
     assert np.allclose(r.x_final, [r.states[n][-1] for n in symsusp.model("passive").states])
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("model", ["slow-active", "full-active"])
 def test_controlled_equals_linear_closed_loop(model, controllers):
     K = controllers[model]

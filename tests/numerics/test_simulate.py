@@ -176,6 +176,7 @@ def _effective_samples(sys, road, dt, outputs):
     return 1.0 / total
 
 
+@pytest.mark.slow
 def test_stationary_rms_matches_monte_carlo():
     P = _passive()
     outputs = ["heave_acc", "pitch_acc", "tyre_f", "travel_r"]

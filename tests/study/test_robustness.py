@@ -47,6 +47,7 @@ def analyses(loops):
     return {m: robustness.stability(loop, omega=OMEGA) for m, loop in loops.items()}
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("model", LOOPS)
 def test_bounds_ordered_and_nominal_stable(analyses, model):
     rs = analyses[model]
@@ -57,6 +58,7 @@ def test_bounds_ordered_and_nominal_stable(analyses, model):
     assert rs.margin > 1.0
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("model", LOOPS)
 def test_worst_case_verified_by_rederivation(analyses, model):
     rs = analyses[model]
@@ -70,6 +72,7 @@ def test_worst_case_verified_by_rederivation(analyses, model):
     assert norm == pytest.approx(rs.destabilizing_level, rel=1e-9)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("model", LOOPS)
 def test_monte_carlo_inside_margin_is_stable(analyses, model):
     rs = analyses[model]
@@ -79,6 +82,7 @@ def test_monte_carlo_inside_margin_is_stable(analyses, model):
     assert mc["level"] == pytest.approx(rs.margin * (1 - robustness.SHRINK))
 
 
+@pytest.mark.slow
 def test_batched_poles_match_rederivation(analyses, loops):
     """The LFT poles used by the Monte-Carlo equal those of the re-derived loop."""
     rs = analyses["slow-active"]
@@ -91,6 +95,7 @@ def test_batched_poles_match_rederivation(analyses, loops):
     assert np.allclose(np.sort_complex(batch), np.sort_complex(ref), rtol=1e-7, atol=1e-7)
 
 
+@pytest.mark.slow
 def test_unmodelled_worst_case_closes_the_loop(loops, analyses):
     rs = robustness.stability(loops["full-active"], omega=OMEGA, unmodelled=True)
     assert rs.blocks[-2:] == [(1, 0), (1, 0)]
@@ -117,6 +122,7 @@ def test_with_unmodelled_matches_uncertain_plant():
         assert np.allclose(a, b, rtol=1e-10, atol=1e-12 * np.abs(b).max()), k
 
 
+@pytest.mark.slow
 def test_uncertain_generalized_plant_is_the_design_plant(controllers):
     d = controllers["full-active"]
     P = robustness.uncertain_generalized_plant("full-active", d.spec)
@@ -129,6 +135,7 @@ def test_uncertain_generalized_plant_is_the_design_plant(controllers):
         assert np.allclose(a, b, rtol=1e-10, atol=1e-12 * np.abs(b).max())
 
 
+@pytest.mark.slow
 def test_robust_performance_normalized_by_gamma(controllers):
     rp = robustness.robust_performance(controllers["full-active"], omega=np.logspace(0, 3, 40))
     # nominal weighted norm / gamma = 1 up to the design's certified norm tolerance
@@ -148,6 +155,7 @@ def test_tolerated_deviations_at_unit_margin_are_the_table():
     assert rows["c_bf"]["tolerated_minus"] is None and rows["c_bf"]["reaches_zero"]
 
 
+@pytest.mark.slow
 def test_worst_case_rms_vertices(loops):
     w = robustness.worst_case_rms(loops["full-active"])
     assert w["vertices"] == 32 and w["unstable_vertices"] == 0
@@ -162,6 +170,7 @@ def test_bad_loop_is_a_clear_error():
         robustness.robust_performance(None)
 
 
+@pytest.mark.slow
 def test_cli_json(tmp_path, capsys):
     rc = main(["robustness", "--model", "passive", "--json", "--points", "30",
                "--samples", "200", "--out", str(tmp_path)])
@@ -189,6 +198,7 @@ def test_unmodelled_gain_scales_only_the_actuator_uncertainty_outputs():
         np.testing.assert_array_equal(b[rest], a[rest])
 
 
+@pytest.mark.slow
 def test_smaller_unmodelled_weight_cannot_lower_the_margin(controllers, loops):
     # A weight smaller at every frequency is a subset of the perturbations, so the margin
     # can only grow; measured: 0.698 (thesis weight) -> 1.094 at gain 0.5 for full-active.
@@ -204,6 +214,7 @@ def test_smaller_unmodelled_weight_cannot_lower_the_margin(controllers, loops):
     assert check["relative_distance"] < EIG_RTOL
 
 
+@pytest.mark.slow
 def test_cli_states_a_non_default_unmodelled_gain(tmp_path, capsys):
     params = tmp_path / "half.toml"
     params.write_text(VehicleParams(unmodelled_gain=0.5).to_toml())
