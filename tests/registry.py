@@ -17,8 +17,14 @@ import symsusp
 SLOW_STATES = 12
 
 
-def by_cost(names=None) -> list:
-    """``names`` (default: every registered model) as parameters; large ones marked slow."""
+#: For the tests that simplify whole models (equilibrium for all parameters, energy, exact
+#: block sizes): only models this small stay in the fast part (the quarter cars).
+SMALL_STATES = 5
+
+
+def by_cost(names=None, *, above: int = SLOW_STATES) -> list:
+    """``names`` (default: every registered model) as parameters; those with more than
+    ``above`` states marked slow."""
     names = symsusp.model_names() if names is None else names
     return [pytest.param(n, marks=pytest.mark.slow)
-            if len(symsusp.model(n).states) > SLOW_STATES else n for n in names]
+            if len(symsusp.model(n).states) > above else n for n in names]

@@ -32,7 +32,14 @@ def _examples(name: str) -> int:
     return sum(len(t.examples) for t in finder.find(importlib.import_module(name)))
 
 
-@pytest.mark.parametrize("name", [m for m in MODULES if _examples(m)])
+#: Modules whose examples run a synthesis, a mu sweep or the errata engine (10-45 s each on
+#: this machine under load): in the slow part of the suite.
+SLOW = {"symsusp.study.plots", "symsusp.robustness", "derivations.errata",
+        "derivations.uncertainty", "derivations.lagrange"}
+
+
+@pytest.mark.parametrize("name", [pytest.param(m, marks=pytest.mark.slow) if m in SLOW else m
+                                  for m in MODULES if _examples(m)])
 def test_examples_run_as_shown(name):
     module = importlib.import_module(name)
     result = doctest.testmod(module, optionflags=FLAGS, verbose=False, report=True)

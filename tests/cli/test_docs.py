@@ -31,6 +31,7 @@ def test_docs_build_writes_pages_and_api_reference(tmp_path):
     assert "<table" in (out / "derivation.html").read_text()
 
 
+@pytest.mark.slow
 def test_example_script_runs(tmp_path):
     spec = importlib.util.spec_from_file_location("own_vehicle",
                                                   ROOT / "docs" / "examples" / "own_vehicle.py")
@@ -41,6 +42,7 @@ def test_example_script_runs(tmp_path):
     assert (tmp_path / "heave_acc.png").is_file() and (tmp_path / "heave_acc.svg").is_file()
 
 
+@pytest.mark.slow
 def test_getting_started_ten_line_path_runs_as_written():
     import doctest
 

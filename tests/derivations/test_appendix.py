@@ -19,6 +19,9 @@ from symsusp.models import generated
 from symsusp.models.params import VehicleParams
 from symsusp.study import errata as runtime
 
+# the errata engine's symbolic comparisons take minutes in all: the slow part of the suite
+pytestmark = pytest.mark.slow
+
 # ---------------------------------------------------------------------------
 # The pinned list: every (source, location, class) the comparison finds.  A
 # change to the derivation or to the transcription that changes this set fails

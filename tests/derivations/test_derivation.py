@@ -14,7 +14,7 @@ import symsusp
 from derivations import lagrange, registry
 from symsusp.models.model import MATRIX_BLOCKS
 from tests.derivations import newton_euler
-from tests.registry import by_cost
+from tests.registry import SMALL_STATES, by_cost
 
 MODELS = symsusp.model_names()
 HALF_CAR = [m for m in MODELS if symsusp.model(m).family == "half-car"]
@@ -59,7 +59,7 @@ def _params_strategy():
 
 
 # ----------------------------------------------------------------------------- every model
-@pytest.mark.parametrize("name", by_cost(MODELS))
+@pytest.mark.parametrize("name", by_cost(MODELS, above=SMALL_STATES))
 def test_equilibrium_at_the_origin_for_every_parameter_set_and_gravity_drops_out(name):
     d = _derived(name)
     # symbolic: f(0) = 0 for every parameter set (the preloads balance gravity)
@@ -127,7 +127,7 @@ def test_a_static_road_lift_compresses_nothing(name):
     np.testing.assert_allclose(dc[np.ix_(rows, cols)] @ np.ones(len(cols)), 0.0, atol=1e-9)
 
 
-@pytest.mark.parametrize("name", by_cost(MODELS))
+@pytest.mark.parametrize("name", by_cost(MODELS, above=SMALL_STATES))
 def test_mechanical_energy_never_increases_in_free_response(name):
     """Nonlinear free response (exact kinematics, gravity, preloads) from an offset."""
     d = _derived(name)

@@ -17,7 +17,7 @@ from symsusp.design import weights
 from symsusp.errors import SymsuspError
 from symsusp.models import uncertainty
 from symsusp.models.params import VehicleParams
-from tests.registry import by_cost
+from tests.registry import SMALL_STATES, by_cost
 
 ACTIVE = tuple(m for m in symsusp.model_names() if symsusp.model(m).has_linear_control)
 
@@ -91,7 +91,7 @@ def test_channel_names_and_block_structure(model):
     assert uncertainty.block_names(model) == names
 
 
-@pytest.mark.parametrize("model", by_cost())
+@pytest.mark.parametrize("model", by_cost(above=SMALL_STATES))
 def test_block_sizes_are_one_and_minimal(model):
     # numeric lower bound from the re-derived plant (CasADi Jacobian of `linear`)
     report = uncertainty.minimality_report(model, samples=4, seed=3)

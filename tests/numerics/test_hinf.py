@@ -238,15 +238,18 @@ def test_random_plants_gamma_never_below_achieved_norm(seed):
     assert r.gamma_lower <= low_end < r.gamma <= d.gamma_bisection <= low_end * (1 + TOL)
 
 
-@pytest.mark.parametrize("seed", range(2))
+@pytest.mark.slow  # control.hinfsyn takes 10-30 s on these plants
+@pytest.mark.parametrize("seed", [11, 17])
 def test_not_worse_than_control_hinfsyn(seed):
-    P = random_plant(10 + seed, n=3, nw=2, nz=2, nu=1, ny=1)  # full-rank D12: hinfsyn is safe
+    # seeds where hinfsyn's own loop is stable (for 10 and 18 it is not, and there is nothing
+    # to compare against): the precondition is asserted, so the comparison always runs
+    P = random_plant(seed, n=3, nw=2, nz=2, nu=1, ny=1)  # full-rank D12: hinfsyn is safe
     K0, _, _, _ = control.hinfsyn(P, 1, 1)
     cl0 = P.lft(K0, 1, 1)
-    if np.all(np.linalg.eigvals(cl0.A).real < 0):
-        achieved0 = float(control.linfnorm(cl0)[0])
-        r = hinf.synthesize(P, 1, 1)
-        assert r.gamma <= achieved0 * (1 + TOL) * (1 + 1e-6)
+    assert np.all(np.linalg.eigvals(cl0.A).real < 0), "hinfsyn's loop is unstable for this seed"
+    achieved0 = float(control.linfnorm(cl0)[0])
+    r = hinf.synthesize(P, 1, 1)
+    assert r.gamma <= achieved0 * (1 + TOL) * (1 + 1e-6)
 
 
 def test_result_names_and_fields():
