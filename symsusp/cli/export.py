@@ -1,0 +1,91 @@
+"""``symsusp export fmu MODEL --out FILE.fmu`` and ``symsusp export c DESIGN --dt T --out DIR``.
+
+``export fmu`` writes an FMI 2.0 FMU (model exchange and co-simulation) of a model's
+nonlinear equations, every parameter tunable, optionally with a stored H-infinity design
+inside (``--controller DESIGN``, discretized at ``--dt``); the binary is compiled for this
+platform at export time and the C sources travel inside (:mod:`symsusp.export.fmu`).
+``export c`` writes a stored design's discrete-time controller as dependency-free C99 with
+a test harness (:mod:`symsusp.export.ccode`).  Everything is checked before any work is done.
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+
+from ..sim import SAMPLE_TIME
+from .options import add_generated, add_model_option, add_params, params_for
+
+
+def _seconds(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a number of seconds") from None
+    if not (math.isfinite(value) and 0 < value <= 1.0):
+        raise argparse.ArgumentTypeError(f"{text} is not allowed; give a number of seconds "
+                                         "> 0 and <= 1")
+    return value
+
+
+def _design_names() -> list[str]:
+    from ..study.designs import load_designs
+
+    return sorted(load_designs())
+
+
+def configure(p, context) -> None:
+    sub = p.add_subparsers(dest="export_kind", metavar="KIND", required=True)
+    fmu = sub.add_parser("fmu", help="an FMI 2.0 FMU (model exchange and co-simulation)",
+                         description="Write an FMI 2.0 FMU of a model (model exchange and "
+                                     "co-simulation with RK4 at a fixed step), optionally "
+                                     "with a stored H-infinity design inside.")
+    add_model_option(fmu, context, positional=True)
+    fmu.add_argument("--out", required=True, metavar="FILE.fmu", help="the FMU file to write")
+    fmu.add_argument("--controller", metavar="DESIGN", default=None, choices=_design_names(),
+                     help="a stored design of MODEL to put inside (closed loop), one of: "
+                          + ", ".join(_design_names()))
+    fmu.add_argument("--dt", type=_seconds, default=SAMPLE_TIME, metavar="T",
+                     help=f"controller sample time [s] (default {SAMPLE_TIME})")
+    from ..export.fmu import DEFAULT_STEP
+
+    fmu.add_argument("--step", type=_seconds, default=DEFAULT_STEP, metavar="H",
+                     help=f"fixed RK4 step of the co-simulation [s] (default {DEFAULT_STEP:g})")
+    add_params(fmu)
+    add_generated(fmu)
+    c = sub.add_parser("c", help="a stored design's discrete controller as C99",
+                       description="Write a stored design's discrete-time controller as "
+                                   "dependency-free C99 (header, fixed-step step(), no "
+                                   "dynamic allocation) with a test harness.")
+    c.add_argument("design", choices=_design_names(), metavar="DESIGN",
+                   help="one of: " + ", ".join(_design_names()))
+    c.add_argument("--dt", type=_seconds, default=SAMPLE_TIME, metavar="T",
+                   help=f"sample time [s] (default {SAMPLE_TIME})")
+    c.add_argument("--out", required=True, metavar="DIR", help="folder to write")
+    add_params(c)
+    p.set_defaults(func=run)
+
+
+def run(args) -> int:
+    return {"fmu": run_fmu, "c": run_c}[args.export_kind](args)
+
+
+def run_fmu(args) -> int:
+    from ..export.fmu import build_fmu
+    from ..models.model import model as load_model
+
+    model = load_model(args.model, args.generated)
+    params = params_for(args, model)
+    path = build_fmu(model, args.out, design=args.controller, params=params, step=args.step,
+                     dt=args.dt)
+    print(path)
+    return 0
+
+
+def run_c(args) -> int:
+    from ..export.ccode import export_controller
+
+    folder = export_controller(args.design, args.out, dt=args.dt,
+                               params_file=getattr(args, "params", None))
+    print(folder)
+    return 0

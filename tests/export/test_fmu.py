@@ -1,0 +1,238 @@
+"""FMI 2.0 export: the model description from the metadata, the FMU checked by FMPy (an
+independent FMI implementation) and simulated by it against symsusp's own simulation."""
+
+import shutil
+import xml.etree.ElementTree as ET
+import zipfile
+
+import numpy as np
+import pytest
+
+import symsusp
+from symsusp import SymsuspError
+from symsusp.export import description as desc
+from symsusp.export import fmu as fmu_mod
+from symsusp.sim.nonlinear import simulate_nonlinear
+from symsusp.sim.roads import make_road
+
+MODELS = symsusp.model_names()
+needs_cc = pytest.mark.skipif(shutil.which("cc") is None and shutil.which("gcc") is None,
+                              reason="no C compiler on this machine (apt-get install gcc)")
+
+
+def _xml(model, **kw):
+    variables = desc.variables(model)
+    return desc.model_description(model, variables, identifier_="m", description="d",
+                                  sources=["a.c"], step=0.0025, stop_time=1.0,
+                                  generation_tool="t", **kw), variables
+
+
+@pytest.mark.parametrize("name", MODELS)
+def test_description_carries_every_signal_and_parameter_of_the_metadata(name):
+    model = symsusp.model(name)
+    text, variables = _xml(model)
+    root = ET.fromstring(text)
+    by_name = {v.get("name"): v for v in root.iter("ScalarVariable")}
+    defaults = dict(zip(model.parameter_names, model.vector()))
+    for p in model.parameters:  # every parameter tunable, with unit, default, description
+        v = by_name[p.name]
+        assert (v.get("causality"), v.get("variability")) == ("parameter", "tunable")
+        assert v.get("description") == p.description
+        assert v[0].get("unit") == p.unit and float(v[0].get("start")) == defaults[p.name]
+    inputs = [v.get("name") for v in root.iter("ScalarVariable") if v.get("causality") == "input"]
+    assert inputs == list(model.disturbances) + list(model.controls)
+    outputs = [v.get("name") for v in root.iter("ScalarVariable")
+               if v.get("causality") == "output"]
+    assert outputs == list(model.outputs)
+    for o in outputs:
+        assert by_name[o][0].get("unit") == model.signal(o).unit
+    units = {u.get("name") for u in root.iter("Unit")}
+    assert units == {v[0].get("unit") for v in by_name.values()}
+    derivatives = [v for v in root.iter("ScalarVariable") if v.get("name").startswith("der(")]
+    assert [d.get("name") for d in derivatives] == [f"der({s})" for s in model.states]
+    structure = root.find("ModelStructure")
+    n_out = len(structure.find("Outputs"))
+    assert n_out == len(model.outputs)
+    assert len(structure.find("Derivatives")) == len(model.states)
+    assert "generationDateAndTime" not in text
+
+
+def test_description_is_deterministic_and_the_guid_follows_the_content():
+    model = symsusp.model("full-active")
+    assert _xml(model)[0] == _xml(model)[0]
+    changed = model.default_params().replace(M_b=1000.0)
+    a = desc.model_description(model, desc.variables(model), identifier_="m", description="d",
+                               sources=["a.c"], step=0.0025, stop_time=1.0, generation_tool="t")
+    b = desc.model_description(model, desc.variables(model, changed), identifier_="m",
+                               description="d", sources=["a.c"], step=0.0025, stop_time=1.0,
+                               generation_tool="t")
+    assert a != b and desc.guid(a) != desc.guid(b) and desc.guid(a) == desc.guid(a)
+
+
+def test_controlled_variables_have_no_command_inputs():
+    model = symsusp.model("full-active")
+    names = [v.name for v in desc.variables(model, controlled=True) if v.causality == "input"]
+    assert names == list(model.disturbances)
+
+
+def test_no_compiler_is_a_clear_error_before_any_work(monkeypatch, tmp_path):
+    monkeypatch.setenv("PATH", str(tmp_path))
+    monkeypatch.delenv("CC", raising=False)
+
+    def no_work(*args, **kwargs):
+        raise AssertionError("work started before the compiler was found")
+
+    monkeypatch.setattr(fmu_mod, "model_function", no_work)
+    with pytest.raises(SymsuspError, match="no C compiler found .*cc, gcc.*install gcc"):
+        fmu_mod.build_fmu("passive", tmp_path / "p.fmu")
+
+
+def test_bad_arguments_are_refused(tmp_path):
+    with pytest.raises(SymsuspError, match=r"must end in \.fmu"):
+        fmu_mod.build_fmu("passive", tmp_path / "p.zip")
+    with pytest.raises(SymsuspError, match="step = -1.0 is not allowed"):
+        fmu_mod.build_fmu("passive", tmp_path / "p.fmu", step=-1.0)
+    with pytest.raises(SymsuspError, match="takes no H-infinity controller"):
+        fmu_mod.build_fmu("passive", tmp_path / "p.fmu", design="full-active")
+
+
+# ----------------------------------------------------------------------------- built FMUs
+@pytest.fixture(scope="module")
+def built(tmp_path_factory):
+    if shutil.which("cc") is None and shutil.which("gcc") is None:
+        pytest.skip("no C compiler on this machine (apt-get install gcc)")
+    folder = tmp_path_factory.mktemp("fmus")
+    return {name: fmu_mod.build_fmu(name, folder / f"{name}.fmu") for name in MODELS}
+
+
+@needs_cc
+@pytest.mark.slow
+def test_every_builtin_fmu_passes_fmpy_validation_and_carries_its_sources(built):
+    from fmpy.validation import validate_fmu
+
+    for name, path in built.items():
+        assert validate_fmu(str(path)) == [], name
+        ident = desc.identifier(name)
+        entries = set(zipfile.ZipFile(path).namelist())
+        assert f"binaries/{fmu_mod.platform_folder()}/{ident}.so" in entries
+        assert {f"sources/{s}" for s in ("symsusp_fmu.c", f"{ident}_model.c",
+                                          "fmi2Functions.h", "symsusp_fmu_config.h")} <= entries
+
+
+@needs_cc
+@pytest.mark.slow
+def test_export_is_deterministic(built, tmp_path):
+    again = fmu_mod.build_fmu("passive", tmp_path / "again.fmu")
+    first, second = zipfile.ZipFile(built["passive"]), zipfile.ZipFile(again)
+    for entry in first.namelist():
+        if entry.startswith("binaries/"):
+            continue  # the compiler's output is not part of the promise
+        assert first.read(entry) == second.read(entry), entry
+
+
+def _fmpy_inputs(model, road):
+    """The held (zero-order-hold) road as an FMPy input table: a step at every sample."""
+    rows = []
+    for k in range(len(road.t)):
+        if k:
+            rows.append((road.t[k], *road.w[k - 1]))
+        rows.append((road.t[k], *road.w[k]))
+    dtype = [("time", float)] + [(n, float) for n in model.disturbances]
+    return np.array(rows, dtype=dtype)
+
+
+def _at_samples(result, names, n):
+    """FMPy's states at the sample times (at an input event it records twice: keep the last)."""
+    t = result["time"]
+    keep = np.r_[t[1:] != t[:-1], True]
+    out = {s: result[s][keep] for s in names}
+    assert all(len(v) == n for v in out.values())
+    return out
+
+
+def _fmpy(path, model, road, kind, start_values=None):
+    import fmpy
+
+    result = fmpy.simulate_fmu(str(path), fmi_type=kind, stop_time=float(road.t[-1]),
+                               output_interval=road.dt, input=_fmpy_inputs(model, road),
+                               output=list(model.states), relative_tolerance=RTOL_ME,
+                               start_values=start_values or {})
+    return _at_samples(result, model.states, len(road.t))
+
+
+def _worst(states, reference):
+    """Largest state error relative to that state's peak in the reference."""
+    return max(float(np.max(np.abs(states[s] - reference.states[s]))
+                     / max(np.max(np.abs(reference.states[s])), 1e-12)) for s in states)
+
+
+# Tolerances of the trajectories (largest error relative to each state's peak).  symsusp
+# integrates with CVODES at rtol 1e-10/atol 1e-12.  Co-simulation is RK4 at h = 0.25 ms:
+# global error ~ (|lambda| h)^4 ~ 1e-7 for the 80 rad/s wheel hop; seen 5e-9, TOL_CS = 1e-6.
+# Model exchange runs FMPy's CVode, restarted at each of the 800 input steps; its error
+# scales with its rtol (seen 1.3e-4 at rtol 1e-8, 2.5e-6 at rtol 1e-10: the integrator's,
+# not a model difference), so it runs at RTOL_ME = 1e-10 with TOL_ME = 2e-5 (margin 8).
+# Both are far below the effect of the 10 % parameter change tested below (> 1e-2), so the
+# comparison can fail.
+RTOL_ME = 1e-10
+TOL = {"ModelExchange": 2e-5, "CoSimulation": 1e-6}
+
+
+@needs_cc
+@pytest.mark.slow
+@pytest.mark.parametrize("road_name", ["bump", "smooth"])
+@pytest.mark.parametrize("kind", ["ModelExchange", "CoSimulation"])
+def test_fmpy_simulation_equals_symsusp(built, road_name, kind):
+    model = symsusp.model("passive")
+    road = make_road(road_name, duration=2.0, model=model, seed=7)
+    reference = simulate_nonlinear(model, road)
+    states = _fmpy(built["passive"], model, road, kind)
+    assert _worst(states, reference) < TOL[kind]
+
+
+@needs_cc
+@pytest.mark.slow
+def test_a_changed_fmi_parameter_changes_the_result_as_in_symsusp(built):
+    model = symsusp.model("passive")
+    road = make_road("bump", duration=2.0, model=model)
+    params = model.default_params()
+    changed = params.replace(k_bf=1.1 * params.values["k_bf"], M_b=0.9 * params.values["M_b"])
+    reference = simulate_nonlinear(model, road, params=changed)
+    start = {"k_bf": changed.values["k_bf"], "M_b": changed.values["M_b"]}
+    for kind in ("ModelExchange", "CoSimulation"):
+        states = _fmpy(built["passive"], model, road, kind, start_values=start)
+        assert _worst(states, reference) < TOL[kind], kind
+    default = simulate_nonlinear(model, road, params=params)
+    assert _worst(states, default) > 1e2 * max(TOL.values())  # the change itself is far above tolerance
+
+
+@needs_cc
+def test_the_export_modules_doctests_run():
+    import doctest
+
+    from symsusp.export import description, fmu
+
+    for module in (description, fmu):
+        result = doctest.testmod(module, optionflags=doctest.NORMALIZE_WHITESPACE)
+        assert result.failed == 0 and result.attempted > 0, module.__name__
+
+
+@needs_cc
+def test_cli_export_fmu(tmp_path, capsys):
+    from symsusp import cli
+
+    out = tmp_path / "sub" / "q.fmu"
+    assert cli.main(["-q", "export", "fmu", "quarter-car", "--out", str(out)]) == 0
+    assert capsys.readouterr().out.strip() == str(out)
+    assert "modelDescription.xml" in zipfile.ZipFile(out).namelist()
+
+
+def test_cli_export_fmu_refuses_a_bad_out_before_any_work(tmp_path, monkeypatch, capsys):
+    from symsusp import cli
+
+    monkeypatch.setattr(fmu_mod, "model_function", lambda *a, **k: 1 / 0)
+    (tmp_path / "file").write_text("x")
+    assert cli.main(["-q", "export", "fmu", "passive", "--out",
+                     str(tmp_path / "file" / "p.fmu")]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("symsusp: error: output folder") and "Traceback" not in err
