@@ -84,8 +84,10 @@ def run_fmu(args) -> int:
 
 def run_c(args) -> int:
     from ..export.ccode import export_controller
+    from ..models.model import model as load_model
+    from ..study.designs import load_designs
 
-    folder = export_controller(args.design, args.out, dt=args.dt,
-                               params_file=getattr(args, "params", None))
-    print(folder)
+    model = load_model(load_designs()[args.design]["record"].get("model", args.design))
+    params = params_for(args, model)
+    print(export_controller(args.design, args.out, dt=args.dt, params=params))
     return 0
