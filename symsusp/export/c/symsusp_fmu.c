@@ -12,6 +12,9 @@
  * are hit exactly).  A controller inside is the discrete state space
  *   u[k] = Ck xk[k] + Dk y(t_k),  xk[k+1] = Ak xk[k] + Bk y(t_k),  t_k = t0 + k SF_DT,
  * with u held over each sample (zero-order hold); in model exchange t_k are time events.
+ * In co-simulation the sample at a communication point t_k is taken at the start of the
+ * step from t_k, after the importer has set the inputs at t_k (the measurements see the
+ * road at t_k); so the commands read as outputs at t_k are still those of the sample before.
  * No memory is allocated after fmi2Instantiate (which uses the environment's allocator).
  */
 #include <math.h>
