@@ -117,3 +117,21 @@ def test_a_design_of_another_model_is_refused(tmp_path):
         discrete_controller(symsusp.model("full-active"), "slow-active")
     with pytest.raises(SymsuspError, match="design = 'nope' is not a stored design"):
         discrete_controller(symsusp.model("full-active"), "nope")
+
+
+@needs_cc
+@pytest.mark.slow
+def test_the_docs_example_runs(tmp_path):
+    import importlib.util
+    from pathlib import Path
+
+    root = Path(__file__).resolve().parents[2]
+    spec = importlib.util.spec_from_file_location("fmu_example",
+                                                  root / "docs" / "examples" / "fmu_full_active.py")
+    example = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(example)
+    numbers = example.main(["--out", str(tmp_path)])
+    assert (tmp_path / "full-active.fmu").is_file()
+    assert (tmp_path / "fmu_vs_symsusp.png").is_file() and (tmp_path / "fmu_vs_symsusp.svg").is_file()
+    # the 400 Hz controller against the continuous one: close, not equal (the page says 7 %)
+    assert 0.0 < numbers["difference"] < 0.15 * numbers["peak"]
