@@ -3,7 +3,6 @@ random measurements, its commands equal symsusp's own discrete simulation of the
 controller (an independent implementation: numpy's matrix products vs C loops)."""
 
 import json
-import shutil
 import subprocess
 
 import control
@@ -14,8 +13,7 @@ from symsusp import SymsuspError
 from symsusp.export import ccode
 from symsusp.sim.linear import simulate
 
-CC = shutil.which("cc") or shutil.which("gcc")
-needs_cc = pytest.mark.skipif(CC is None, reason="no C compiler (apt-get install gcc)")
+needs_cc = pytest.mark.usefixtures("c_compiler")
 N_STEPS = 10_000
 
 
@@ -27,7 +25,8 @@ def exported(tmp_path_factory):
 
 @needs_cc
 @pytest.mark.slow
-def test_c_controller_equals_the_python_discrete_controller(exported, tmp_path):
+def test_c_controller_equals_the_python_discrete_controller(exported, tmp_path, c_compiler):
+    CC = c_compiler
     doc = json.loads((exported / "controller.json").read_text())
     sources = [str(exported / "harness.c"), str(exported / "full_active_controller.c")]
     binary = tmp_path / "harness"

@@ -1,7 +1,6 @@
 """FMI 2.0 export: the model description from the metadata, the FMU checked by FMPy (an
 independent FMI implementation) and simulated by it against symsusp's own simulation."""
 
-import shutil
 import xml.etree.ElementTree as ET
 import zipfile
 
@@ -15,9 +14,10 @@ from symsusp.export import fmu as fmu_mod
 from symsusp.sim.nonlinear import simulate_nonlinear
 from symsusp.sim.roads import make_road
 
+from .compiler import compiler
+
 MODELS = symsusp.model_names()
-needs_cc = pytest.mark.skipif(shutil.which("cc") is None and shutil.which("gcc") is None,
-                              reason="no C compiler on this machine (apt-get install gcc)")
+needs_cc = pytest.mark.usefixtures("c_compiler")
 
 
 def _xml(model, **kw):
@@ -99,8 +99,7 @@ def test_bad_arguments_are_refused(tmp_path):
 # ----------------------------------------------------------------------------- built FMUs
 @pytest.fixture(scope="module")
 def built(tmp_path_factory):
-    if shutil.which("cc") is None and shutil.which("gcc") is None:
-        pytest.skip("no C compiler on this machine (apt-get install gcc)")
+    compiler()
     folder = tmp_path_factory.mktemp("fmus")
     return {name: fmu_mod.build_fmu(name, folder / f"{name}.fmu") for name in MODELS}
 

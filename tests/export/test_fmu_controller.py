@@ -3,7 +3,6 @@ FMPy against an independent sampled-data simulation of the same loop: the model'
 dynamics integrated by CVODES over each sample, the controller's difference equation in
 numpy, the commands held in between (what a controller on a 400 Hz target does)."""
 
-import shutil
 import zipfile
 
 import numpy as np
@@ -14,17 +13,16 @@ from symsusp.export import description as desc
 from symsusp.export.fmu import build_fmu, discrete_controller
 from symsusp.sim.roads import make_road
 
+from .compiler import compiler
 from .test_fmu import RTOL_ME, TOL, _fmpy_inputs, _worst
 
-needs_cc = pytest.mark.skipif(shutil.which("cc") is None and shutil.which("gcc") is None,
-                              reason="no C compiler on this machine (apt-get install gcc)")
+needs_cc = pytest.mark.usefixtures("c_compiler")
 MODEL, DESIGN = "full-active", "full-active"
 
 
 @pytest.fixture(scope="module")
 def controlled(tmp_path_factory):
-    if shutil.which("cc") is None and shutil.which("gcc") is None:
-        pytest.skip("no C compiler on this machine (apt-get install gcc)")
+    compiler()
     model = symsusp.model(MODEL)
     path = build_fmu(model, tmp_path_factory.mktemp("ctrl") / "loop.fmu", design=DESIGN)
     return model, path, discrete_controller(model, DESIGN)
