@@ -27,7 +27,8 @@ from xml.sax.saxutils import quoteattr
 from ..errors import SymsuspError
 from ..models.model import Model
 
-__all__ = ["Variable", "variables", "model_description", "guid", "identifier", "FMI_VERSION"]
+__all__ = ["Variable", "variables", "model_description", "guid", "identifier", "base_unit",
+           "FMI_VERSION"]
 
 FMI_VERSION = "2.0"
 #: Placeholder of the GUID while the content it hashes is assembled.
@@ -103,6 +104,36 @@ def variables(model: Model, params=None, *, controlled: bool = False) -> list[Va
     return out
 
 
+#: The units the models use, in SI base units (FMI 2.0 ``BaseUnit`` exponents).
+_BASE = {"m": {"m": 1}, "kg": {"kg": 1}, "s": {"s": 1}, "rad": {"rad": 1},
+         "N": {"kg": 1, "m": 1, "s": -2}, "-": {}, "1": {}}
+
+
+def base_unit(unit: str) -> dict[str, int] | None:
+    """The SI base-unit exponents of ``unit`` (``'N s/m'`` -> ``{'kg': 1, 's': -1}``), or
+    ``None`` if a factor is not one symsusp knows (then the XML names the unit only).
+
+    Examples
+    --------
+    >>> base_unit("m/s^2"), base_unit("N s/m"), base_unit("-"), base_unit("furlong")
+    ({'m': 1, 's': -2}, {'kg': 1, 's': -1}, {}, None)
+    """
+    numerator, _, denominator = unit.partition("/")
+    out: dict[str, int] = {}
+    for sign, part in ((1, numerator), (-1, denominator)):
+        for factor in part.split():
+            name, _, power = factor.partition("^")
+            try:
+                exponent = int(power) if power else 1
+            except ValueError:
+                return None
+            if name not in _BASE:
+                return None
+            for base, e in _BASE[name].items():
+                out[base] = out.get(base, 0) + sign * exponent * e
+    return {k: v for k, v in out.items() if v != 0}
+
+
 def _per_second(unit: str) -> str:
     if unit in ("", "1"):
         return "1/s"
@@ -126,18 +157,21 @@ def model_description(model: Model, variables_: list[Variable], *, identifier_: 
              f'generationTool={q(generation_tool)} variableNamingConvention="flat" '
              'numberOfEventIndicators="0">']
     files = "".join(f'<File name={q(s)}/>' for s in sources)
-    lines.append(f'  <ModelExchange modelIdentifier={q(identifier_)} '
-                 'canNotUseMemoryManagementFunctions="true">')
+    lines.append(f'  <ModelExchange modelIdentifier={q(identifier_)}>')
     lines.append(f"    <SourceFiles>{files}</SourceFiles>")
     lines.append("  </ModelExchange>")
     lines.append(f'  <CoSimulation modelIdentifier={q(identifier_)} '
-                 'canHandleVariableCommunicationStepSize="true" '
-                 'canNotUseMemoryManagementFunctions="true">')
+                 'canHandleVariableCommunicationStepSize="true">')
     lines.append(f"    <SourceFiles>{files}</SourceFiles>")
     lines.append("  </CoSimulation>")
     lines.append("  <UnitDefinitions>")
     for unit in sorted({v.unit for v in variables_}):
-        lines.append(f"    <Unit name={q(unit)}/>")
+        base = base_unit(unit)
+        if base is None:
+            lines.append(f"    <Unit name={q(unit)}/>")
+            continue
+        exponents = "".join(f' {k}="{base[k]}"' for k in ("kg", "m", "s", "rad") if k in base)
+        lines.append(f"    <Unit name={q(unit)}><BaseUnit{exponents}/></Unit>")
     lines.append("  </UnitDefinitions>")
     lines.append(f'  <DefaultExperiment startTime="0.0" stopTime={q(_number(stop_time))} '
                  f'stepSize={q(_number(step))}/>')

@@ -217,14 +217,9 @@ def _generate_model_c(fn, ident: str) -> dict[str, str]:
     import casadi
 
     with tempfile.TemporaryDirectory() as tmp:
-        cwd = os.getcwd()
-        os.chdir(tmp)
-        try:
-            gen = casadi.CodeGenerator(f"{ident}_model.c", {"with_header": True})
-            gen.add(fn)
-            gen.generate()
-        finally:
-            os.chdir(cwd)
+        gen = casadi.CodeGenerator(f"{ident}_model.c", {"with_header": True})
+        gen.add(fn)
+        gen.generate(f"{tmp}{os.sep}")
         return {f"{ident}_model.c": (Path(tmp) / f"{ident}_model.c").read_text(),
                 f"{ident}_model.h": (Path(tmp) / f"{ident}_model.h").read_text()}
 
@@ -298,8 +293,11 @@ def build_fmu(model, out, *, design: str | None = None, params=None,
     if design is not None and not model.has_linear_control:
         raise SymsuspError(f"model {model.name!r} has no actuator of linear authority; it "
                            "takes no H-infinity controller (drop --controller)")
+    if out.is_dir():
+        raise SymsuspError(f"--out {str(out)!r} is a folder; give the path of the .fmu file "
+                           "to write")
     compiler = find_compiler(cc)
-    files.check_output_folder(out.parent if str(out.parent) else Path("."))
+    files.check_output_folder(out.parent)
     params = model.default_params() if params is None else params
     started = time.perf_counter()
     loop = None if design is None else discrete_controller(model, design, dt=dt, params=params)

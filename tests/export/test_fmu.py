@@ -235,3 +235,37 @@ def test_cli_export_fmu_refuses_a_bad_out_before_any_work(tmp_path, monkeypatch,
                      str(tmp_path / "file" / "p.fmu")]) == 2
     err = capsys.readouterr().err
     assert err.startswith("symsusp: error: output folder") and "Traceback" not in err
+
+
+@pytest.mark.parametrize("name", ["full-car-active", "semi-active", "slow-active"])
+def test_units_are_declared_in_si_base_units_and_derivatives_divide_by_seconds(name):
+    model = symsusp.model(name)
+    root = ET.fromstring(_xml(model)[0])
+    base = {u.get("name"): {k: int(v) for k, v in u.find("BaseUnit").attrib.items()}
+            for u in root.iter("Unit")}
+    # a force is kg m/s^2 and a damping coefficient a force per speed, written out here
+    assert base.get("N") in (None, {"kg": 1, "m": 1, "s": -2})
+    assert base.get("N s/m") in (None, {"kg": 1, "s": -1})
+    variables = {v.get("name"): v[0].get("unit") for v in root.iter("ScalarVariable")}
+    for state in model.states:
+        x, dx = dict(base[variables[state]]), dict(base[variables[f"der({state})"]])
+        x["s"] = x.get("s", 0) - 1
+        assert {k: v for k, v in x.items() if v} == dx, state
+
+
+@needs_cc
+@pytest.mark.slow
+def test_a_wrong_guid_is_refused_at_instantiation(built, tmp_path):
+    from fmpy import extract, read_model_description
+    from fmpy.fmi2 import FMU2Model
+
+    md = read_model_description(str(built["passive"]))
+    unzipped = extract(str(built["passive"]), str(tmp_path / "x"))
+    good = FMU2Model(guid=md.guid, unzipDirectory=unzipped,
+                     modelIdentifier=md.modelExchange.modelIdentifier, instanceName="ok")
+    good.instantiate()
+    good.freeInstance()
+    bad = FMU2Model(guid="{00000000-0000-0000-0000-000000000001}", unzipDirectory=unzipped,
+                    modelIdentifier=md.modelExchange.modelIdentifier, instanceName="bad")
+    with pytest.raises(Exception, match="[Ii]nstantiate"):
+        bad.instantiate()
