@@ -269,3 +269,61 @@ def test_a_wrong_guid_is_refused_at_instantiation(built, tmp_path):
                     modelIdentifier=md.modelExchange.modelIdentifier, instanceName="bad")
     with pytest.raises(Exception, match="[Ii]nstantiate"):
         bad.instantiate()
+
+
+def _held_reference(model, road, U):
+    """States of the model under held road and commands, integrated here with CVODES from
+    the model's CasADi dynamics (no FMU code involved)."""
+    import casadi
+
+    p = np.asarray(model.vector())
+    nx, nw = len(model.states), len(model.disturbances)
+    x = casadi.SX.sym("x", nx)
+    q = casadi.SX.sym("q", nw + U.shape[1])
+    e = casadi.DM.zeros(len(model.element_forces))
+    ode = model.function("dynamics")(x, q[:nw], q[nw:], e, p)
+    step = casadi.integrator("step", "cvodes", {"x": x, "p": q, "ode": ode}, 0.0, road.dt,
+                             {"reltol": 1e-10, "abstol": 1e-12})
+    run = step.mapaccum("run", len(road.t) - 1, ["x0"], ["xf"], {})
+    X = np.zeros((nx, len(road.t)))
+    X[:, 1:] = np.asarray(run(x0=np.zeros(nx), p=np.hstack([road.w, U])[:-1].T)["xf"])
+    return {s: X[i] for i, s in enumerate(model.states)}
+
+
+class _States:
+    def __init__(self, states):
+        self.states = states
+
+
+@needs_cc
+@pytest.mark.slow
+@pytest.mark.parametrize("name", [m for m in MODELS if symsusp.model(m).controls])
+def test_command_inputs_drive_the_fmu_as_the_models_equations_say(built, name):
+    """Every actuated model, seeded random held commands within the declared ranges, on
+    the bump: FMPy's co-simulation against CVODES on the model's own dynamics."""
+    import fmpy
+
+    model = symsusp.model(name)
+    road = make_road("bump", duration=1.0, model=model)
+    rng = np.random.default_rng(5)
+    # commands held over 50 ms, within the actuator's range (a damper: 0 .. 2 kN s/m)
+    ranges = np.array([a.command_range or 2000.0 for a in model.actuators])
+    low = np.array([0.0 if a.kind == "damper" else -1.0 for a in model.actuators])
+    blocks = rng.uniform(low, 1.0, size=(len(road.t) // 20 + 1, len(ranges))) * ranges
+    U = np.repeat(blocks, 20, axis=0)[:len(road.t)]
+    rows = []
+    for k in range(len(road.t)):
+        if k:
+            rows.append((road.t[k], *road.w[k - 1], *U[k - 1]))
+        rows.append((road.t[k], *road.w[k], *U[k]))
+    table = np.array(rows, dtype=[("time", float)]
+                     + [(n, float) for n in model.disturbances + model.controls])
+    result = fmpy.simulate_fmu(str(built[name]), fmi_type="CoSimulation",
+                               stop_time=float(road.t[-1]), output_interval=road.dt,
+                               input=table, output=list(model.states))
+    states = _at_samples(result, model.states, len(road.t))
+    reference = _States(_held_reference(model, road, U))
+    assert _worst(states, reference) < TOL["CoSimulation"]
+    # the commands matter: without them the result is far away
+    free = _States(_held_reference(model, road, np.zeros_like(U)))
+    assert _worst(states, free) > 1e2 * TOL["CoSimulation"]
