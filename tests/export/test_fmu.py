@@ -327,3 +327,33 @@ def test_command_inputs_drive_the_fmu_as_the_models_equations_say(built, name):
     # the commands matter: without them the result is far away
     free = _States(_held_reference(model, road, np.zeros_like(U)))
     assert _worst(states, free) > 1e2 * TOL["CoSimulation"]
+
+
+@needs_cc
+@pytest.mark.slow
+def test_the_sources_inside_build_the_fmu_again(built, tmp_path, c_compiler):
+    """What another platform would do: build the binary from sources/ with the command of
+    docs/fmi.md alone, and get the same simulation."""
+    import subprocess
+
+    model = symsusp.model("slow-active")
+    ident = desc.identifier(model.name)
+    entries = {n: zipfile.ZipFile(built[model.name]).read(n)
+               for n in zipfile.ZipFile(built[model.name]).namelist()}
+    src = tmp_path / "sources"
+    src.mkdir()
+    for name, data in entries.items():
+        if name.startswith("sources/"):
+            (src / name.split("/", 1)[1]).write_bytes(data)
+    binary = tmp_path / f"{ident}.so"
+    subprocess.run([c_compiler, "-shared", "-fPIC", "-O2", "-std=c99",
+                    str(src / f"{ident}_model.c"), str(src / "symsusp_fmu.c"), "-lm",
+                    "-o", str(binary)], check=True, capture_output=True)
+    rebuilt = tmp_path / "rebuilt.fmu"
+    with zipfile.ZipFile(rebuilt, "w") as z:
+        for name, data in entries.items():
+            z.writestr(name, binary.read_bytes() if name.startswith("binaries/") else data)
+    road = make_road("bump", duration=1.0, model=model)
+    a = _fmpy(built[model.name], model, road, "CoSimulation")
+    b = _fmpy(rebuilt, model, road, "CoSimulation")
+    assert max(float(np.max(np.abs(a[s] - b[s]))) for s in model.states) < 1e-12
