@@ -51,6 +51,10 @@ def configure(p, context) -> None:
 
     fmu.add_argument("--step", type=_seconds, default=DEFAULT_STEP, metavar="H",
                      help=f"fixed RK4 step of the co-simulation [s] (default {DEFAULT_STEP:g})")
+    fmu.add_argument("--limits", choices=("none", "typical"), default="none",
+                     help="nonlinear limits inside the FMU: none (default: exact geometry "
+                          "only) or typical (end stops at 0.05 m, tyre lift-off, the "
+                          "actuators' declared command range, as Limits.typical)")
     add_params(fmu)
     add_generated(fmu)
     c = sub.add_parser("c", help="a stored design's discrete controller as C99",
@@ -73,11 +77,13 @@ def run(args) -> int:
 def run_fmu(args) -> int:
     from ..export.fmu import build_fmu
     from ..models.model import model as load_model
+    from ..sim.nonlinear import Limits
 
     model = load_model(args.model, args.generated)
     params = params_for(args, model)
+    limits = Limits.typical(model) if args.limits == "typical" else None
     path = build_fmu(model, args.out, design=args.controller, params=params, step=args.step,
-                     dt=args.dt)
+                     dt=args.dt, limits=limits)
     print(path)
     return 0
 

@@ -14,8 +14,12 @@
 * ``binaries/linux64/<identifier>.so`` compiled at export time with the machine's C
   compiler (``$CC``, else ``cc`` or ``gcc``).
 
-The model is the one of :func:`symsusp.sim.nonlinear.simulate_nonlinear` without limits
-(exact geometry, no end stops, no lift-off, no saturation): the element forces are zero.
+The model is the one of :func:`symsusp.sim.nonlinear.simulate_nonlinear` with the same
+:class:`~symsusp.sim.nonlinear.Limits` (fixed at export time; default none: exact
+geometry, no end stops, no lift-off, no saturation).  With ``limits``, the element forces
+(end stops, tyre lift-off) enter as in ``simulate_nonlinear``, and the commands are
+saturated at ``u_max`` inside the model function, so the ``cmd_*`` outputs are the
+saturated commands, as there.
 
 With a design (``design=``), the FMU is the closed loop: the design's continuous H-infinity
 controller discretized by Tustin at ``dt`` (default :data:`symsusp.sim.SAMPLE_TIME`, the
@@ -103,23 +107,38 @@ def find_compiler(cc: str | None = None) -> str:
                        "apt-get install gcc) or set CC to a compiler")
 
 
-def model_function(model, name: str):
+def model_function(model, name: str, limits=None):
     """``name(x, w, u, p) -> (dx/dt, [z; y; monitor])``: the model's nonlinear equations
-    as one CasADi function (element forces zero: no limits)."""
+    as one CasADi function, with the :class:`~symsusp.sim.nonlinear.Limits` ``limits``
+    (default none: the element forces are zero)."""
     import casadi
 
-    from ..sim.nonlinear import Limits, element_forces
+    from ..sim.nonlinear import element_forces
 
     model = as_model(model)
+    limits = _check_limits(model, limits)
     x = casadi.SX.sym("x", len(model.states))
     w = casadi.SX.sym("w", len(model.disturbances))
     u = casadi.SX.sym("u", len(model.controls))
     p = casadi.SX.sym("p", len(model.parameter_names))
-    e, _ = element_forces(model, x, w, p, Limits())
-    z, y, m = model.function("outputs")(x, w, u, e, p)
-    xdot = model.function("dynamics")(x, w, u, e, p)
+    e, _ = element_forces(model, x, w, p, limits)
+    applied = (u if limits.u_max is None
+               else casadi.fmin(casadi.fmax(u, -limits.u_max), limits.u_max))
+    z, y, m = model.function("outputs")(x, w, applied, e, p)
+    xdot = model.function("dynamics")(x, w, applied, e, p)
     return casadi.Function(name, [x, w, u, p], [xdot, casadi.vertcat(z, y, m)],
                            ["x", "w", "u", "p"], ["xdot", "out"])
+
+
+def _check_limits(model: Model, limits):
+    from ..sim.nonlinear import Limits
+
+    limits = Limits() if limits is None else limits
+    if not isinstance(limits, Limits):
+        raise SymsuspError(f"limits = {limits!r} is not a symsusp.sim.nonlinear.Limits")
+    if not model.controls and limits.u_max is not None:
+        raise SymsuspError(f"model {model.name!r} has no actuator; u_max must be None")
+    return limits
 
 
 @dataclass(frozen=True)
@@ -253,7 +272,7 @@ def _zip_bytes(entries: dict[str, bytes]) -> bytes:
 
 def build_fmu(model, out, *, design: str | None = None, params=None,
               step: float = DEFAULT_STEP, dt: float = SAMPLE_TIME, stop_time: float = 3.0,
-              cc: str | None = None) -> Path:
+              limits=None, cc: str | None = None) -> Path:
     """Write the FMI 2.0 FMU of ``model`` (with the controller ``design`` inside) to ``out``.
 
     Parameters
@@ -273,6 +292,9 @@ def build_fmu(model, out, *, design: str | None = None, params=None,
         Controller sample time [s] (with ``design``).
     stop_time : float
         The default experiment's stop time [s].
+    limits : symsusp.sim.nonlinear.Limits, optional
+        End stops, tyre lift-off and command saturation, as in ``simulate_nonlinear``
+        (fixed at export time; default none).
     cc : str, optional
         The C compiler (default: :func:`find_compiler`).
 
@@ -296,13 +318,14 @@ def build_fmu(model, out, *, design: str | None = None, params=None,
     if out.is_dir():
         raise SymsuspError(f"--out {str(out)!r} is a folder; give the path of the .fmu file "
                            "to write")
+    ident = desc.identifier(model.name if design is None else f"{model.name}_{design}")
+    _check_limits(model, limits)
     compiler = find_compiler(cc)
     files.check_output_folder(out.parent)
     params = model.default_params() if params is None else params
     started = time.perf_counter()
     loop = None if design is None else discrete_controller(model, design, dt=dt, params=params)
-    ident = desc.identifier(model.name if design is None else f"{model.name}_{design}")
-    fn = model_function(model, f"{ident}_model")
+    fn = model_function(model, f"{ident}_model", limits)
     if loop is not None:
         _check_no_algebraic_loop(model, loop, fn)
     logger.info(f"{ident}: generating C code")
@@ -314,6 +337,8 @@ def build_fmu(model, out, *, design: str | None = None, params=None,
     what = model.description or model.name
     text = (f"{what}, with the {design} H-infinity controller (Tustin, dt = {dt} s)"
             if loop else f"{what} (symsusp model {model.name})")
+    if limits is not None and limits != type(limits)():
+        text += f"; {_limits_text(limits)}"
     import casadi
 
     tool = f"symsusp (CasADi {casadi.__version__})"
@@ -333,6 +358,18 @@ def build_fmu(model, out, *, design: str | None = None, params=None,
     files.write_bytes(out, _zip_bytes(entries))
     logger.info(f"{ident}: wrote {out} ({time.perf_counter() - started:.1f} s)")
     return out
+
+
+def _limits_text(limits) -> str:
+    parts = []
+    if limits.travel_max is not None:
+        parts.append(f"end stops at +-{limits.travel_max} m (stiffness "
+                     f"{limits.stop_stiffness_ratio} x the strut spring)")
+    if limits.tyre_lift_off:
+        parts.append("tyre lift-off")
+    if limits.u_max is not None:
+        parts.append(f"commands saturated at +-{limits.u_max}")
+    return "limits: " + ", ".join(parts)
 
 
 def _compile(compiler: str, sources: dict[str, str], c_sources: list[str], ident: str) -> bytes:

@@ -357,3 +357,62 @@ def test_the_sources_inside_build_the_fmu_again(built, tmp_path, c_compiler):
     a = _fmpy(built[model.name], model, road, "CoSimulation")
     b = _fmpy(rebuilt, model, road, "CoSimulation")
     assert max(float(np.max(np.abs(a[s] - b[s]))) for s in model.states) < 1e-12
+
+
+@needs_cc
+@pytest.mark.slow
+def test_limits_inside_the_fmu_act_as_in_symsusp(tmp_path):
+    """End stops and tyre lift-off: the passive car over a bump four times the thesis'
+    (12 cm) hits both; FMPy against simulate_nonlinear with the same Limits."""
+    import dataclasses
+
+    from symsusp import cli
+    from symsusp.sim.nonlinear import Limits
+
+    model = symsusp.model("passive")
+    path = tmp_path / "limits.fmu"
+    assert cli.main(["-q", "export", "fmu", "passive", "--limits", "typical", "--out",
+                     str(path)]) == 0
+    limits = Limits.typical(model)
+    road = make_road("bump", duration=2.0, model=model)
+    road = dataclasses.replace(road, profiles={k: 4.0 * v for k, v in road.profiles.items()})
+    reference = simulate_nonlinear(model, road, limits=limits)
+    assert np.max(np.abs(reference["F_stop_f"])) > 100.0  # the stop is hit
+    assert np.min(reference["tyre_f_force"]) == 0.0  # the wheel leaves the ground
+    # The force laws have kinks (fmax): a fixed RK4 step across one is only first-order
+    # accurate there (seen 2.6e-5), CVode restarts its order (seen 4e-7); 4x margins.
+    for kind, tol in (("CoSimulation", 1e-4), ("ModelExchange", 2e-6)):
+        assert _worst(_fmpy(path, model, road, kind), reference) < tol, kind
+    assert _worst(_fmpy(path, model, road, "CoSimulation"),
+                  simulate_nonlinear(model, road)) > 0.1  # the limits matter here
+
+
+@needs_cc
+@pytest.mark.slow
+def test_command_saturation_inside_the_fmu(tmp_path):
+    import fmpy
+
+    from symsusp.sim.nonlinear import Limits
+
+    model = symsusp.model("full-active")
+    u_max = 2000.0
+    path = fmu_mod.build_fmu(model, tmp_path / "sat.fmu", limits=Limits(u_max=u_max))
+    road = make_road("bump", duration=1.0, model=model)
+    U = np.repeat(np.random.default_rng(9).uniform(-2, 2, (len(road.t) // 20 + 1, 2)) * u_max,
+                  20, axis=0)[:len(road.t)]
+    rows = []
+    for k in range(len(road.t)):
+        if k:
+            rows.append((road.t[k], *road.w[k - 1], *U[k - 1]))
+        rows.append((road.t[k], *road.w[k], *U[k]))
+    table = np.array(rows, dtype=[("time", float)]
+                     + [(n, float) for n in model.disturbances + model.controls])
+    result = fmpy.simulate_fmu(str(path), fmi_type="CoSimulation", stop_time=float(road.t[-1]),
+                               output_interval=road.dt, input=table,
+                               output=list(model.states) + ["cmd_f"])
+    states = _at_samples(result, model.states, len(road.t))
+    clipped = np.clip(U, -u_max, u_max)  # saturation written out here
+    assert _worst(states, _States(_held_reference(model, road, clipped))) < TOL["CoSimulation"]
+    cmd = _at_samples(result, ["cmd_f"], len(road.t))["cmd_f"]
+    # FMPy records a co-simulation's outputs at t_k before it sets the inputs of t_k
+    assert np.max(np.abs(cmd)) == u_max and np.array_equal(cmd[1:], clipped[:-1, 0])
