@@ -157,7 +157,8 @@ def model_description(model: Model, variables_: list[Variable], *, identifier_: 
              f'generationTool={q(generation_tool)} variableNamingConvention="flat" '
              'numberOfEventIndicators="0">']
     files = "".join(f'<File name={q(s)}/>' for s in sources)
-    lines.append(f'  <ModelExchange modelIdentifier={q(identifier_)}>')
+    lines.append(f'  <ModelExchange modelIdentifier={q(identifier_)} '
+                 'completedIntegratorStepNotNeeded="true">')
     lines.append(f"    <SourceFiles>{files}</SourceFiles>")
     lines.append("  </ModelExchange>")
     lines.append(f'  <CoSimulation modelIdentifier={q(identifier_)} '
@@ -173,6 +174,10 @@ def model_description(model: Model, variables_: list[Variable], *, identifier_: 
         exponents = "".join(f' {k}="{base[k]}"' for k in ("kg", "m", "s", "rad") if k in base)
         lines.append(f"    <Unit name={q(unit)}><BaseUnit{exponents}/></Unit>")
     lines.append("  </UnitDefinitions>")
+    lines.append("  <LogCategories>")
+    lines.append('    <Category name="logStatusError" description="errors of the FMU"/>')
+    lines.append('    <Category name="logAll" description="every message"/>')
+    lines.append("  </LogCategories>")
     lines.append(f'  <DefaultExperiment startTime="0.0" stopTime={q(_number(stop_time))} '
                  f'stepSize={q(_number(step))}/>')
     lines.append("  <ModelVariables>")
