@@ -14,7 +14,7 @@ from symsusp.export.fmu import build_fmu, discrete_controller
 from symsusp.sim.roads import make_road
 
 from .compiler import compiler
-from .test_fmu import RTOL_ME, TOL, _fmpy_inputs, _worst
+from .test_fmu import RTOL_ME, TOL, _fmpy, _fmpy_inputs, _worst
 
 needs_cc = pytest.mark.usefixtures("c_compiler")
 MODEL, DESIGN = "full-active", "full-active"
@@ -133,3 +133,19 @@ def test_the_docs_example_runs(tmp_path):
     assert (tmp_path / "fmu_vs_symsusp.png").is_file() and (tmp_path / "fmu_vs_symsusp.svg").is_file()
     # the 400 Hz controller against the continuous one: close, not equal (the page says 7 %)
     assert 0.0 < numbers["difference"] < 0.15 * numbers["peak"]
+
+
+@needs_cc
+@pytest.mark.slow
+def test_the_slow_active_design_inside_its_fmu(tmp_path):
+    """The other thesis design (displacement actuators behind a low-pass), on the bump."""
+    from fmpy.validation import validate_fmu
+
+    model = symsusp.model("slow-active")
+    path = build_fmu(model, tmp_path / "slow.fmu", design="slow-active")
+    assert validate_fmu(str(path)) == []
+    loop = discrete_controller(model, "slow-active")
+    road = make_road("bump", duration=2.0, model=model)
+    X, _ = sampled_loop(model, loop, road)
+    for kind in ("ModelExchange", "CoSimulation"):  # seen 8e-7 and 2e-8
+        assert _worst(_fmpy(path, model, road, kind), _Reference(model, X)) < TOL[kind], kind
