@@ -12,11 +12,13 @@ compiler).
 
     python benchmarks/bench_fmu.py
 
-Measured on the 2-core development machine shared with other jobs (load 5.7), one run:
-build 0.6 s (quarter car) to 2.3 s (full car with actuators) per model, 11.3 s for the
-full-active closed loop (synthesis included); simulation: symsusp 4.66 s, FMPy
-co-simulation 5.34 s (x1.15), FMPy model exchange 14.4 s (x3.1).  FMPy's time is mostly its
-own Python per communication step (input table, recorder), not the FMU's C.
+Measured on the 2-core development machine shared with other jobs, two runs (load 5.7,
+then 10.4): build 0.6 to 2.3 s per model (quarter car to full car with actuators), then
+1.8 to 3.1 s; the full-active closed loop 11.3 s, then 12.0 s (synthesis included).
+Simulation, second run: symsusp 6.49 s; FMPy co-simulation 7.11 s (x1.10; first run
+x1.15); the FMU's doStep loop alone 0.53 s (x0.08); FMPy model exchange 22.7 s (x3.5;
+first run x3.1).  So FMPy's time is its own Python per communication step (input table,
+recorder), not the FMU's C.
 """
 
 from __future__ import annotations
@@ -52,6 +54,31 @@ def _table(model, road):
     return np.array(rows, dtype=[("time", float)] + [(n, float) for n in model.disturbances])
 
 
+def _direct_cs(path, model, road):
+    """The FMU's fmi2DoStep called once per sample through FMPy's thin ctypes layer, no
+    input table and no recorder: the cost of the FMU itself."""
+    from fmpy import extract, read_model_description
+    from fmpy.fmi2 import FMU2Slave
+
+    md = read_model_description(path)
+    fmu = FMU2Slave(guid=md.guid, unzipDirectory=extract(path),
+                    modelIdentifier=md.coSimulation.modelIdentifier, instanceName="bench")
+    fmu.instantiate()
+    fmu.setupExperiment(startTime=0.0)
+    fmu.enterInitializationMode()
+    fmu.exitInitializationMode()
+    vr_w = [v.valueReference for v in md.modelVariables if v.causality == "input"]
+    vr_x = [v.valueReference for v in md.modelVariables if v.name in model.states]
+    X = np.empty((len(road.t), len(vr_x)))
+    for k in range(len(road.t) - 1):
+        fmu.setReal(vr_w, list(road.w[k]))
+        fmu.doStep(currentCommunicationPoint=float(road.t[k]), communicationStepSize=road.dt)
+        X[k + 1] = fmu.getReal(vr_x)
+    fmu.terminate()
+    fmu.freeInstance()
+    return X
+
+
 def main() -> None:
     import fmpy
 
@@ -74,6 +101,8 @@ def main() -> None:
             "FMPy co-simulation (RK4 in the FMU)": lambda: fmpy.simulate_fmu(
                 path, fmi_type="CoSimulation", stop_time=float(road.t[-1]),
                 output_interval=road.dt, input=table, output=list(model.states)),
+            "FMU doStep loop (FMPy's ctypes layer only)": lambda: _direct_cs(path, model,
+                                                                               road),
             "FMPy model exchange (CVode rtol 1e-10)": lambda: fmpy.simulate_fmu(
                 path, fmi_type="ModelExchange", stop_time=float(road.t[-1]),
                 output_interval=road.dt, input=table, output=list(model.states),

@@ -2,6 +2,7 @@
 
 ``derivations/`` the symbolic side, ``model/`` generated artefacts as numbers, ``numerics/``
 synthesis, mu, simulation, ``study/`` designs, evaluation, robustness and the reproduction,
-``cli/`` the commands and the docs, ``architecture/`` layering and packaging.  Tests that
+``cli/`` the commands and the docs, ``export/`` FMUs and C code (FMPy, the C compiler),
+``architecture/`` layering and packaging.  Tests that
 take more than ~20 s are marked ``slow``; the default run includes them.
 """
