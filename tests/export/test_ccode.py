@@ -19,8 +19,12 @@ N_STEPS = 10_000
 
 @pytest.fixture(scope="module")
 def exported(tmp_path_factory):
+    from symsusp import cli
+
     folder = tmp_path_factory.mktemp("c") / "full-active"
-    return ccode.export_controller("full-active", folder)
+    assert cli.main(["-q", "export", "c", "full-active", "--dt", "0.0025", "--out",
+                     str(folder)]) == 0  # through the command, as a user would
+    return folder
 
 
 @needs_cc
