@@ -33,6 +33,11 @@ def test_white_noise_psd_level_and_sine_peak_frequency():
     _, s = _sine(6.25, periods=400)  # exactly on a bin (400 Hz / 4096 * 64)
     pmax, fmax = metrics.psd_peak(s, DT)
     assert fmax == pytest.approx(6.25, abs=400 / 4096)
+    # a unit sine exactly on a bin: the windowed periodogram puts (1/2) (sum w)^2 / (fs sum w^2)
+    # there (the density scaling of the Hann window); the image at -f leaks < 1e-6 into it
+    from scipy.signal import get_window
+    w = get_window(metrics.PSD_WINDOW, metrics.PSD_SEGMENT)
+    assert pmax == pytest.approx(0.5 * w.sum() ** 2 / (w @ w) * DT, rel=1e-3)
 
 
 @pytest.mark.parametrize("freq, factor", sorted(metrics.WK_TABLE.items()))
@@ -55,8 +60,16 @@ def test_weighted_rms_of_a_sine_and_vdv():
     _, s = _sine(4.0, amp=1.5, periods=40)
     T = len(s) * DT
     assert metrics.vdv(s, DT) == pytest.approx(1.5 * (3 * T / 8) ** 0.25, rel=1e-9)
-    for kind in ("fifth", "second"):
-        assert metrics.weighted_rms(a, DT, kind) > 0.5
+    # the rational fits (3.1), (3.12): steady RMS of a weighted sine is |H(j w)| / sqrt(2),
+    # H evaluated here from the printed coefficients (ZOH error ~1e-2 %, as above)
+    coefficients = {"fifth": (metrics.ISO2631_5_NUM, metrics.ISO2631_5_DEN),
+                    "second": (metrics.ISO2631_2_NUM, metrics.ISO2631_2_DEN)}
+    for kind, (num, den) in coefficients.items():
+        s_ = 2j * np.pi * 6.3
+        gain = abs(np.polyval(num, s_) / np.polyval(den, s_))
+        steady = metrics.weighted(a, DT, kind)[len(a) // 2:]
+        assert metrics.rms(steady) == pytest.approx(gain / math.sqrt(2), rel=0.01)
+        assert metrics.weighted_rms(a, DT, kind) == pytest.approx(gain / math.sqrt(2), rel=0.05)
 
 
 def test_percent_change():

@@ -58,6 +58,27 @@ def test_bounds_ordered_and_nominal_stable(analyses, model):
     assert rs.margin > 1.0
 
 
+# The headline robust-stability margins (Table 3.1 box, parametric), measured on OMEGA with
+# the default designs.  At the peak the certified lower and upper mu bounds agree to
+# 4e-6 (passive), 5e-7 (slow-active) and 1.1e-4 (full-active) relative, so the margin is
+# known to that accuracy whatever the bound algorithm; 1e-3 leaves room for it and catches
+# any change of the plant, the uncertainty ranges or the designs of 0.1 %.
+HEADLINE_MARGINS = {"passive": (2.00896, 85.79), "slow-active": (2.01041, 94.98),
+                    "full-active": (1.76991, 75.76)}
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("model", LOOPS)
+def test_headline_margins_are_pinned(analyses, model):
+    margin, frequency = HEADLINE_MARGINS[model]
+    rs = analyses[model]
+    assert rs.margin == pytest.approx(margin, rel=1e-3)
+    # the peak of a smooth mu curve is flat: its frequency is known to ~1 %
+    assert rs.critical_frequency == pytest.approx(frequency, rel=0.01)
+    # the margin is 1 / mu at the peak, bracketed by the certified bounds there
+    assert 1 / rs.sweep.upper.max() <= rs.margin * (1 + ORDER_RTOL)
+
+
 @pytest.mark.slow
 @pytest.mark.parametrize("model", LOOPS)
 def test_worst_case_verified_by_rederivation(analyses, model):
