@@ -1,0 +1,273 @@
+"""Run a sweep on dask.distributed (or serially) into a resumable Parquet table.
+
+``run(spec, out)`` evaluates every point of ``spec`` that ``out`` does not hold yet and writes
+``out/points.parquet``: one row per point (inputs, outputs, the gamma certificate, status
+and reason, provenance), sorted by point index.  The file is rewritten atomically (a
+temporary sibling and a rename, :func:`symsusp.files.write_bytes`) at most every
+``checkpoint`` seconds while points arrive, and at the end, also when the run is
+interrupted: an interrupted sweep keeps what it finished, and a rerun skips every point
+whose ``point_id`` is in the table, so it recomputes nothing that is done.
+
+On dask (the default) each point is one task ``evaluate(spec, index)`` with the key
+``sweep-<point_id>``: a pure function of its point, so when a worker dies the scheduler
+runs its tasks again elsewhere (``retries`` more times on an error raised by the task
+itself), and as results are collected by point id none is lost or counted twice.  Without
+``scheduler`` a :class:`~distributed.LocalCluster` sized to the machine (one process per
+core, one thread each) is started and stopped; with ``scheduler=ADDRESS`` an existing
+cluster is used as it is.  ``serial=True`` runs in this process without Dask.
+"""
+
+from __future__ import annotations
+
+import io
+import json
+import os
+import time
+from pathlib import Path
+
+from .. import files
+from ..errors import OutputError, SymsuspError
+from ..log import Progress, logger
+from . import point as point_mod
+from .spec import Spec
+
+__all__ = ["run", "read_table", "read_rows", "RESULTS_FILE", "require", "write_rows"]
+
+RESULTS_FILE = "points.parquet"
+#: Columns first in the table, in this order; the rest follow sorted by name.
+LEADING = ("index", "point_id", "kind", "model", "status", "reason", "gamma", "gamma_lower",
+           "gamma_bracket_low", "gamma_bracket_high", "gamma_tol", "closed_loop_norm")
+
+
+def require(*modules: str) -> None:
+    """Import check of the optional ``[sweep]`` dependencies, with a clear error."""
+    import importlib
+
+    for name in modules:
+        try:
+            importlib.import_module(name)
+        except ImportError:
+            pkg = {"distributed": "dask[distributed]", "dask": "dask[distributed]"}.get(name, name)
+            raise SymsuspError(f"{name} is not installed; sweeps need the [sweep] extra: "
+                               f"pip install -e \".[sweep]\" (or pip install \"{pkg}\")") from None
+
+
+def _results_path(out: str | os.PathLike) -> Path:
+    out = Path(out)
+    return out if out.suffix == ".parquet" else out / RESULTS_FILE
+
+
+def read_table(results: str | os.PathLike):
+    """The results table (``pyarrow.Table``) of a sweep folder or Parquet file."""
+    require("pyarrow")
+    import pyarrow.parquet as pq
+
+    path = _results_path(results)
+    if not path.is_file():
+        raise SymsuspError(f"no sweep results at {str(path)!r}; run `symsusp sweep SPEC.toml "
+                           f"--out {results}` first")
+    return pq.read_table(path)
+
+
+def read_rows(results) -> tuple[list[dict], dict]:
+    """``(rows, metadata)``: the rows as dicts (nulls as ``None``) and the table's symsusp
+    metadata (``spec``, ``spec_sha256``)."""
+    table = read_table(results)
+    meta = {k.decode(): v.decode() for k, v in (table.schema.metadata or {}).items()
+            if k.startswith(b"symsusp.")}
+    info = {"spec": json.loads(meta.get("symsusp.spec", "{}")),
+            "spec_sha256": meta.get("symsusp.spec_sha256", "")}
+    return table.to_pylist(), info
+
+
+def _column_type(values):
+    import pyarrow as pa
+
+    present = [v for v in values if v is not None]
+    if present and all(isinstance(v, str) for v in present):
+        return pa.string()
+    if present and all(isinstance(v, bool) for v in present):
+        return pa.bool_()
+    if present and all(isinstance(v, int) and not isinstance(v, bool) for v in present):
+        return pa.int64()
+    return pa.float64()
+
+
+def write_rows(path: Path, rows: list[dict], spec: Spec) -> Path:
+    """Write ``rows`` (sorted by index) as Parquet to ``path`` atomically."""
+    import pyarrow as pa
+    import pyarrow.parquet as pq
+
+    rows = sorted(rows, key=lambda r: r["index"])
+    names = list(dict.fromkeys(k for r in rows for k in r))
+    ordered = [c for c in LEADING if c in names] + sorted(c for c in names if c not in LEADING)
+    arrays, fields = [], []
+    for name in ordered:
+        values = [r.get(name) for r in rows]
+        kind = _column_type(values)
+        if kind == pa.float64():
+            values = [None if v is None else float(v) for v in values]
+        arrays.append(pa.array(values, type=kind))
+        fields.append(pa.field(name, kind))
+    metadata = {"symsusp.spec": json.dumps(spec.raw, sort_keys=True),
+                "symsusp.spec_sha256": spec.sha256(),
+                "symsusp.objectives": json.dumps(list(spec.objectives))}
+    table = pa.Table.from_arrays(arrays, schema=pa.schema(fields, metadata=metadata))
+    buffer = io.BytesIO()
+    pq.write_table(table, buffer)
+    return files.write_bytes(path, buffer.getvalue())
+
+
+def _existing(path: Path, spec: Spec) -> dict[str, dict]:
+    if not path.exists():
+        return {}
+    rows, info = read_rows(path)
+    if info["spec_sha256"] and info["spec_sha256"] != spec.sha256():
+        raise OutputError(f"{str(path)!r} holds the results of another spec (sha256 "
+                          f"{info['spec_sha256'][:12]}, this one {spec.sha256()[:12]}); give "
+                          "another --out or remove it")
+    ids = {p.point_id for p in spec.points()}
+    return {r["point_id"]: r for r in rows if r["point_id"] in ids}
+
+
+def run(spec: Spec, out: str | os.PathLike, *, serial: bool = False,
+        scheduler: str | None = None, n_workers: int | None = None, client=None,
+        retries: int = 2, checkpoint: float = 10.0, on_result=None) -> dict:
+    """Evaluate the points of ``spec`` that ``out`` does not hold yet (see module docs).
+
+    Parameters
+    ----------
+    spec : Spec
+        A checked spec (:func:`symsusp.sweep.spec.load`).
+    out : path
+        The results folder (``points.parquet`` inside) or a ``.parquet`` file.
+    serial : bool
+        Evaluate in this process, without Dask.
+    scheduler : str, optional
+        Address of an existing dask scheduler (default: a LocalCluster of ``n_workers``
+        processes, one per core, one thread each).
+    client : distributed.Client, optional
+        An existing client (tests); ``scheduler`` and ``n_workers`` are then ignored.
+    retries : int
+        Extra attempts of a task that raised (worker deaths are retried by the scheduler).
+    checkpoint : float
+        Rewrite the table at most every ``checkpoint`` seconds while results arrive.
+    on_result : callable, optional
+        ``on_result(n_done, row)`` after each new row (progress hooks, tests).
+
+    Returns
+    -------
+    dict
+        ``total``, ``skipped`` (already in the table), ``computed``, ``statuses``,
+        ``path``, ``seconds``.
+    """
+    require("pyarrow")
+    if not serial:
+        require("dask", "distributed")
+    if isinstance(checkpoint, bool) or not isinstance(checkpoint, (int, float)) \
+            or not checkpoint >= 0:
+        raise SymsuspError(f"checkpoint = {checkpoint!r} is not allowed; give seconds >= 0")
+    if n_workers is not None and (isinstance(n_workers, bool) or not isinstance(n_workers, int)
+                                  or n_workers < 1):
+        raise SymsuspError(f"n_workers = {n_workers!r} is not allowed; give an integer >= 1")
+    path = _results_path(out)
+    if path.suffix != ".parquet":  # pragma: no cover - _results_path guarantees it
+        raise SymsuspError(f"results file {path} must end in .parquet")
+    if path.parent.exists() and not path.parent.is_dir():
+        raise OutputError(f"--out {str(out)!r} is not a folder")
+    done = _existing(path, spec)
+    total = len(spec)
+    todo = [i for i in range(total) if spec.point(i).point_id not in done]
+    logger.info(f"sweep {spec.name!r}: {total} points, {len(done)} already done, "
+                f"{len(todo)} to compute")
+    started = time.perf_counter()
+    state = {"last": time.perf_counter(), "new": 0}
+    progress = Progress(len(todo), f"sweep {spec.name}", every=10.0)
+
+    def collect(row: dict) -> None:
+        if row["point_id"] in done:
+            return  # a duplicate result (a task that ran twice): kept once
+        done[row["point_id"]] = row
+        state["new"] += 1
+        progress.advance(detail=f"last: {row['status']}")
+        if on_result is not None:
+            on_result(state["new"], row)
+        now = time.perf_counter()
+        if now - state["last"] >= checkpoint:
+            write_rows(path, list(done.values()), spec)
+            state["last"] = now
+
+    try:
+        if todo and serial:
+            for i in todo:
+                collect(point_mod.evaluate(spec, i))
+        elif todo:
+            _run_dask(spec, todo, collect, scheduler=scheduler, n_workers=n_workers,
+                      client=client, retries=retries)
+    finally:
+        if done:
+            write_rows(path, list(done.values()), spec)
+    statuses: dict[str, int] = {}
+    for r in done.values():
+        statuses[r["status"]] = statuses.get(r["status"], 0) + 1
+    seconds = time.perf_counter() - started
+    logger.info(f"sweep {spec.name!r}: {state['new']} computed in {seconds:.1f} s; "
+                f"statuses {statuses}; wrote {path}")
+    return {"total": total, "skipped": total - len(todo), "computed": state["new"],
+            "statuses": statuses, "path": str(path), "seconds": seconds}
+
+
+def _failed_row(spec: Spec, index: int, reason: str) -> dict:
+    p = spec.point(index)
+    return {"point_id": p.point_id, "index": p.index, "kind": p.kind, "model": p.model,
+            **p.coordinates, "status": "failed", "reason": reason, "seed": spec.seed,
+            "spec_sha256": spec.sha256()[:16], "versions": point_mod.versions()}
+
+
+def _run_dask(spec: Spec, todo: list[int], collect, *, scheduler, n_workers, client,
+              retries: int) -> None:
+    from distributed import Client, LocalCluster, as_completed
+
+    own_cluster = own_client = None
+    if client is None:
+        if scheduler:
+            logger.info(f"connecting to the dask scheduler at {scheduler}")
+            try:
+                own_client = client = Client(scheduler, timeout="20s")
+            except (OSError, TimeoutError) as exc:
+                raise SymsuspError(f"--scheduler {scheduler!r}: cannot connect ({exc})") \
+                    from None
+        else:
+            n = n_workers or os.cpu_count() or 1
+            logger.info(f"starting a dask LocalCluster: {n} worker processes, 1 thread each")
+            own_cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True,
+                                       dashboard_address=":0")
+            own_client = client = Client(own_cluster)
+    try:
+        link = getattr(client, "dashboard_link", None)
+        if link:
+            logger.info(f"dask dashboard: {link}")
+        futures = {}
+        for i in todo:
+            pid = spec.point(i).point_id
+            fut = client.submit(point_mod.evaluate, spec, i, key=f"sweep-{pid}",
+                                retries=retries, pure=False)
+            futures[fut] = i
+        try:
+            for fut in as_completed(list(futures)):
+                i = futures[fut]
+                try:
+                    row = fut.result()
+                except Exception as exc:  # e.g. KilledWorker after repeated worker deaths
+                    row = _failed_row(spec, i, f"task failed on the cluster: "
+                                               f"{type(exc).__name__}: {exc}")
+                collect(row)
+                fut.release()
+        except BaseException:
+            client.cancel(list(futures))
+            raise
+    finally:
+        if own_client is not None:
+            own_client.close()
+        if own_cluster is not None:
+            own_cluster.close()

@@ -1,0 +1,22 @@
+"""Tiny sweep specs on the cheapest model (quarter-car-active: one SB10AD solve ~15 ms)."""
+
+import pytest
+
+TINY = {
+    "name": "tiny",
+    "models": ["quarter-car-active"],
+    "seed": 7,
+    "roads": ["smooth", "rough"],
+    "objectives": ["comfort", "tyre", "travel", "power"],
+    "sampling": {"method": "lhs", "samples": 5},
+    "parameters": {"m_s": {"min": 450.0, "max": 650.0}},
+    "weights": {"effort": {"log10": [-4.0, -2.0]}, "tyre": {"log10": [1.0, 3.0]}},
+    "constraints": {"command": {"max": 1.0}},
+}
+
+
+@pytest.fixture
+def tiny():
+    from symsusp.sweep.spec import from_mapping
+
+    return from_mapping(TINY)
