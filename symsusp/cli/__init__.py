@@ -35,6 +35,7 @@ COMMANDS: dict[str, tuple[str, str]] = {
     "robustness": ("symsusp.cli.robustness",
                    "mu robust-stability margin, worst case and robust performance"),
     "reproduce": ("symsusp.cli.reproduce", "run the whole study and write the report"),
+    "sweep": ("symsusp.cli.sweep", "design study: evaluate a SPEC.toml's points (dask) to Parquet"),
     "docs": ("symsusp.cli.docs", "build the documentation (HTML pages and API reference)"),
 }
 

@@ -1,0 +1,44 @@
+"""``symsusp sweep``: spec and --out checked before work, a serial run, a resumed rerun."""
+
+import json
+
+from symsusp.cli import main
+from symsusp.sweep import runner
+
+SPEC = """
+models = ["quarter-car-active"]
+seed = 2
+roads = ["smooth"]
+defaults = false
+
+[sampling]
+method = "grid"
+
+[weights]
+effort = { values = [0.001, 0.01] }
+"""
+
+
+def test_sweep_command_runs_serially_and_resumes(tmp_path, capsys):
+    spec = tmp_path / "spec.toml"
+    spec.write_text(SPEC)
+    out = tmp_path / "results"
+    assert main(["-q", "sweep", str(spec), "--out", str(out), "--serial", "--json"]) == 0
+    summary = json.loads(capsys.readouterr().out)
+    assert summary["computed"] == summary["total"] == 2
+    rows, _ = runner.read_rows(out)
+    assert [r["weight.effort"] for r in rows] == [0.001, 0.01]
+    assert main(["-q", "sweep", str(spec), "--out", str(out), "--serial"]) == 0
+    assert "2 points (2 already done, 0 computed" in capsys.readouterr().out
+
+
+def test_bad_spec_and_bad_out_fail_before_work(tmp_path, capsys):
+    spec = tmp_path / "spec.toml"
+    spec.write_text(SPEC.replace('roads = ["smooth"]', 'roads = ["gravel"]'))
+    assert main(["sweep", str(spec), "--out", str(tmp_path / "r"), "--serial"]) == 2
+    err = capsys.readouterr().err
+    assert "spec field roads = ['gravel'] is not allowed" in err and "Traceback" not in err
+    spec.write_text(SPEC)
+    (tmp_path / "file").write_text("x")
+    assert main(["sweep", str(spec), "--out", str(tmp_path / "file"), "--serial"]) == 2
+    assert "is an existing file, not a folder" in capsys.readouterr().err
