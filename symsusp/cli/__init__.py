@@ -36,6 +36,7 @@ COMMANDS: dict[str, tuple[str, str]] = {
                    "mu robust-stability margin, worst case and robust performance"),
     "reproduce": ("symsusp.cli.reproduce", "run the whole study and write the report"),
     "sweep": ("symsusp.cli.sweep", "design study: evaluate a SPEC.toml's points (dask) to Parquet"),
+    "pareto": ("symsusp.cli.pareto", "non-dominated designs of a sweep: figures, HTML, export"),
     "docs": ("symsusp.cli.docs", "build the documentation (HTML pages and API reference)"),
 }
 

@@ -20,3 +20,16 @@ def tiny():
     from symsusp.sweep.spec import from_mapping
 
     return from_mapping(TINY)
+
+
+@pytest.fixture(scope="session")
+def serial_run(tmp_path_factory):
+    """The tiny sweep run serially once: ``(spec, folder, summary, rows, info)``."""
+    from symsusp.sweep import runner
+    from symsusp.sweep.spec import from_mapping
+
+    spec = from_mapping(TINY)
+    out = tmp_path_factory.mktemp("serial")
+    summary = runner.run(spec, out, serial=True)
+    rows, info = runner.read_rows(out)
+    return spec, out, summary, rows, info

@@ -42,3 +42,25 @@ def test_bad_spec_and_bad_out_fail_before_work(tmp_path, capsys):
     (tmp_path / "file").write_text("x")
     assert main(["sweep", str(spec), "--out", str(tmp_path / "file"), "--serial"]) == 2
     assert "is an existing file, not a folder" in capsys.readouterr().err
+
+
+def test_missing_extra_is_named(monkeypatch, tmp_path, capsys):
+    import sys
+
+    monkeypatch.setitem(sys.modules, "distributed", None)  # import fails as if not installed
+    spec = tmp_path / "spec.toml"
+    spec.write_text(SPEC)
+    assert main(["sweep", str(spec), "--out", str(tmp_path / "r")]) == 2
+    err = capsys.readouterr().err
+    assert "distributed is not installed" in err and "[sweep] extra" in err
+    assert not (tmp_path / "r").exists()
+
+
+def test_docstring_examples_of_the_sweep_modules_run():
+    import doctest
+
+    from symsusp.sweep import pareto, point, spec
+
+    for module in (spec, point, pareto):
+        result = doctest.testmod(module, optionflags=doctest.NORMALIZE_WHITESPACE)
+        assert result.attempted and not result.failed, module.__name__

@@ -20,15 +20,6 @@ def _results(rows):
             for r in rows}
 
 
-@pytest.fixture(scope="module")
-def serial_run(tmp_path_factory):
-    spec = from_mapping(TINY)
-    out = tmp_path_factory.mktemp("serial")
-    summary = runner.run(spec, out, serial=True)
-    rows, info = runner.read_rows(out)
-    return spec, out, summary, rows, info
-
-
 def _count_evaluations(monkeypatch, stop_after=None):
     calls = []
     real = _EVALUATE

@@ -1,0 +1,61 @@
+"""CLI: ``symsusp pareto RESULTS --objectives a,b[,c] [--out DIR] [--export-point ID --save FILE]``.
+
+Reads a sweep's ``points.parquet`` (:mod:`symsusp.sweep.runner`), computes the
+non-dominated set of the feasible points over the objectives, writes one scatter per pair
+of objectives (PNG + SVG) and a self-contained ``pareto.html`` into ``--out``, and lists the
+front.  ``--export-point ID --save FILE`` writes that point's design as a record of the
+stored-designs format (``symsusp/data/designs.json``; other records of FILE are kept).
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from .. import files
+from ..errors import SymsuspError
+
+
+def configure(p, context) -> None:
+    p.add_argument("results", metavar="RESULTS", help="a sweep's results folder (or .parquet)")
+    p.add_argument("--objectives", default=None, metavar="A,B,...",
+                   help="comma-separated objectives (default: the spec's objectives)")
+    p.add_argument("--out", metavar="DIR", default=None,
+                   help="folder for the figures and pareto.html (default: RESULTS/pareto)")
+    p.add_argument("--export-point", metavar="ID", default=None,
+                   help="write the design of this point_id (needs --save FILE)")
+    p.add_argument("--save", metavar="FILE", default=None,
+                   help="designs file the exported record is written to")
+    p.add_argument("--no-plots", action="store_true", help="only list the front")
+    p.set_defaults(func=run)
+
+
+def run(args) -> int:
+    from ..sweep import pareto, runner
+
+    if (args.export_point is None) != (args.save is None):
+        raise SymsuspError("--export-point ID and --save FILE go together; give both")
+    rows, info = runner.read_rows(args.results)
+    objectives = (args.objectives.split(",") if args.objectives
+                  else list(info["spec"].get("objectives", [])))
+    objectives = [o.strip() for o in objectives if o.strip()]
+    results = Path(args.results)
+    out = Path(args.out) if args.out else (results if results.is_dir() else results.parent) \
+        / "pareto"
+    if not args.no_plots:
+        files.check_output_folder(out)
+    result = pareto.analyze(rows, objectives)  # checks the objectives before any drawing
+    if args.export_point is not None:
+        record = pareto.export_point(rows, args.export_point, args.save,
+                                     spec_sha256=info["spec_sha256"])
+        print(f"wrote the design of {args.export_point} ({record['model']}) to {args.save}")
+    print(f"{len(result['front'])} non-dominated of {len(result['feasible'])} feasible points "
+          f"({len(result['others'])} infeasible or failed) over {', '.join(objectives)}:")
+    for r in result["front"]:
+        values = "  ".join(f"{o} {r[o]:.4g}" for o in objectives)
+        print(f"  {r['point_id']}  {r['model']}  {values}")
+    if not args.no_plots:
+        written = pareto.figures(result, out)
+        title = f"Pareto front of sweep {info['spec'].get('name', '')!s}".strip()
+        page = files.write_text(out / "pareto.html", pareto.html_page(result, written, title))
+        print(f"figures and {page.name} in {out}")
+    return 0
