@@ -194,7 +194,7 @@ def evaluate(spec: Spec, index: int) -> dict:
     from ..design.genplant import WeightSpec, closed_loop, generalized_plant
     from ..study.designs import reference
 
-    started = time.perf_counter()
+    started = time.perf_counter(), time.process_time()
     point = spec.point(index)
     row: dict = {"point_id": point.point_id, "index": point.index, "kind": point.kind,
                  "model": point.model, **point.coordinates,
@@ -251,8 +251,9 @@ def evaluate(spec: Spec, index: int) -> dict:
     return _finish(row, timing, started)
 
 
-def _finish(row: dict, timing: dict, started: float) -> dict:
+def _finish(row: dict, timing: dict, started: tuple[float, float]) -> dict:
     row.update(timing)
-    row["t_total"] = time.perf_counter() - started
+    row["t_total"] = time.perf_counter() - started[0]
+    row["t_cpu"] = time.process_time() - started[1]  # this process's CPU time (all threads)
     row["host"] = platform.node()
     return row

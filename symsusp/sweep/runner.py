@@ -224,6 +224,12 @@ def _failed_row(spec: Spec, index: int, reason: str) -> dict:
             "spec_sha256": spec.sha256()[:16], "versions": point_mod.versions()}
 
 
+def _has_bokeh() -> bool:
+    import importlib.util
+
+    return importlib.util.find_spec("bokeh") is not None
+
+
 def _run_dask(spec: Spec, todo: list[int], collect, *, scheduler, n_workers, client,
               retries: int) -> None:
     from distributed import Client, LocalCluster, as_completed
@@ -245,8 +251,12 @@ def _run_dask(spec: Spec, todo: list[int], collect, *, scheduler, n_workers, cli
             own_client = client = Client(own_cluster)
     try:
         link = getattr(client, "dashboard_link", None)
-        if link:
+        if scheduler or own_cluster is None:
+            logger.info(f"dask dashboard (if the cluster serves one): {link}")
+        elif _has_bokeh():
             logger.info(f"dask dashboard: {link}")
+        else:
+            logger.info("no dask dashboard: it needs bokeh (pip install \"bokeh>=3.1\")")
         futures = {}
         for i in todo:
             pid = spec.point(i).point_id
@@ -254,11 +264,15 @@ def _run_dask(spec: Spec, todo: list[int], collect, *, scheduler, n_workers, cli
                                 retries=retries, pure=False)
             futures[fut] = i
         try:
-            for fut in as_completed(list(futures)):
+            # results come with their futures (no extra round trip per result); a task
+            # that erred (e.g. KilledWorker after repeated worker deaths) yields its error
+            for fut, value in as_completed(list(futures), with_results=True,
+                                           raise_errors=False):
                 i = futures[fut]
-                try:
-                    row = fut.result()
-                except Exception as exc:  # e.g. KilledWorker after repeated worker deaths
+                if fut.status == "finished":
+                    row = value
+                else:
+                    exc = value[1] if isinstance(value, tuple) and len(value) == 3 else value
                     row = _failed_row(spec, i, f"task failed on the cluster: "
                                                f"{type(exc).__name__}: {exc}")
                 collect(row)

@@ -56,6 +56,7 @@ True
 
 from __future__ import annotations
 
+import functools
 import hashlib
 import itertools
 import json
@@ -274,9 +275,7 @@ class Spec:
             raise SymsuspError(f"point index {index!r} is not allowed; the sweep has "
                                f"{len(layout)} points (0..{len(layout) - 1})")
         kind, model_name, sample = layout[int(index)]
-        from ..study.designs import stored_spec
-
-        weights = stored_spec(model_name).as_dict()
+        weights = dict(_stored_weights(model_name))
         params: dict = {}
         coords: dict = {}
         if kind == "sample":
@@ -294,9 +293,7 @@ class Spec:
 
     def point_id(self, model: str, params: dict, weights: dict) -> str:
         """SHA-256 (first 16 hex digits) of a point's inputs and the evaluation settings."""
-        from ..models.model import as_model
-
-        full = dict(as_model(model).default_params().replace(**params).values)
+        full = dict(_default_values(model)) | {k: float(v) for k, v in params.items()}
         inputs = {"model": model, "params": full, "weights": weights,
                   "cases": [[r, s] for r, s in self.cases], "objectives": sorted(self.objectives),
                   "gamma_tol": self.gamma_tol,
@@ -307,6 +304,21 @@ class Spec:
     def sha256(self) -> str:
         """Hash of the spec as read (its canonical JSON)."""
         return hashlib.sha256(_canonical(self.raw).encode()).hexdigest()
+
+
+@functools.lru_cache(maxsize=64)
+def _stored_weights(model: str) -> tuple:
+    """The stored design's weights of ``model`` (read once per process)."""
+    from ..study.designs import stored_spec
+
+    return tuple(stored_spec(model).as_dict().items())
+
+
+@functools.lru_cache(maxsize=64)
+def _default_values(model: str) -> tuple:
+    from ..models.model import as_model
+
+    return tuple(as_model(model).default_params().values.items())
 
 
 def from_mapping(data: Mapping, *, where: str = "") -> Spec:

@@ -2,6 +2,8 @@
 
 import json
 
+import pytest
+
 from symsusp.cli import main
 from symsusp.sweep import runner
 
@@ -64,3 +66,28 @@ def test_docstring_examples_of_the_sweep_modules_run():
     for module in (spec, point, pareto):
         result = doctest.testmod(module, optionflags=doctest.NORMALIZE_WHITESPACE)
         assert result.attempted and not result.failed, module.__name__
+
+
+@pytest.mark.slow
+def test_sweep_on_an_existing_scheduler_leaves_the_cluster_as_it_was(tmp_path, capsys):
+    from distributed import Client, LocalCluster
+
+    spec = tmp_path / "spec.toml"
+    spec.write_text(SPEC)
+    assert main(["-q", "sweep", str(spec), "--out", str(tmp_path / "serial"), "--serial"]) == 0
+    with LocalCluster(n_workers=1, threads_per_worker=1, processes=True,
+                      dashboard_address=None) as cluster, Client(cluster) as client:
+        before = sorted(client.scheduler_info()["workers"])
+        assert main(["-q", "sweep", str(spec), "--out", str(tmp_path / "dask"),
+                     "--scheduler", cluster.scheduler_address]) == 0
+        assert sorted(client.scheduler_info()["workers"]) == before  # still running, unchanged
+    capsys.readouterr()
+
+    def results(folder):
+        return [{k: v for k, v in r.items() if not k.startswith("t_")}
+                for r in runner.read_rows(tmp_path / folder)[0]]
+
+    assert results("dask") == results("serial")
+    assert main(["sweep", str(spec), "--out", str(tmp_path / "x"), "--scheduler",
+                 "tcp://127.0.0.1:9"]) == 2
+    assert "cannot connect" in capsys.readouterr().err

@@ -104,3 +104,11 @@ def test_grid_is_the_product_of_levels_and_ids_follow_the_inputs():
 def test_point_index_out_of_range(tiny):
     with pytest.raises(SymsuspError, match=r"point index 99 .* 6 points \(0..5\)"):
         tiny.point(99)
+
+
+def test_the_documented_example_spec_loads():
+    from pathlib import Path
+
+    spec = load(Path(__file__).parents[2] / "docs" / "examples" / "sweep-quarter-car.toml")
+    assert len(spec) == 1 + 40 and len(spec.cases) == 4
+    assert spec.case_labels()[:2] == ["smooth@15", "smooth@25"]
