@@ -8,7 +8,9 @@ smooth, rough and bump roads with Table 3.1 sensor noise, and prints, per quanti
 the RMS and PSD-maximum tables (one row per road, a column per model), the per-cent
 change against passive and the effort comparison by every effort measure.
 
-``--tune`` first re-runs :func:`symsusp.study.designs.tune` for ``--model``; with ``--save`` it
+``--tune`` first re-runs :func:`symsusp.study.designs.tune` for ``--model`` as the committed
+tuning spec ``symsusp/data/tuning.toml`` declares it, its trials on a dask LocalCluster
+(``--scheduler ADDRESS``: an existing cluster; ``--tune-serial``: in this process); with ``--save`` it
 stores the record (in a source checkout: ``symsusp/data/designs.json``, the other records
 kept; elsewhere ``--save FILE``).  Nothing is written unless ``--save`` is given.
 """
@@ -50,6 +52,12 @@ def configure(p, context) -> None:
     p.add_argument("--save", nargs="?", const="", default=None, metavar="FILE",
                    help="with --tune/--tune-variant: store the tuned record in FILE (default: "
                         "the stored designs of a source checkout, symsusp/data/designs.json)")
+    engine = p.add_mutually_exclusive_group()
+    engine.add_argument("--tune-serial", action="store_true",
+                        help="with --tune/--tune-variant: run the trials in this process "
+                             "(default: on a dask LocalCluster, as symsusp sweep)")
+    engine.add_argument("--scheduler", metavar="ADDRESS", default=None,
+                        help="with --tune/--tune-variant: run the trials on this dask scheduler")
     add_run_options(p, DEFAULT_OUT, ev.DURATION)
     add_params(p)
     add_generated(p)
@@ -67,12 +75,16 @@ def _designs_target(save: str) -> Path:
     return resources.designs_file()
 
 
-def retune(name: str, params, save: Path | None) -> dict:
-    """Re-run the weight search of ``name`` (a model or a :data:`design.VARIANTS` key); with
-    ``save``, store it there next to the other records of the stored designs."""
-    model, fixed = design_mod.VARIANTS.get(name, (name, {}))
+def retune(name: str, params, save: Path | None, *, serial: bool = True,
+           scheduler: str | None = None) -> dict:
+    """Re-run the weight search of ``name`` (a model or a :data:`design.VARIANTS` key) as the
+    committed tuning spec declares it (``symsusp/data/tuning.toml``, run by
+    :func:`symsusp.sweep.tuning.tune_named`, serially or on dask); with ``save``, store it
+    there next to the other records of the stored designs."""
+    from ..sweep import tuning
+
     with stage(f"tuning the weights of {name}"):
-        record = design_mod.tune(model, params, fixed=fixed)
+        record = tuning.tune_named(name, params, serial=serial, scheduler=scheduler)
     if save is not None:
         records = {m: r["record"] for m, r in design_mod.load_designs().items()}
         records[name] = record
@@ -166,9 +178,10 @@ def run(args) -> int:
     if args.save is not None and not (args.tune or args.tune_variant):
         raise SymsuspError("--save stores a tuned record; give it with --tune or --tune-variant")
     save = None if args.save is None else _designs_target(args.save)
-    tuned = retune(model.name, params, save) if args.tune else None
+    engine = {"serial": args.tune_serial, "scheduler": args.scheduler}
+    tuned = retune(model.name, params, save, **engine) if args.tune else None
     if args.tune_variant is not None:
-        retune(args.tune_variant, params, save)
+        retune(args.tune_variant, params, save, **engine)
     compared = compared_models(model)
     designs, loops = {}, {}
     for m in compared:

@@ -195,12 +195,56 @@ def _merit(trial: dict) -> float:
     return trial["objective"] if trial["feasible"] else 10.0 + trial["violation"]
 
 
+def _key(x) -> tuple:
+    return tuple(round(v, 6) for v in x)
+
+
+def params_state(params: Parameters) -> dict:
+    """``params`` as plain data (picklable, for worker processes): rebuild with
+    :func:`params_from_state`."""
+    return {"family": params.family.name, "values": dict(params.values),
+            "uncertainty": {k: list(v) for k, v in params.uncertainty.items()},
+            "noise": dict(params.noise), "unmodelled_gain": params.unmodelled_gain}
+
+
+def params_from_state(model: Model, state: dict) -> Parameters:
+    """The :class:`Parameters` of :func:`params_state`, for ``model``'s family."""
+    return model.default_params().replace(**state["values"], uncertainty=state["uncertainty"],
+                                          noise=state["noise"],
+                                          unmodelled_gain=state["unmodelled_gain"])
+
+
+def trial(model_name: str, folder: str, params: dict, fixed: dict, key: tuple,
+          passive: dict) -> dict:
+    """One trial of the search at ``key`` = log10 (effort, tyre, travel): a pure function of
+    plain data (so a worker process can run it, :func:`tune`'s ``evaluate_batch``)."""
+    model = as_model(model_name, folder)
+    params = params_from_state(model, params)
+    effort, tyre, travel = (10.0 ** v for v in key)
+    spec = WeightSpec(tyre=tyre, travel=travel, effort=effort, **fixed)
+    try:
+        design = synthesize(model, spec, params, gamma_tol=SEARCH_GAMMA_TOL)
+        result = {"gamma": design.result.gamma,
+                  **score(model, design.closed_loop, params, passive)}
+    except SymsuspError as exc:
+        result = {"error": str(exc)}
+    return {"log10": list(key), "weights": spec.as_dict(), **result}
+
+
+def _serial(function, arguments: list[tuple]) -> list:
+    return [function(*a) for a in arguments]
+
+
 def tune(model, params: Parameters | None = None, start_log10=None, steps=STEPS,
-         fixed: dict | None = None) -> dict:
+         fixed: dict | None = None, *, evaluate_batch=None) -> dict:
     """Run the compass search of the module docs; returns the record stored per model.
 
     ``fixed`` holds further :class:`WeightSpec` fields kept constant during the search
-    (e.g. ``{"effort_corner_hz": 0.92}``, see :data:`VARIANTS`).
+    (e.g. ``{"effort_corner_hz": 0.92}``, see :data:`VARIANTS`).  The new candidates of each
+    step (up to six) are evaluated by ``evaluate_batch(function, arguments)``, which must
+    return ``[function(*a) for a in arguments]`` in order (default: exactly that, here; a
+    distributed engine runs them in parallel, :func:`symsusp.sweep.tuning.tune`): the
+    search and its result do not depend on where the trials ran.
     """
     fixed = dict(fixed or {})
     model = as_model(model)
@@ -209,37 +253,33 @@ def tune(model, params: Parameters | None = None, start_log10=None, steps=STEPS,
                            "authority (H-infinity does not apply)")
     params = model.default_params() if params is None else params
     passive = _reference_rms(model, params)
+    state = params_state(params)
+    run_batch = _serial if evaluate_batch is None else evaluate_batch
     trials: dict[tuple, dict] = {}
 
-    def evaluate(x: tuple) -> dict:
-        key = tuple(round(v, 6) for v in x)
-        if key not in trials:
-            effort, tyre, travel = (10.0 ** v for v in key)
-            spec = WeightSpec(tyre=tyre, travel=travel, effort=effort, **fixed)
-            logger.info(f"tuning {model.name}: trial {len(trials) + 1}, log10 "
-                        f"(effort, tyre, travel) = {key}")
-            try:
-                design = synthesize(model, spec, params, gamma_tol=SEARCH_GAMMA_TOL)
-                trial = {"gamma": design.result.gamma,
-                         **score(model, design.closed_loop, params, passive)}
-            except SymsuspError as exc:
-                trial = {"error": str(exc)}
-            trials[key] = {"log10": list(key), "weights": spec.as_dict(), **trial}
-        return trials[key]
+    def evaluate_all(xs) -> list[dict]:
+        new = [k for k in dict.fromkeys(_key(x) for x in xs) if k not in trials]
+        if new:
+            logger.info(f"tuning {model.name}: trials {len(trials) + 1}..{len(trials) + len(new)}"
+                        f", log10 (effort, tyre, travel) = {', '.join(map(str, new))}")
+            args = [(model.name, str(model.folder), state, fixed, k, passive) for k in new]
+            for k, result in zip(new, run_batch(trial, args), strict=True):
+                trials[k] = result
+        return [trials[_key(x)] for x in xs]
 
     first = start(model)
     x = tuple(first if start_log10 is None else start_log10)
-    best = evaluate(x)
+    best = evaluate_all([x])[0]
     for step in steps:
         improved = True
         while improved:
             improved = False
             candidates = [tuple(x[i] + sign * step * (i == j) for i in range(3))
                           for j in range(3) for sign in (1.0, -1.0)]
-            scored = [(_merit(evaluate(c)), c) for c in candidates]
+            scored = [(_merit(t), c) for t, c in zip(evaluate_all(candidates), candidates)]
             merit, c = min(scored)
             if merit < _merit(best) - 1e-9:
-                x, best, improved = c, trials[tuple(round(v, 6) for v in c)], True
+                x, best, improved = c, trials[_key(c)], True
     if "error" in best:
         raise SymsuspError(f"tuning {model.name}: no design could be synthesized "
                            f"({best['error']})")

@@ -239,7 +239,7 @@ def _run_dask(spec: Spec, todo: list[int], collect, *, scheduler, n_workers, cli
         if scheduler:
             logger.info(f"connecting to the dask scheduler at {scheduler}")
             try:
-                own_client = client = Client(scheduler, timeout="20s")
+                own_client = client = Client(scheduler, timeout="10s")
             except (OSError, TimeoutError) as exc:
                 raise SymsuspError(f"--scheduler {scheduler!r}: cannot connect ({exc})") \
                     from None

@@ -33,3 +33,22 @@ def serial_run(tmp_path_factory):
     summary = runner.run(spec, out, serial=True)
     rows, info = runner.read_rows(out)
     return spec, out, summary, rows, info
+
+
+@pytest.fixture(scope="session")
+def cluster():
+    """One LocalCluster of 2 single-threaded worker processes for the slow tests (its start
+    and the workers' first imports cost most of a small test's time on this machine)."""
+    from distributed import LocalCluster
+
+    with LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
+                      dashboard_address=None) as c:
+        yield c
+
+
+@pytest.fixture
+def client(cluster):
+    from distributed import Client
+
+    with Client(cluster) as c:
+        yield c

@@ -69,18 +69,16 @@ def test_docstring_examples_of_the_sweep_modules_run():
 
 
 @pytest.mark.slow
-def test_sweep_on_an_existing_scheduler_leaves_the_cluster_as_it_was(tmp_path, capsys):
-    from distributed import Client, LocalCluster
-
+def test_sweep_on_an_existing_scheduler_leaves_the_cluster_as_it_was(tmp_path, capsys,
+                                                                    cluster, client):
     spec = tmp_path / "spec.toml"
     spec.write_text(SPEC)
     assert main(["-q", "sweep", str(spec), "--out", str(tmp_path / "serial"), "--serial"]) == 0
-    with LocalCluster(n_workers=1, threads_per_worker=1, processes=True,
-                      dashboard_address=None) as cluster, Client(cluster) as client:
-        before = sorted(client.scheduler_info()["workers"])
-        assert main(["-q", "sweep", str(spec), "--out", str(tmp_path / "dask"),
-                     "--scheduler", cluster.scheduler_address]) == 0
-        assert sorted(client.scheduler_info()["workers"]) == before  # still running, unchanged
+    client.wait_for_workers(2, timeout=60)  # a worker an earlier test killed is back
+    before = sorted(client.scheduler_info()["workers"])
+    assert main(["-q", "sweep", str(spec), "--out", str(tmp_path / "dask"),
+                 "--scheduler", cluster.scheduler_address]) == 0
+    assert sorted(client.scheduler_info()["workers"]) == before  # still running, unchanged
     capsys.readouterr()
 
     def results(folder):

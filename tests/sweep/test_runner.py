@@ -88,11 +88,9 @@ def test_results_of_another_spec_are_refused_before_any_work(serial_run, monkeyp
 
 
 @pytest.mark.slow
-def test_worker_killed_mid_sweep_loses_and_duplicates_nothing(serial_run, tmp_path):
+def test_worker_killed_mid_sweep_loses_and_duplicates_nothing(serial_run, tmp_path, client):
     """A LocalCluster of 2 worker processes; after the first result one busy worker is
     killed (SIGKILL): its task runs again elsewhere, and the table equals the serial one."""
-    from distributed import Client, LocalCluster
-
     spec, _, _, rows, _ = serial_run
     killed = []
 
@@ -105,9 +103,7 @@ def test_worker_killed_mid_sweep_loses_and_duplicates_nothing(serial_run, tmp_pa
         os.kill(pids[victim], signal.SIGKILL)
         killed.append((victim, client.processing().get(victim)))
 
-    with LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
-                      dashboard_address=None) as cluster, Client(cluster) as client:
-        summary = runner.run(spec, tmp_path, client=client, on_result=kill_a_busy_worker)
+    summary = runner.run(spec, tmp_path, client=client, on_result=kill_a_busy_worker)
     assert killed and killed[0][1], "no worker was busy when the first result came"
     got, _ = runner.read_rows(tmp_path)
     assert summary["computed"] == len(spec) == len(got)
