@@ -27,8 +27,8 @@ def configure(p, context) -> None:
     p.add_argument("--workers", type=integer_at_least(1), default=None, metavar="N",
                    help="LocalCluster worker processes (default: one per core)")
     p.add_argument("--checkpoint", type=float, default=10.0, metavar="S",
-                   help="rewrite the results at most every S seconds while points arrive "
-                        "(default 10)")
+                   help="checkpoint the new results at most every S seconds while points "
+                        "arrive (default 10)")
     p.add_argument("--json", action="store_true", help="print the run summary as JSON")
     p.set_defaults(func=run)
 

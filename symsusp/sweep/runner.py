@@ -2,11 +2,13 @@
 
 ``run(spec, out)`` evaluates every point of ``spec`` that ``out`` does not hold yet and writes
 ``out/points.parquet``: one row per point (inputs, outputs, the gamma certificate, status
-and reason, provenance), sorted by point index.  The file is rewritten atomically (a
-temporary sibling and a rename, :func:`symsusp.files.write_bytes`) at most every
-``checkpoint`` seconds while points arrive, and at the end, also when the run is
-interrupted: an interrupted sweep keeps what it finished, and a rerun skips every point
-whose ``point_id`` is in the table, so it recomputes nothing that is done.
+and reason, provenance), sorted by point index.  While points arrive, the rows since the
+last checkpoint are written at most every ``checkpoint`` seconds as a part file in
+``out/.points.parts/``; at the end of a run (also an interrupted one) the table is written
+once as a whole and the parts are removed.  Every file is written atomically (a temporary
+sibling and a rename, :func:`symsusp.files.write_bytes`), so a sweep killed at any moment
+keeps what it had checkpointed; :func:`read_rows` reads the table and any parts, and a
+rerun skips every point whose ``point_id`` they hold, so it recomputes nothing that is done.
 
 On dask (the default) each point is one task ``evaluate(spec, index)`` with the key
 ``sweep-<point_id>``: a pure function of its point, so when a worker dies the scheduler
@@ -57,8 +59,13 @@ def _results_path(out: str | os.PathLike) -> Path:
     return out if out.suffix == ".parquet" else out / RESULTS_FILE
 
 
+def _parts_dir(path: Path) -> Path:
+    return path.with_name(f".{path.stem}.parts")
+
+
 def read_table(results: str | os.PathLike):
-    """The results table (``pyarrow.Table``) of a sweep folder or Parquet file."""
+    """The compacted results table (``pyarrow.Table``) of a sweep folder or Parquet file
+    (without the checkpoints of a run still going or killed; :func:`read_rows` has them)."""
     require("pyarrow")
     import pyarrow.parquet as pq
 
@@ -69,15 +76,33 @@ def read_table(results: str | os.PathLike):
     return pq.read_table(path)
 
 
-def read_rows(results) -> tuple[list[dict], dict]:
-    """``(rows, metadata)``: the rows as dicts (nulls as ``None``) and the table's symsusp
-    metadata (``spec``, ``spec_sha256``)."""
-    table = read_table(results)
+def _meta(table) -> dict:
     meta = {k.decode(): v.decode() for k, v in (table.schema.metadata or {}).items()
             if k.startswith(b"symsusp.")}
-    info = {"spec": json.loads(meta.get("symsusp.spec", "{}")),
+    return {"spec": json.loads(meta.get("symsusp.spec", "{}")),
             "spec_sha256": meta.get("symsusp.spec_sha256", "")}
-    return table.to_pylist(), info
+
+
+def read_rows(results) -> tuple[list[dict], dict]:
+    """``(rows, metadata)``: every row (nulls as ``None``; the compacted table and the
+    checkpoints a run left, each point once, by index) and the symsusp metadata (``spec``,
+    ``spec_sha256``)."""
+    require("pyarrow")
+    import pyarrow.parquet as pq
+
+    path = _results_path(results)
+    parts = sorted(_parts_dir(path).glob("part-*.parquet")) if _parts_dir(path).is_dir() else []
+    sources = ([path] if path.is_file() else []) + parts
+    if not sources:
+        read_table(results)  # raises: no results
+    rows: dict[str, dict] = {}
+    info = None
+    for source in sources:
+        table = pq.read_table(source)
+        info = info or _meta(table)
+        for r in table.to_pylist():
+            rows.setdefault(r["point_id"], r)
+    return sorted(rows.values(), key=lambda r: r["index"]), info
 
 
 def _column_type(values):
@@ -119,7 +144,7 @@ def write_rows(path: Path, rows: list[dict], spec: Spec) -> Path:
 
 
 def _existing(path: Path, spec: Spec) -> dict[str, dict]:
-    if not path.exists():
+    if not path.exists() and not _parts_dir(path).is_dir():
         return {}
     rows, info = read_rows(path)
     if info["spec_sha256"] and info["spec_sha256"] != spec.sha256():
@@ -182,6 +207,8 @@ def run(spec: Spec, out: str | os.PathLike, *, serial: bool = False,
                 f"{len(todo)} to compute")
     started = time.perf_counter()
     state = {"last": time.perf_counter(), "new": 0}
+    parts = _parts_dir(path)
+    pending: list[dict] = []
     progress = Progress(len(todo), f"sweep {spec.name}", every=10.0)
 
     def collect(row: dict) -> None:
@@ -192,9 +219,12 @@ def run(spec: Spec, out: str | os.PathLike, *, serial: bool = False,
         progress.advance(detail=f"last: {row['status']}")
         if on_result is not None:
             on_result(state["new"], row)
+        pending.append(row)
         now = time.perf_counter()
         if now - state["last"] >= checkpoint:
-            write_rows(path, list(done.values()), spec)
+            # a checkpoint writes only the rows since the last one (O(new rows), not O(all))
+            write_rows(parts / f"part-{time.time_ns():020d}.parquet", pending, spec)
+            pending.clear()
             state["last"] = now
 
     try:
@@ -205,8 +235,13 @@ def run(spec: Spec, out: str | os.PathLike, *, serial: bool = False,
             _run_dask(spec, todo, collect, scheduler=scheduler, n_workers=n_workers,
                       client=client, retries=retries)
     finally:
-        if done:
+        if done and (state["new"] or parts.is_dir() or not path.exists()):
+            # compact: the whole table once per run, then the checkpoints it holds go
             write_rows(path, list(done.values()), spec)
+            if parts.is_dir():
+                for part in parts.glob("part-*.parquet"):
+                    part.unlink()
+                parts.rmdir()
     statuses: dict[str, int] = {}
     for r in done.values():
         statuses[r["status"]] = statuses.get(r["status"], 0) + 1

@@ -6,6 +6,7 @@ import pytest
 
 from symsusp.cli import main
 from symsusp.sweep import runner
+from symsusp.sweep.spec import load
 
 SPEC = """
 models = ["quarter-car-active"]
@@ -89,3 +90,34 @@ def test_sweep_on_an_existing_scheduler_leaves_the_cluster_as_it_was(tmp_path, c
     assert main(["sweep", str(spec), "--out", str(tmp_path / "x"), "--scheduler",
                  "tcp://127.0.0.1:9"]) == 2
     assert "cannot connect" in capsys.readouterr().err
+
+
+@pytest.mark.slow
+def test_a_sweep_killed_outright_keeps_its_checkpoints_and_resumes(tmp_path):
+    """SIGKILL (no cleanup at all) after two checkpointed points: they are kept, and the
+    rerun computes only the others."""
+    import os
+    import signal
+    import subprocess
+    import sys
+    import time
+
+    spec = tmp_path / "spec.toml"
+    spec.write_text(SPEC.replace("values = [0.001, 0.01]",
+                                 "values = [0.0003, 0.001, 0.003, 0.01, 0.03, 0.1]"))
+    out = tmp_path / "r"
+    cmd = [sys.executable, "-m", "symsusp.cli", "-q", "sweep", str(spec), "--out", str(out),
+           "--serial", "--checkpoint", "0"]
+    child = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+                             env=dict(os.environ, PYTHONDONTWRITEBYTECODE="1"))
+    parts = out / ".points.parts"
+    deadline = time.monotonic() + 120
+    while time.monotonic() < deadline and len(list(parts.glob("part-*.parquet"))) < 2:
+        time.sleep(0.05)
+    child.send_signal(signal.SIGKILL)
+    child.wait()
+    kept, _ = runner.read_rows(out)
+    assert 2 <= len(kept) < 6 and not (out / runner.RESULTS_FILE).exists()
+    summary = runner.run(load(spec), out, serial=True)
+    assert summary["skipped"] == len(kept) and summary["computed"] == 6 - len(kept)
+    assert not parts.exists() and len(runner.read_rows(out)[0]) == 6
