@@ -73,7 +73,7 @@ def main() -> None:
         runner.run(spec, tmp / "serial", serial=True, checkpoint=1e9)
         t_serial = time.perf_counter() - t
         rows, _ = runner.read_rows(tmp / "serial")
-        # a checkpoint rewrites the whole table: its cost for 10000 rows like these
+        # the end-of-run compaction writes the whole table: its cost for 10000 rows like these
         many = [dict(r, index=k, point_id=f"{k:016x}") for k in range(10000)
                 for r in rows[:1]]
         t = time.perf_counter()
@@ -131,7 +131,7 @@ def main() -> None:
     for key in ("t_synthesis", "t_metrics", "t_mu", "t_total", "t_cpu"):
         print(f"  {key:38s} {med(key, rows):8.3f} {med(key, drows):12.3f}")
     print(f"client: enumerating a point (id) {t_ids * 1e3:.3f} ms per point (5000 points); "
-          f"a checkpoint of 10000 rows ({len(rows[0])} columns) {t_write:.2f} s")
+          f"writing a table of 10000 rows ({len(rows[0])} columns) {t_write:.2f} s")
     print(f"scheduler: {args.noop} no-op tasks, {t_noop * 1e3:.3f} ms per task "
           f"(submit + as_completed with results, as the runner); {t_map * 1e3:.3f} ms per "
           "task with client.map + gather")

@@ -33,9 +33,12 @@ from ..log import Progress, logger
 from . import point as point_mod
 from .spec import Spec
 
-__all__ = ["run", "read_table", "read_rows", "RESULTS_FILE", "require", "write_rows"]
+__all__ = ["run", "read_table", "read_rows", "RESULTS_FILE", "CLUSTER_FAILURE", "require",
+           "write_rows"]
 
 RESULTS_FILE = "points.parquet"
+#: Reason of a point whose task the cluster could not run (retried by a rerun).
+CLUSTER_FAILURE = "task failed on the cluster"
 #: Columns first in the table, in this order; the rest follow sorted by name.
 LEADING = ("index", "point_id", "kind", "model", "status", "reason", "gamma", "gamma_lower",
            "gamma_bracket_low", "gamma_bracket_high", "gamma_tol", "closed_loop_norm")
@@ -152,7 +155,10 @@ def _existing(path: Path, spec: Spec) -> dict[str, dict]:
                           f"{info['spec_sha256'][:12]}, this one {spec.sha256()[:12]}); give "
                           "another --out or remove it")
     ids = {p.point_id for p in spec.points()}
-    return {r["point_id"]: r for r in rows if r["point_id"] in ids}
+    # a point the cluster could not run (e.g. its workers kept dying) is not done: a rerun
+    # tries it again; a point that ran and failed is done (it would fail the same way)
+    return {r["point_id"]: r for r in rows if r["point_id"] in ids
+            and not (r.get("reason") or "").startswith(CLUSTER_FAILURE)}
 
 
 def run(spec: Spec, out: str | os.PathLike, *, serial: bool = False,
@@ -308,7 +314,7 @@ def _run_dask(spec: Spec, todo: list[int], collect, *, scheduler, n_workers, cli
                     row = value
                 else:
                     exc = value[1] if isinstance(value, tuple) and len(value) == 3 else value
-                    row = _failed_row(spec, i, f"task failed on the cluster: "
+                    row = _failed_row(spec, i, f"{CLUSTER_FAILURE}: "
                                                f"{type(exc).__name__}: {exc}")
                 collect(row)
                 fut.release()

@@ -111,3 +111,15 @@ def test_worker_killed_mid_sweep_loses_and_duplicates_nothing(serial_run, tmp_pa
     assert not [r for r in got if r["reason"].startswith("task failed on the cluster")]
     # the same code on the same inputs with single-threaded BLAS: bit-identical results
     assert _results(got) == _results(rows)
+
+
+def test_points_the_cluster_could_not_run_are_retried_by_a_rerun(serial_run, tmp_path,
+                                                                 monkeypatch):
+    spec, _, _, rows, _ = serial_run
+    lost = {k: v for k, v in rows[2].items() if k in ("point_id", "index", "kind", "model")}
+    lost |= {"status": "failed", "reason": f"{runner.CLUSTER_FAILURE}: KilledWorker: ..."}
+    runner.write_rows(tmp_path / runner.RESULTS_FILE, rows[:2] + [lost] + rows[3:], spec)
+    calls = _count_evaluations(monkeypatch)
+    summary = runner.run(spec, tmp_path, serial=True)
+    assert calls == [2] and summary["computed"] == 1
+    assert _results(runner.read_rows(tmp_path)[0]) == _results(rows)
