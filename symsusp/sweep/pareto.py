@@ -7,6 +7,7 @@
   feasible design, the infeasible ones faint, the front highlighted, the passive car and
   the default designs marked.  The passive reference is exact where an objective is a
   ratio to it (comfort, tyre, travel: 1) or its power (0); it is not marked for ``mu_margin``.
+* :func:`parallel_coordinates` -- every feasible design as a line across the objectives.
 * :func:`html_page` -- one self-contained page (figures embedded as PNG data).
 * :func:`export_point` -- a design record in the format of ``symsusp/data/designs.json``.
 
@@ -34,7 +35,8 @@ from .. import files
 from ..errors import SymsuspError
 from .spec import MAXIMIZED, OBJECTIVES
 
-__all__ = ["non_dominated", "analyze", "figures", "html_page", "export_point", "PASSIVE"]
+__all__ = ["non_dominated", "analyze", "figures", "parallel_coordinates", "html_page",
+           "export_point", "PASSIVE"]
 
 #: The passive car's value of each objective where it is known exactly.
 PASSIVE = {"comfort": 1.0, "tyre": 1.0, "travel": 1.0, "power": 0.0}
@@ -107,7 +109,8 @@ def _label(name: str) -> str:
 
 
 def figures(result: dict, out_dir: str | Path) -> list[Path]:
-    """One scatter per pair of objectives into ``out_dir`` (``pareto_<a>_<b>.png/.svg``)."""
+    """One scatter per pair of objectives into ``out_dir`` (``pareto_<a>_<b>.png/.svg``) and
+    the parallel coordinates (``pareto_parallel``)."""
     import matplotlib
     from matplotlib.figure import Figure
 
@@ -145,7 +148,58 @@ def figures(result: dict, out_dir: str | Path) -> list[Path]:
                 ax.set_title(f"{a} vs {b}")
                 fig.tight_layout()
                 written += files.write_figure(fig, out_dir / f"pareto_{a}_{b}")
+    written += parallel_coordinates(result, out_dir / "pareto_parallel")
     return written
+
+
+def parallel_coordinates(result: dict, base: str | Path) -> list[Path]:
+    """Every feasible design as a line across the objectives (each scaled to 0..1 over the
+    feasible designs and the passive car; lower is better, maximized objectives flipped),
+    the front in red, the default designs in gold, the passive car in black."""
+    import matplotlib
+    from matplotlib.figure import Figure
+
+    objectives = result["objectives"]
+    rows = result["feasible"]
+    passive = [PASSIVE[o] for o in objectives] if all(o in PASSIVE for o in objectives) \
+        else None
+    pool = [[r[o] for o in objectives] for r in rows] + ([passive] if passive else [])
+    values = np.array(pool, dtype=float).reshape(-1, len(objectives))
+    low = values.min(axis=0) if values.size else np.zeros(len(objectives))
+    span = np.where(np.ptp(values, axis=0) > 0, np.ptp(values, axis=0), 1.0) if values.size \
+        else np.ones(len(objectives))
+    flip = np.array([o in MAXIMIZED for o in objectives])
+
+    def scaled(v):
+        u = (np.asarray(v, dtype=float) - low) / span
+        return np.where(flip, 1.0 - u, u)
+
+    front_ids = {r["point_id"] for r in result["front"]}
+    x = np.arange(len(objectives))
+    with matplotlib.rc_context({"font.size": 9}):
+        fig = Figure(figsize=(1.6 * len(objectives) + 2.5, 4.0))
+        ax = fig.add_subplot()
+        for r in rows:
+            on_front = r["point_id"] in front_ids
+            ax.plot(x, scaled([r[o] for o in objectives]), lw=1.4 if on_front else 0.7,
+                    color="tab:red" if on_front else "tab:blue",
+                    alpha=0.9 if on_front else 0.25)
+        for r in result["defaults"]:
+            if all(_finite(r.get(o)) for o in objectives):
+                ax.plot(x, scaled([r[o] for o in objectives]), lw=2.2, color="gold",
+                        marker="*", ms=10, mec="k", label=f"default design {r['model']}")
+        if passive:
+            ax.plot(x, scaled(passive), lw=2.0, color="0.2", marker="s", label="passive car")
+        ax.plot([], [], color="tab:red", label=f"non-dominated ({len(result['front'])})")
+        ax.plot([], [], color="tab:blue", alpha=0.5, label="dominated")
+        ax.set_xticks(x, [_label(o) for o in objectives])
+        ax.set_ylabel("scaled over the feasible designs (0 = best)")
+        ax.set_xlim(-0.2, len(objectives) - 0.8)
+        ax.grid(True, axis="x", alpha=0.4)
+        ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.0, 1.0))
+        ax.set_title("parallel coordinates")
+        fig.tight_layout()
+        return files.write_figure(fig, base)
 
 
 def html_page(result: dict, figure_paths: Sequence[Path], title: str) -> str:

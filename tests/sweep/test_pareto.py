@@ -47,9 +47,10 @@ def test_front_of_a_sweep_and_its_page(serial_run, tmp_path):
                        for f in result["front"])
     written = pareto.figures(result, tmp_path)
     assert sorted(p.name for p in written) == ["pareto_comfort_power.png",
-                                               "pareto_comfort_power.svg"]
+                                               "pareto_comfort_power.svg",
+                                               "pareto_parallel.png", "pareto_parallel.svg"]
     page = pareto.html_page(result, written, "t")
-    assert page.count("data:image/png;base64,") == 1 and 'src="pareto' not in page
+    assert page.count("data:image/png;base64,") == 2 and 'src="pareto' not in page
     for r in result["front"]:
         assert r["point_id"] in page
     with pytest.raises(SymsuspError, match="objective 'speed' is not a column"):
@@ -70,7 +71,7 @@ def test_pareto_command_and_an_exported_design_that_synthesizes_again(serial_run
     printed = capsys.readouterr().out
     assert f"wrote the design of {chosen['point_id']}" in printed
     assert (tmp_path / "fig" / "pareto.html").is_file()
-    assert len(list((tmp_path / "fig").glob("pareto_*.svg"))) == 3
+    assert len(list((tmp_path / "fig").glob("pareto_*.svg"))) == 3 + 1  # pairs + parallel
     # the record loads as the stored designs do, and synthesizes the same design again
     stored = designs.load_designs(target)
     record = stored["quarter-car-active"]
