@@ -37,6 +37,8 @@ COMMANDS: dict[str, tuple[str, str]] = {
     "reproduce": ("symsusp.cli.reproduce", "run the whole study and write the report"),
     "export": ("symsusp.cli.export",
                "an FMI 2.0 FMU of a model (optionally with its controller), or C code"),
+    "sweep": ("symsusp.cli.sweep", "design study: evaluate a SPEC.toml's points (dask) to Parquet"),
+    "pareto": ("symsusp.cli.pareto", "non-dominated designs of a sweep: figures, HTML, export"),
     "docs": ("symsusp.cli.docs", "build the documentation (HTML pages and API reference)"),
 }
 
