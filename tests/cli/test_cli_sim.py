@@ -92,7 +92,7 @@ def test_synthesize_tune_keeps_other_records(monkeypatch, tmp_path):
 
     stored = design.load_designs()
     monkeypatch.setattr(design, "tune",
-                        lambda model, params, fixed=None: {"weights": {"marker": model}})
+                        lambda model, params, **search: {"weights": {"marker": model}})
     target = tmp_path / "designs.json"
     record = cli_synthesize.retune("slow-active", None, target)
     assert record == {"weights": {"marker": "slow-active"}}
@@ -107,6 +107,6 @@ def test_tune_without_save_writes_nothing(monkeypatch, tmp_path):
 
     before = resources.designs_file().read_bytes()
     monkeypatch.setattr(design, "tune",
-                        lambda model, params, fixed=None: {"weights": {"marker": model}})
+                        lambda model, params, **search: {"weights": {"marker": model}})
     assert cli_synthesize.retune("slow-active", None, None) == {"weights": {"marker": "slow-active"}}
     assert resources.designs_file().read_bytes() == before
