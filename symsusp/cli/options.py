@@ -138,6 +138,10 @@ def add_run_options(parser: argparse.ArgumentParser, default_out: Path,
                         help=f"record length [s] (default {default_duration:g})")
     parser.add_argument("--seed", type=seed, default=0, metavar="S",
                         help="road seed; the sensor noise seed is derived from it (default 0)")
+    parser.add_argument("--mc-seeds", type=integer_at_least(2), default=5, metavar="N",
+                        help="random roads: the statistics are exact (Lyapunov); the "
+                             "Monte-Carlo check beside them uses N independent seeds S, "
+                             "S+1, ... and a 95 %% t interval (default 5)")
     parser.add_argument("--json", action="store_true", help="print only JSON on stdout")
     parser.add_argument("--out", default=str(default_out), metavar="DIR",
                         help=f"directory for the plots (default {default_out})")

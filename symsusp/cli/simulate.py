@@ -48,12 +48,20 @@ def configure(p, context) -> None:
 
 
 def tables_for_model(data: dict, model) -> list[tb.Table]:
-    """RMS / PSD-maximum table per quantity, the comfort tables and the effort rows."""
-    out = [tb.model_table(data, model.name, q.name) for q in ev.quantities(model)]
-    for q in ev.quantities(model):
-        if q.weighting == "Wk":
-            out.append(tb.model_table(data, model.name, q.name, ("wk_rms", "vdv")))
-            out[-1].title = f"{model.name}: {q.label}, ISO 2631-1 Wk weighted"
+    """Random roads: RMS / PSD-maximum table per quantity (exact, Monte-Carlo beside) and the
+    comfort tables; the bump: its transient table; then the effort rows."""
+    random_roads = [r for r in data["roads"] if r in ev.RANDOM_ROADS]
+    out = []
+    if random_roads:
+        out += [tb.model_table(data, model.name, q.name, roads=random_roads)
+                for q in ev.quantities(model)]
+        for q in ev.quantities(model):
+            if q.weighting == "Wk":
+                out.append(tb.model_table(data, model.name, q.name,
+                                          ("wk_rms", "wk_rms_mc", "vdv"), roads=random_roads))
+                out[-1].title = f"{model.name}: {q.label}, ISO 2631-1 Wk weighted"
+    if "bump" in data["roads"]:
+        out.append(tb.transient_table(data, model.name))
     if model.actuators:
         out.append(tb.model_effort_table(data, model.name))
     return out
@@ -82,8 +90,11 @@ def run(args) -> int:
     with stage(f"simulating {len(roads)} road(s), {duration:g} s each"):
         results = ev.run_all({model.name: loop}, roads, duration=duration, seed=seed,
                              on_run=lambda m, r: logger.info(f"road {r}"))
-    with stage("evaluating"):
-        data = ev.evaluate(results)
+    seeds = ev.mc_seeds(seed, args.mc_seeds)
+    with stage("evaluating (exact statistics; Monte-Carlo check over seeds "
+               f"{seeds[0]}..{seeds[-1]})"):
+        data = ev.evaluate_study({model.name: loop}, results, duration=duration, seeds=seeds,
+                                 on_run=lambda m, r, s: logger.info(f"road {r}, seed {s}"))
     tables = tables_for_model(data, model)
     figures = []
     if not args.no_plots:
@@ -94,15 +105,22 @@ def run(args) -> int:
     if args.json:
         doc = {"command": "simulate", "model": model.name, "roads": roads, "duration": duration,
                "dt": SAMPLE_TIME, "seed": seed, "noise_seed": ev.noise_seed(seed),
-               "design": design_info, "metrics": data["metrics"][model.name],
+               "mc_seeds": seeds, "statistics": ev.STATISTICS_NOTE, "design": design_info,
+               "metrics": data["metrics"][model.name],
                "tables": [t.as_dict() for t in tables],
                "figures": [str(p) for p in figures]}
         sys.stdout.write(files.dumps_json(doc))
         return 0
     noise = "no sensor noise" if design is None else \
         f"sensor noise seed {ev.noise_seed(seed)}"
-    print(f"symsusp simulate: {model.name}, roads {', '.join(roads)}; {duration:g} s at "
+    lengths = [f"{duration:g} s"] if any(r in ev.RANDOM_ROADS for r in roads) else []
+    if "bump" in roads:
+        lengths.append(f"the bump over its {ev.BUMP_WINDOW:g} s event window")
+    print(f"symsusp simulate: {model.name}, roads {', '.join(roads)}; {', '.join(lengths)} at "
           f"dt = {SAMPLE_TIME:g} s, road seed {seed}, {noise}")
+    if any(r in ev.RANDOM_ROADS for r in roads):
+        print(f"random roads: exact stationary RMS / PSD (Lyapunov, transfer function); "
+              f"Monte-Carlo over seeds {seeds[0]}..{seeds[-1]} with 95 % t intervals beside")
     if design_info:
         print(f"default design: gamma = {design_info['gamma']:.4g}, controller order "
               f"{design_info['controller_order']}")

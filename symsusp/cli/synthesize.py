@@ -91,7 +91,8 @@ def result_tables(data: dict) -> list[tb.Table]:
                                         for r in data["metrics"][m].values())]
     tables = []
     for q in names:
-        tables += [tb.table(data, q, "rms"), tb.table(data, q, "psd_max")]
+        tables += [tb.table(data, q, "rms"), tb.table(data, q, "rms_mc"),
+                   tb.table(data, q, "psd_max")]
     for q in weighted:
         tables += [tb.table(data, q, "wk_rms"), tb.table(data, q, "vdv")]
     for q in names:
@@ -182,7 +183,9 @@ def run(args) -> int:
         results = ev.run_all(loops, roads, duration=duration, seed=seed,
                              on_run=lambda m, r: logger.info(f"{m}, {r}"))
     with stage("evaluating"):
-        data = ev.evaluate(results, reference=compared[0].name)
+        data = ev.evaluate_study(loops, results, duration=duration,
+                                 seeds=ev.mc_seeds(seed, args.mc_seeds),
+                                 reference=compared[0].name)
         low_pass = [m for m in compared if any(a.dynamics == "low-pass" for a in m.actuators)]
         spectra = {r: command_spectrum_vs_lpf(results[low_pass[0].name][r]) for r in roads} \
             if low_pass else {}
@@ -211,7 +214,9 @@ def run(args) -> int:
         if m != model.name:
             _print_design(d, False)
     print(f"\nclosed loops with sensor noise; roads {', '.join(roads)}; {duration:g} s "
-          f"at dt = {SAMPLE_TIME:g} s; road seed {seed}, noise seed {ev.noise_seed(seed)}\n")
+          f"at dt = {SAMPLE_TIME:g} s; road seed {seed}, noise seed {ev.noise_seed(seed)}; "
+          f"random roads: exact stationary statistics (Monte-Carlo check over "
+          f"{args.mc_seeds} seeds)\n")
     tb.print_tables(tables)
     if spectra:
         first = next(iter(spectra[roads[0]]["cutoff_hz"]))

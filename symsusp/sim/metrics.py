@@ -173,6 +173,34 @@ def weighted_rms(a, dt: float, weighting: str = "wk") -> float:
     return rms(weighted(a, dt, weighting))
 
 
+def settling_time(x, dt: float, band: float = 0.05, start: float = 0.0) -> float:
+    """Time [s] after ``start`` from which ``|x|`` stays within ``band`` times its peak.
+
+    ``inf`` if ``x`` is still outside the band at its last sample (the record is too
+    short to see it settle); 0 for a signal that is zero everywhere.
+
+    Examples
+    --------
+    >>> t = np.arange(0, 10, 0.01)
+    >>> round(settling_time(np.exp(-t) * np.cos(2 * np.pi * t), 0.01), 2)  # e^-t = 0.05
+    2.98
+    """
+    x = np.abs(_signal(x))
+    dt = _dt(dt)
+    if not (0 < band < 1):
+        raise SymsuspError(f"band = {band!r} is not allowed; give a fraction of the peak in "
+                           "(0, 1)")
+    k0 = int(round(start / dt))
+    x = x[k0:]
+    top = float(x.max()) if x.size else 0.0
+    if top == 0:
+        return 0.0
+    outside = np.nonzero(x > band * top)[0]
+    if outside[-1] == x.size - 1:
+        return math.inf
+    return float((outside[-1] + 1) * dt)
+
+
 def vdv(a_w, dt: float) -> float:
     """Vibration dose value ``(int a_w^4 dt)^(1/4)`` [m/s^1.75] of a (weighted) acceleration."""
     a_w = _signal(a_w, "a_w")

@@ -32,7 +32,9 @@ from ..models.model import as_model
 from . import roads
 from .linear import _check_dt, zoh_matrices
 
-__all__ = ["stationary_rms", "stationary_covariance", "road_generator", "sensor_noise"]
+__all__ = ["stationary_rms", "stationary_covariance", "stationary_output_covariance",
+           "stationary_psd", "stationary_psd_peak", "weighted_stationary_rms", "road_generator",
+           "sensor_noise", "psd_grid"]
 
 
 def sensor_noise(measured, n_samples: int, dt: float, params=None, seed: int = 0, *,
@@ -175,18 +177,11 @@ def road_generator(rm: roads.RoadModel, tracks, dt: float | None, *, delay: str 
     return Ag, Bg, Cg, variance
 
 
-def stationary_covariance(sys, road: str = "smooth", *, params=None, speed=None, dt=None,
-                          delay: str | None = None, pade_order: int = 8,
-                          noise: Mapping[str, float] | None = None, lanes: str = "independent",
-                          model=None):
-    """The stationary state covariance of ``[loop; road generator]`` and its output map.
-
-    Returns ``(P, Ct, Dn, S)``: state covariance, output matrix on the joint state, the
-    direct noise feedthrough and the noise covariance (discrete mode), so that the output
-    covariance is ``Ct P Ct' + Dn S Dn'``.  See :func:`stationary_rms`.
-    """
+def _road_and_columns(sys, road, params, speed, lanes, model, noise):
+    """Shared checks: ``(model, params, road model, road columns, noise dict)``."""
     if not sys.isctime():
-        raise SymsuspError("stationary_rms needs the continuous system (it discretizes itself)")
+        raise SymsuspError("stationary statistics need the continuous system (it is "
+                           "discretized here)")
     model = _model_of(sys, model)
     params = getattr(sys, "parameters", None) if params is None else params
     params = model.default_params() if params is None else params
@@ -202,6 +197,20 @@ def stationary_covariance(sys, road: str = "smooth", *, params=None, speed=None,
         if name not in labels or name in model.disturbances:
             raise SymsuspError(f"noise input {name!r} is not a non-road input of the system "
                                f"({', '.join(labels)})")
+    return model, params, rm, cols, noise
+
+
+def _joint(sys, road, *, params=None, speed=None, dt=None, delay=None, pade_order=8,
+           noise=None, lanes="independent", model=None):
+    """The loop and its road generator as one system driven by white noise.
+
+    Returns ``(At, Q, Ct, Bn, Dn, S)``: ``z' = At z + w`` (continuous) or ``z_{k+1} = At z_k
+    + w_k + Bn n_k`` (discrete) with ``cov(w) = Q`` (without the noise part), outputs
+    ``y = Ct z + Dn n``, and ``n`` the sensor noise of covariance ``S``.
+    """
+    model, params, rm, cols, noise = _road_and_columns(sys, road, params, speed, lanes, model,
+                                                       noise)
+    labels = list(sys.input_labels)
     n = sys.nstates
     C, D = np.asarray(sys.C, float), np.asarray(sys.D, float)
     if dt is None:
@@ -211,6 +220,7 @@ def stationary_covariance(sys, road: str = "smooth", *, params=None, speed=None,
         Ag, Bg, Cg, var = road_generator(rm, model.disturbances, None, delay=delay or "pade",
                                          pade_order=pade_order)
         A, Bh = np.asarray(sys.A, float), np.asarray(sys.B, float)[:, cols]
+        B = None
     else:
         dt = _check_dt(dt)
         Ag, Bg, Cg, var = road_generator(rm, model.disturbances, dt, delay=delay or "exact")
@@ -221,20 +231,245 @@ def stationary_covariance(sys, road: str = "smooth", *, params=None, speed=None,
     At = np.block([[A, Bh @ Cg], [np.zeros((ng, n)), Ag]])
     Ct = np.hstack([C, Dh @ Cg])
     Bt = np.vstack([np.zeros((n, Bg.shape[1])), Bg])
+    Q = var * Bt @ Bt.T
+    Bn = np.zeros((n + ng, 0))
     Dn = np.zeros((C.shape[0], 0))
     S = np.zeros((0, 0))
+    if noise:
+        nc = [labels.index(k) for k in noise]
+        Bn = np.vstack([B[:, nc], np.zeros((ng, len(nc)))])
+        S = np.diag([noise[k] ** 2 for k in noise])
+        Dn = D[:, nc]
+    return At, Q, Ct, Bn, Dn, S
+
+
+def stationary_covariance(sys, road: str = "smooth", *, params=None, speed=None, dt=None,
+                          delay: str | None = None, pade_order: int = 8,
+                          noise: Mapping[str, float] | None = None, lanes: str = "independent",
+                          model=None):
+    """The stationary state covariance of ``[loop; road generator]`` and its output map.
+
+    Returns ``(P, Ct, Dn, S)``: state covariance, output matrix on the joint state, the
+    direct noise feedthrough and the noise covariance (discrete mode), so that the output
+    covariance is ``Ct P Ct' + Dn S Dn'``.  See :func:`stationary_rms`.
+    """
+    At, Q, Ct, Bn, Dn, S = _joint(sys, road, params=params, speed=speed, dt=dt, delay=delay,
+                                  pade_order=pade_order, noise=noise, lanes=lanes, model=model)
     if dt is None:
-        P = lyapunov(At, var * Bt @ Bt.T, discrete=False)
+        P = lyapunov(At, Q, discrete=False)
     else:
-        Q = var * Bt @ Bt.T
-        if noise:
-            nc = [labels.index(k) for k in noise]
-            Bn = np.vstack([B[:, nc], np.zeros((ng, len(nc)))])
-            S = np.diag([noise[k] ** 2 for k in noise])
-            Q = Q + Bn @ S @ Bn.T
-            Dn = D[:, nc]
-        P = lyapunov(At, Q, discrete=True)
+        P = lyapunov(At, Q + Bn @ S @ Bn.T, discrete=True)
     return P, Ct, Dn, S
+
+
+def stationary_output_covariance(sys, road: str = "smooth", **kwargs) -> np.ndarray:
+    """The stationary covariance matrix of the outputs of ``sys`` (in ``sys.output_labels``
+    order); keywords as :func:`stationary_rms`.  Its diagonal is the squared RMS; the
+    off-diagonal terms give exact statistics of products (e.g. actuator power ``F v``).
+    """
+    P, Ct, Dn, S = stationary_covariance(sys, road, **kwargs)
+    cov = Ct @ P @ Ct.T
+    if S.size:
+        cov = cov + Dn @ S @ Dn.T
+    return 0.5 * (cov + cov.T)
+
+
+def weighted_stationary_rms(sys, output: str, weighting, road: str = "smooth", *, dt: float,
+                            **kwargs) -> float:
+    """Exact stationary RMS of ``output`` passed through the SISO filter ``weighting``.
+
+    The filter is discretized by ZOH at ``dt`` and driven by the sampled output, exactly as
+    :func:`symsusp.sim.metrics.weighted` filters a simulated record; the discrete Lyapunov
+    equation of loop, road generator and filter gives its variance.  Keywords as
+    :func:`stationary_rms` (``dt`` is required).
+    """
+    dt = _check_dt(dt)
+    labels = list(sys.output_labels)
+    if output not in labels:
+        raise SymsuspError(f"output {output!r} is not an output of the system; its outputs "
+                           f"are {', '.join(labels)}")
+    if weighting.ninputs != 1 or weighting.noutputs != 1 or not weighting.isctime():
+        raise SymsuspError("weighting must be a continuous SISO system (e.g. "
+                           "symsusp.sim.metrics.wk_filter())")
+    At, Q, Ct, Bn, Dn, S = _joint(sys, road, dt=dt, **kwargs)
+    r = labels.index(output)
+    c, dn = Ct[r:r + 1], Dn[r:r + 1]
+    Aw, Bw = zoh_matrices(weighting.A, weighting.B, dt)
+    Cw, Dw = np.asarray(weighting.C, float), np.asarray(weighting.D, float)
+    nz, nw = At.shape[0], Aw.shape[0]
+    Aa = np.block([[At, np.zeros((nz, nw))], [Bw @ c, Aw]])
+    Bna = np.vstack([Bn, Bw @ dn])  # the noise at k enters both parts
+    Qa = np.zeros((nz + nw, nz + nw))
+    Qa[:nz, :nz] = Q
+    Qa = Qa + Bna @ S @ Bna.T
+    P = lyapunov(Aa, Qa, discrete=True)
+    ca = np.hstack([Dw @ c, Cw])
+    da = Dw @ dn
+    var = (ca @ P @ ca.T).item() + ((da @ S @ da.T).item() if S.size else 0.0)
+    return float(np.sqrt(max(var, 0.0)))
+
+
+def psd_grid(dt: float | None = None, *, low: float = 0.02, high: float | None = None,
+             points: int = 1200) -> np.ndarray:
+    """Log-spaced frequencies [Hz] from ``low`` to ``high`` (default: the Nyquist frequency
+    ``1/(2 dt)``, or 100 Hz in continuous time)."""
+    high = (0.5 / dt if dt is not None else 100.0) if high is None else high
+    return np.logspace(np.log10(low), np.log10(high), int(points))
+
+
+def _responses(A, B, C, D, s_values, chunk: int = 256) -> np.ndarray:
+    """``C (s I - A)^{-1} B + D`` at every ``s`` of ``s_values``: (nf, p, m), complex."""
+    n = A.shape[0]
+    eye = np.eye(n)
+    out = np.empty((len(s_values), C.shape[0], B.shape[1]), dtype=complex)
+    for lo in range(0, len(s_values), chunk):
+        s = np.asarray(s_values[lo:lo + chunk])
+        M = s[:, None, None] * eye - A
+        X = np.linalg.solve(M, np.broadcast_to(B, (len(s),) + B.shape).astype(complex))
+        out[lo:lo + chunk] = C @ X + D
+    return out
+
+
+def _track_responses(rm: roads.RoadModel, tracks, f: np.ndarray, dt: float | None):
+    """Transfer from each unit source drive to each track: (nf, ntracks, nsources).
+
+    Discrete (``dt``): exactly as :func:`roads.make_road` samples the track, a source read
+    ``d = (m + 1 - tau/dt) dt`` late is ``z^{-(m+1)} [C Phi(tau) (zI - Phi)^{-1} Gamma + C
+    Gamma(tau)]``; undelayed ``C (zI - Phi)^{-1} Gamma``.  Continuous: ``e^{-j w d} C (jw -
+    A)^{-1} B`` (the delay exact, no Pade approximation).
+    """
+    w = 2.0 * np.pi * np.asarray(f, dtype=float)
+    T = np.zeros((len(w), len(tracks), len(rm.sources)), dtype=complex)
+    if dt is not None:
+        z = np.exp(1j * w * dt)
+    for r, t in enumerate(tracks):
+        d = rm.delays[t]
+        for i, gain in rm.mix[t]:
+            src = rm.sources[i]
+            if dt is None:
+                H = _responses(src.A, src.B, src.C, np.zeros((1, 1)), 1j * w)[:, 0, 0]
+                T[:, r, i] += gain * np.exp(-1j * w * d) * H
+                continue
+            Phi, Gamma = src.sampled(dt)
+            if d == 0.0:
+                H = _responses(Phi, Gamma, src.C, np.zeros((1, 1)), z)[:, 0, 0]
+            else:
+                m = int(math.floor(d / dt + 1e-12))
+                tau = (m + 1) * dt - d
+                P_tau, G_tau = src.sampled(tau)
+                H = _responses(Phi, Gamma, src.C @ P_tau, src.C @ G_tau, z)[:, 0, 0]
+                H = H * z ** (-(m + 1))
+            T[:, r, i] += gain * H
+    return T
+
+
+def stationary_psd(sys, road: str = "smooth", f=None, *, params=None, speed=None,
+                   dt: float | None = None, noise: Mapping[str, float] | None = None,
+                   lanes: str = "independent", model=None, outputs=None):
+    """Exact one-sided PSD [unit²/Hz] of the outputs of ``sys`` on a random road.
+
+    From the loop's transfer function and the road spectrum, every track with its delay
+    behind the first track of its lane (the rear wheel sees the front profile ``d`` seconds
+    later, so the tracks are correlated): per independent road source ``i``,
+    ``S_y(f) = 2 sum_i |sum_t G_{y,t} T_{t,i}|^2`` plus ``2 dt sum_k sigma_k^2 |G_{y,k}|^2``
+    for the sensor noises.  With ``dt`` everything is the exact ZOH simulation at that
+    sampling time (the PSD of the simulated sequence, ``f`` up to the Nyquist frequency
+    ``1/(2 dt)``; its integral over ``[0, 1/(2 dt)]`` is :func:`stationary_rms` squared), so
+    a Welch estimate of a simulated record converges to it; without ``dt`` the continuous
+    loop with the exact delay ``e^{-j 2 pi f d}``.
+
+    Parameters
+    ----------
+    sys : control.StateSpace
+        As :func:`stationary_rms`.
+    road : str
+        A random road.
+    f : array_like, optional
+        Frequencies [Hz] (default :func:`psd_grid`).
+    outputs : list of str, optional
+        Only these outputs (default all).
+
+    Returns
+    -------
+    (f, dict output name -> PSD array)
+
+    Examples
+    --------
+    >>> import control, numpy as np
+    >>> G = control.ss([[-1.0]], [[1.0, 0.0]], [[1.0]], [[0.0, 1.0]],
+    ...                inputs=["h_f", "h_r"], outputs=["y"])
+    >>> f = np.linspace(0.0, 200.0, 40001)
+    >>> f, S = stationary_psd(G, "smooth", f, dt=0.0025)
+    >>> round(float(np.sqrt(np.trapezoid(S["y"], f))) * 1e3, 2)  # = stationary_rms
+    3.39
+    """
+    model, params, rm, cols, noise = _road_and_columns(sys, road, params, speed, lanes, model,
+                                                       noise)
+    if dt is not None:
+        dt = _check_dt(dt)
+    elif noise:
+        raise SymsuspError("noise inputs need dt (white noise has infinite variance in "
+                           "continuous time)")
+    f = psd_grid(dt) if f is None else np.asarray(f, dtype=float)
+    if f.ndim != 1 or not np.all(np.isfinite(f)) or np.any(f < 0):
+        raise SymsuspError("f must be a 1-D array of frequencies >= 0 [Hz]")
+    if dt is not None and f.size and f.max() > 0.5 / dt * (1 + 1e-12):
+        raise SymsuspError(f"f reaches {f.max():g} Hz, above the Nyquist frequency "
+                           f"{0.5 / dt:g} Hz of dt = {dt:g} s")
+    labels_out = list(sys.output_labels)
+    outputs = labels_out if outputs is None else list(outputs)
+    unknown = [o for o in outputs if o not in labels_out]
+    if unknown:
+        raise SymsuspError(f"unknown output(s) {', '.join(unknown)}; valid: "
+                           f"{', '.join(labels_out)}")
+    rows = [labels_out.index(o) for o in outputs]
+    labels_in = list(sys.input_labels)
+    ncols = [labels_in.index(k) for k in noise]
+    A, B = np.asarray(sys.A, float), np.asarray(sys.B, float)
+    C, D = np.asarray(sys.C, float)[rows], np.asarray(sys.D, float)[rows]
+    w = 2.0 * np.pi * f
+    if dt is None:
+        s_values = 1j * w
+    else:
+        A, B = zoh_matrices(A, B, dt)
+        s_values = np.exp(1j * w * dt)
+    G = _responses(A, B[:, cols + ncols], C, D[:, cols + ncols], s_values)
+    T = _track_responses(rm, model.disturbances, f, dt)
+    Y = np.einsum("fpt,fts->fps", G[:, :, :len(cols)], T)
+    S = 2.0 * np.sum(np.abs(Y) ** 2, axis=2)
+    for j, name in enumerate(noise):
+        S = S + 2.0 * dt * noise[name] ** 2 * np.abs(G[:, :, len(cols) + j]) ** 2
+    return f, {o: S[:, i] for i, o in enumerate(outputs)}
+
+
+def stationary_psd_peak(sys, road: str = "smooth", *, f=None, refine: int = 2,
+                        **kwargs) -> dict[str, tuple[float, float]]:
+    """``{output: (PSD maximum, its frequency [Hz])}`` of :func:`stationary_psd`.
+
+    The maximum over the log grid ``f`` (default :func:`psd_grid`, from 0.02 Hz to the
+    Nyquist frequency), refined ``refine`` times on a fine linear grid between the grid
+    neighbours of the maximum (relative precision of the frequency ~1e-5).
+    """
+    outputs = kwargs.pop("outputs", None)
+    dt = kwargs.get("dt")
+    f, S = stationary_psd(sys, road, f, outputs=outputs, **kwargs)
+    out = {}
+    for name, P in S.items():
+        i = int(np.argmax(P))
+        best_f, best = float(f[i]), float(P[i])
+        lo, hi = f[max(i - 1, 0)], f[min(i + 1, len(f) - 1)]
+        for _ in range(refine):
+            fine = np.linspace(lo, hi, 65)
+            if dt is not None:
+                fine = fine[fine <= 0.5 / dt]
+            _, Sf = stationary_psd(sys, road, fine, outputs=[name], **kwargs)
+            j = int(np.argmax(Sf[name]))
+            if Sf[name][j] > best:
+                best, best_f = float(Sf[name][j]), float(fine[j])
+            step = fine[1] - fine[0]
+            lo, hi = max(best_f - step, 0.0), best_f + step
+        out[name] = (best, best_f)
+    return out
 
 
 #: Relative residual of the Lyapunov solution below which the refinement stops.

@@ -48,7 +48,10 @@ from ..sim.stationary import sensor_noise
 
 __all__ = ["DURATION", "THESIS_ROADS", "Quantity", "quantities", "quantity", "check_roads",
            "default_loop", "noise_seed", "run_road", "run_all", "evaluate", "ROLE_ORDER",
-           "STATS", "COMFORT_STATS", "PERCENT_STATS", "EFFORT_MEASURES", "STAT_LABELS"]
+           "STATS", "COMFORT_STATS", "PERCENT_STATS", "EFFORT_MEASURES", "STAT_LABELS",
+           "MC_SEEDS", "CONFIDENCE", "RANDOM_ROADS", "mc_seeds", "interval", "exact_metrics",
+           "evaluate_random", "evaluate_study", "STATISTICS_NOTE", "BUMP_WINDOW",
+           "SETTLING_BAND", "TRANSIENT_STATS", "bump_event", "record_duration"]
 
 #: Default record length [s].
 DURATION = 60.0
@@ -61,7 +64,7 @@ ROLE_ORDER: tuple[str, ...] = ("comfort", "travel", "road-holding", "effort")
 #: Statistics per quantity; the first three get a per-cent change against passive.
 STATS: tuple[str, ...] = ("rms", "peak", "psd_max", "psd_max_freq")
 COMFORT_STATS: tuple[str, ...] = ("wk_rms", "vdv")
-PERCENT_STATS: tuple[str, ...] = ("rms", "peak", "psd_max", "wk_rms", "vdv")
+PERCENT_STATS: tuple[str, ...] = ("rms", "peak", "psd_max", "wk_rms", "vdv", "settling_time")
 #: Effort measures of :func:`symsusp.sim.metrics.effort_metrics` (per actuator) with units.
 EFFORT_MEASURES: dict[str, tuple[str, str]] = {
     "cmd_rms": ("command RMS", "cmd"),
@@ -73,8 +76,42 @@ EFFORT_MEASURES: dict[str, tuple[str, str]] = {
     "energy_positive": ("positive energy", "J"),
     "energy_abs": ("absolute energy", "J"),
 }
-STAT_LABELS = {"rms": "RMS", "peak": "peak", "psd_max": "PSD max", "psd_max_freq": "f(PSD max)",
-               "wk_rms": "Wk RMS", "vdv": "VDV"}
+STAT_LABELS = {"rms": "RMS", "peak": "peak", "settling_time": "settling time (5 % band)",
+               "psd_max": "PSD max", "psd_max_freq": "f(PSD max)",
+               "wk_rms": "Wk RMS", "vdv": "VDV",
+               "rms_mc": "RMS Monte-Carlo [95 % CI]", "peak_mc": "peak Monte-Carlo [95 % CI]",
+               "psd_max_mc": "Welch PSD at f(PSD max) [95 % CI]",
+               "wk_rms_mc": "Wk RMS Monte-Carlo [95 % CI]", "vdv_mc": "VDV Monte-Carlo [95 % CI]"}
+#: The bump event (eq. 2.35 at :data:`symsusp.sim.roads.BUMP_SPEED`): the front wheel meets
+#: the bump at t = 0 and every statistic is taken over the window [0, BUMP_WINDOW] s, whatever
+#: the record length (``simulate --road bump`` and ``reproduce`` report the same event).
+#: 5 s holds the rear wheel's pass (0.29 s later at 10 m/s) and the decay of the response:
+#: the slowest settling of the thesis loops (passive travel, 5 % band) is ~2.9 s.
+BUMP_WINDOW = 5.0
+#: Settling band: the response has settled when it stays within 5 % of its peak.
+SETTLING_BAND = 0.05
+#: Statistics of a transient, per quantity (no PSD: a transient has no stationary spectrum).
+TRANSIENT_STATS: tuple[str, ...] = ("peak", "rms", "settling_time")
+#: Random roads (stationary: exact statistics); the bump is a transient.
+RANDOM_ROADS: tuple[str, ...] = tuple(r for r in ROAD_NAMES if r != "bump")
+#: Independent seeds of the Monte-Carlo check of the exact statistics, and its confidence.
+MC_SEEDS = 5
+CONFIDENCE = 0.95
+#: How the random-road statistics are obtained (also stored with every result).
+STATISTICS_NOTE = (
+    "RMS, Wk RMS, VDV, PSD maximum and actuator effort on random roads are the exact "
+    "stationary values of the linear loop as simulated (ZOH at dt = 2.5 ms, with sensor "
+    "noise): RMS from the discrete Lyapunov equation of loop and road generator, the PSD "
+    "one-sided per Hz from the transfer function and the road spectrum with the rear track's "
+    "delay, VDV = (3 T)^(1/4) Wk RMS of a Gaussian record of length T, power and energy from "
+    "the joint Gaussian force/speed statistics. Beside each, the Monte-Carlo estimate over "
+    "independent seeds with a t interval (n - 1 degrees of freedom) of the per-seed mean "
+    "square (RMS; fourth power for VDV; the value itself for peak, power and energy; the "
+    "Welch PSD at the exact peak frequency), mapped back through the root: valid because "
+    "the seeds give independent records and each per-record mean over many correlation "
+    "times is close to normal. Records start at rest, which lowers the estimates by < 2 % "
+    "at 60 s. Peaks have no stationary value: Monte-Carlo mean over the seeds. Per-cent "
+    "changes against passive use the exact values (the peak: the Monte-Carlo mean).")
 
 
 @dataclass(frozen=True)
@@ -100,8 +137,9 @@ class Quantity:
 
     def stat_unit(self, stat: str) -> str:
         """Unit of statistic ``stat`` of this quantity."""
-        return {"psd_max": self.psd_unit, "psd_max_freq": "Hz", "vdv": "m/s^1.75"}.get(
-            stat, self.unit)
+        base = stat[:-len("_mc")] if stat.endswith("_mc") else stat
+        return {"psd_max": self.psd_unit, "psd_max_freq": "Hz", "vdv": "m/s^1.75",
+                "settling_time": "s"}.get(base, self.unit)
 
 
 def quantities(model) -> list[Quantity]:
@@ -175,6 +213,28 @@ def _check_seed(seed) -> int:
     return int(seed)
 
 
+def bump_event() -> dict:
+    """The one bump definition: speed [m/s], event window [s], settling band, bump size.
+
+    Examples
+    --------
+    >>> bump_event()["window_s"], bump_event()["speed_m_s"]
+    (5.0, 10.0)
+    """
+    from ..sim import roads
+
+    return {"speed_m_s": roads.BUMP_SPEED, "window_s": BUMP_WINDOW, "start_s": 0.0,
+            "settling_band": SETTLING_BAND, "height_m": 2 * roads.BUMP_HALF_HEIGHT,
+            "length_s": roads.BUMP_DURATION,
+            "window": f"0 to {BUMP_WINDOW:g} s after the front wheel meets the bump"}
+
+
+def record_duration(road_name: str, duration: float = DURATION) -> float:
+    """The record length to simulate: ``duration`` on random roads, the event window on the
+    bump (:data:`BUMP_WINDOW`)."""
+    return BUMP_WINDOW if road_name == "bump" else duration
+
+
 def run_road(loop: ClosedLoop, road_name: str, *, duration: float = DURATION,
              dt: float = SAMPLE_TIME, seed: int = 0, noise: bool = True,
              lanes: str = "independent") -> SimulationResult:
@@ -231,7 +291,8 @@ def run_all(loops: Mapping[str, ClosedLoop], roads: Sequence[str], *,
             noise: bool = True, on_run=None) -> dict:
     """``{name: {road: SimulationResult}}`` for every loop and road (same seed for all).
 
-    ``on_run(name, road)`` is called before each run (progress reporting).
+    ``on_run(name, road)`` is called before each run (progress reporting).  The bump is
+    simulated over its event window (:func:`record_duration`), whatever ``duration`` says.
     """
     out: dict = {}
     for name, loop in loops.items():
@@ -239,12 +300,44 @@ def run_all(loops: Mapping[str, ClosedLoop], roads: Sequence[str], *,
         for road in roads:
             if on_run is not None:
                 on_run(name, road)
-            out[name][road] = run_road(loop, road, duration=duration, dt=dt, seed=seed,
-                                       noise=noise)
+            out[name][road] = run_road(loop, road, duration=record_duration(road, duration),
+                                       dt=dt, seed=seed, noise=noise)
     return out
 
 
 # --------------------------------------------------------------------------- metrics
+class _Window(Mapping):
+    """The first ``n`` samples of every signal of a result (the bump's event window)."""
+
+    def __init__(self, result, n: int):
+        self._result, self._n = result, n
+        self.dt = getattr(result, "dt", None)
+
+    def __getitem__(self, name):
+        return np.asarray(self._result[name])[:self._n]
+
+    def __iter__(self):
+        return iter(self._result)
+
+    def __len__(self):
+        return len(self._result)
+
+
+def _transient_metrics(result, model: Model, dt: float) -> dict:
+    """Peak, RMS over the event window, settling time (and Wk RMS, VDV) per quantity."""
+    out = {}
+    for q in quantities(model):
+        x = np.asarray(result[q.name], dtype=float)
+        row = {"peak": metrics.peak(x), "rms": metrics.rms(x),
+               "settling_time": metrics.settling_time(x, dt, SETTLING_BAND)}
+        if q.weighting == "Wk":
+            a_w = metrics.weighted(x, dt, "wk")
+            row["wk_rms"] = metrics.rms(a_w)
+            row["vdv"] = metrics.vdv(a_w, dt)
+        out[q.name] = row
+    return out
+
+
 def _quantity_metrics(result, model: Model, dt: float) -> dict:
     out = {}
     for q in quantities(model):
@@ -268,8 +361,9 @@ def _percent(values: dict, passive: dict) -> dict:
         out[qname] = {}
         for stat in PERCENT_STATS:
             if stat in row:
-                ref = passive[qname][stat]
-                out[qname][stat] = None if ref == 0 else metrics.percent_change(row[stat], ref)
+                ref = passive[qname].get(stat)
+                ok = ref is not None and ref != 0 and np.isfinite(ref) and np.isfinite(row[stat])
+                out[qname][stat] = metrics.percent_change(row[stat], ref) if ok else None
     return out
 
 
@@ -317,16 +411,321 @@ def evaluate(results_by_model_and_road: Mapping[str, Mapping[str, object]], *,
         for road, result in runs.items():
             dt = getattr(result, "dt", None) or float(result.t[1] - result.t[0])
             run_params = getattr(result, "meta", {}).get("params", params)
+            extra = {}
+            if road == "bump":  # a transient: the event window, no spectrum
+                n = min(len(result[quantities(model)[0].name]),
+                        int(np.floor(BUMP_WINDOW / dt + 1e-9)) + 1)
+                result = _Window(result, n)
+                q_metrics = _transient_metrics(result, model, dt)
+                extra["event"] = bump_event() | {"evaluated_s": (n - 1) * dt}
+            else:
+                q_metrics = _quantity_metrics(result, model, dt)
             effort = {} if not model.actuators else metrics.effort_metrics(
                 result, model, run_params if params is None else params, dt)
-            out["metrics"][name][road] = {"quantities": _quantity_metrics(result, model, dt),
-                                          "effort": effort, "percent_vs_passive": {}}
+            out["metrics"][name][road] = {"quantities": q_metrics, "effort": effort,
+                                          "percent_vs_passive": {}, **extra}
     passive = out["metrics"].get(reference, {})
     for name in names:
         for road, entry in out["metrics"][name].items():
             if road in passive:
                 entry["percent_vs_passive"] = _percent(entry["quantities"],
                                                        passive[road]["quantities"])
+    return out
+
+
+# --------------------------------------------------------------------------- exact statistics
+def mc_seeds(seed: int, n: int = MC_SEEDS) -> list[int]:
+    """The ``n`` independent seeds ``seed, seed + 1, ...`` of a Monte-Carlo check."""
+    seed = _check_seed(seed)
+    if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < 2:
+        raise SymsuspError(f"n = {n!r} seeds is not allowed; an interval needs an integer >= 2")
+    return [seed + i for i in range(int(n))]
+
+
+def interval(values, kind: str = "mean", confidence: float = CONFIDENCE):
+    """Estimate and t interval over independent per-seed values: ``(estimate, low, high)``.
+
+    ``kind='mean'``: the values themselves; ``'square'``: values are mean squares, the
+    estimate and the ends are their square roots (an RMS); ``'fourth'``: values are fourth
+    powers (a VDV).  The t interval with ``n - 1`` degrees of freedom covers the mean with
+    probability ``confidence`` when the values are independent and close to normal.
+
+    Examples
+    --------
+    >>> est, lo, hi = interval([1.0, 2.0, 3.0])
+    >>> est, round(lo, 3), round(hi, 3)
+    (2.0, -0.484, 4.484)
+    """
+    from scipy.stats import t as student
+
+    x = np.asarray(values, dtype=float)
+    if x.ndim != 1 or x.size < 2:
+        raise SymsuspError(f"an interval needs >= 2 values; got {x.size}")
+    if not 0 < confidence < 1:
+        raise SymsuspError(f"confidence = {confidence!r} is not allowed; give 0 < c < 1")
+    mean = float(x.mean())
+    half = float(student.ppf(0.5 + confidence / 2, x.size - 1) * x.std(ddof=1)
+                 / np.sqrt(x.size))
+    lo, hi = mean - half, mean + half
+    if kind == "mean":
+        return mean, lo, hi
+    power = {"square": 2.0, "fourth": 4.0}.get(kind)
+    if power is None:
+        raise SymsuspError(f"kind = {kind!r} is not allowed; use 'mean', 'square' or 'fourth'")
+    return mean ** (1 / power), max(lo, 0.0) ** (1 / power), hi ** (1 / power)
+
+
+def _noise_levels(loop: ClosedLoop) -> dict:
+    return {n: loop.parameters.noise[n[len("noise_"):]] for n in loop.noise_inputs}
+
+
+def _record_length(duration: float, dt: float) -> float:
+    """``N dt`` of the ``N`` samples of a record (the sums of VDV and energy)."""
+    return (int(np.floor(duration / dt + 1e-9)) + 1) * dt
+
+
+def _gaussian_power(sf: float, sv: float, cov: float) -> dict:
+    """Exact moments of ``P = F v`` for zero-mean jointly Gaussian ``F``, ``v``."""
+    if sf == 0 or sv == 0:
+        return {"mean": 0.0, "abs": 0.0, "rms": 0.0}
+    rho = float(np.clip(cov / (sf * sv), -1.0, 1.0))
+    mean_abs = 2.0 * sf * sv / np.pi * (np.sqrt(1.0 - rho**2) + rho * np.arcsin(rho))
+    return {"mean": cov, "abs": float(mean_abs),
+            "rms": float(np.sqrt(sf**2 * sv**2 + 2.0 * cov**2))}
+
+
+def exact_metrics(loop: ClosedLoop, road_name: str, *, duration: float = DURATION,
+                  dt: float = SAMPLE_TIME) -> dict:
+    """Exact stationary statistics of ``loop`` on a random road (see :data:`STATISTICS_NOTE`).
+
+    Returns ``{"quantities": {q: {"rms", "psd_max", "psd_max_freq"[, "wk_rms", "vdv"]}},
+    "effort": {...}}`` in the layout of :func:`evaluate` (no ``peak``: a random record's
+    peak has no stationary value; VDV and energies for a record of ``duration``).
+
+    Examples
+    --------
+    >>> loop = default_loop("passive")
+    >>> q = exact_metrics(loop, "smooth")["quantities"]["heave_acc"]
+    >>> round(q["rms"], 4), round(q["psd_max"], 4), round(q["psd_max_freq"], 2)
+    (0.4435, 0.2186, 1.83)
+    """
+    from ..sim import stationary
+
+    if road_name not in RANDOM_ROADS:
+        raise SymsuspError(f"road {road_name!r} is not a random road; exact stationary "
+                           f"statistics exist for {', '.join(RANDOM_ROADS)}")
+    if not isinstance(loop, ClosedLoop):
+        raise SymsuspError(f"loop is a {type(loop).__name__}; give a symsusp closed loop "
+                           "(symsusp.design.genplant.closed_loop(model, K, params))")
+    model = loop.model
+    noise = _noise_levels(loop)
+    labels = list(loop.output_labels)
+    cov = stationary.stationary_output_covariance(loop, road_name, dt=dt, noise=noise)
+    qs = quantities(model)
+    peaks = stationary.stationary_psd_peak(loop, road_name, dt=dt, noise=noise,
+                                           outputs=[q.name for q in qs])
+    T = _record_length(duration, dt)
+    out_q = {}
+    for q in qs:
+        i = labels.index(q.name)
+        pmax, fmax = peaks[q.name]
+        row = {"rms": float(np.sqrt(max(cov[i, i], 0.0))), "psd_max": pmax,
+               "psd_max_freq": fmax}
+        if q.weighting == "Wk":
+            wk = stationary.weighted_stationary_rms(loop, q.name, metrics.wk_filter(),
+                                                    road_name, dt=dt, noise=noise)
+            row["wk_rms"] = wk
+            row["vdv"] = float((3.0 * T) ** 0.25 * wk)
+        out_q[q.name] = row
+    effort: dict = {}
+    if model.actuators:
+        params = loop.parameters
+        effort["cmd_unit"] = " | ".join(dict.fromkeys(a.unit for a in model.actuators))
+
+        def idx(name):
+            if name not in labels:
+                raise SymsuspError(f"the loop has no output {name!r} for the effort measures")
+            return labels.index(name)
+
+        for act in model.actuators:
+            fi = idx(metrics._output_of(model, "actuator-force", act.name)
+                     or f"{act.name} force")
+            vi = idx(metrics._output_of(model, "actuator-speed", act.name)
+                     or f"{act.name} speed")
+            command = metrics._output_of(model, "effort", act.name)
+            sf, sv = np.sqrt(cov[fi, fi]), np.sqrt(cov[vi, vi])
+            p = _gaussian_power(float(sf), float(sv), float(cov[fi, vi]))
+            mean_pos = 0.5 * (p["mean"] + p["abs"])
+            row = {"cmd_rms": float(np.sqrt(cov[idx(command), idx(command)]))
+                   if command else float("nan"),
+                   "force_rms": float(sf), "speed_rms": float(sv),
+                   "power_mean_positive": float(mean_pos), "power_rms": p["rms"],
+                   "energy_positive": float(mean_pos * T), "energy_abs": float(p["abs"] * T)}
+            if act.kind == "displacement" and act.spring_stiffness in params.values:
+                k = params.values[act.spring_stiffness]
+                ti = idx(act.travel_output or f"{act.name} travel")
+                var = cov[fi, fi] + 2 * k * cov[fi, ti] + k * k * cov[ti, ti]
+                row["spring_force_rms"] = float(np.sqrt(max(var, 0.0)))
+            effort[act.name] = row
+    return {"quantities": out_q, "effort": effort}
+
+
+#: Effort measures that are RMS values (interval on their squares).
+_EFFORT_RMS = ("cmd_rms", "force_rms", "spring_force_rms", "speed_rms", "power_rms")
+
+
+def _mc_values(result, model: Model, dt: float, peak_freqs: dict) -> dict:
+    """Per-record raw values for the intervals: mean squares, peaks, Welch PSD at the exact
+    peak frequency, Wk mean square and VDV^4."""
+    out = {}
+    for q in quantities(model):
+        x = np.asarray(result[q.name], dtype=float)
+        f, P = metrics.psd(x, dt)
+        row = {"rms": float(np.mean(x * x)), "peak": metrics.peak(x),
+               "psd_max": float(P[int(np.argmin(np.abs(f - peak_freqs[q.name])))])}
+        if q.weighting == "Wk":
+            a_w = metrics.weighted(x, dt, "wk")
+            row["wk_rms"] = float(np.mean(a_w * a_w))
+            row["vdv"] = float(np.sum(a_w**4) * dt)
+        out[q.name] = row
+    return out
+
+
+_KIND = {"rms": "square", "wk_rms": "square", "vdv": "fourth", "peak": "mean",
+         "psd_max": "mean"}
+
+
+def evaluate_random(loops: Mapping[str, ClosedLoop], roads: Sequence[str], *,
+                    duration: float = DURATION, dt: float = SAMPLE_TIME, seeds=None,
+                    records: Mapping | None = None, reference: str = "passive",
+                    confidence: float = CONFIDENCE, on_run=None) -> dict:
+    """Exact statistics on random roads with the Monte-Carlo estimate and interval beside.
+
+    Parameters
+    ----------
+    loops : dict
+        ``{name: ClosedLoop}`` (linear loops).
+    roads : list of str
+        Random roads (:data:`RANDOM_ROADS`).
+    duration, dt : float
+        Record length and sampling time of the Monte-Carlo records [s].
+    seeds : list of int, optional
+        Independent seeds (default :func:`mc_seeds` ``(0)``).
+    records : dict, optional
+        ``{name: {road: SimulationResult}}`` already simulated at ``seeds[0]`` (reused).
+    reference : str
+        The entry the per-cent changes are taken against.
+    confidence : float
+        Level of the t intervals.
+
+    Returns
+    -------
+    dict
+        As :func:`evaluate`; each quantity holds the exact ``rms``, ``psd_max``,
+        ``psd_max_freq`` (and ``wk_rms``, ``vdv``), the Monte-Carlo mean ``peak`` and, per
+        statistic ``s``, ``s_estimate`` and ``s_ci`` ``[low, high]``; effort measures too;
+        per road ``statistics`` says how (:data:`STATISTICS_NOTE`, the seeds, the level).
+    """
+    seeds = mc_seeds(0) if seeds is None else [_check_seed(s) for s in seeds]
+    if len(seeds) < 2 or len(set(seeds)) != len(seeds):
+        raise SymsuspError(f"seeds = {seeds!r}: an interval needs >= 2 distinct seeds")
+    bad = [r for r in roads if r not in RANDOM_ROADS]
+    if bad:
+        raise SymsuspError(f"road(s) {', '.join(bad)} are not random roads; exact statistics "
+                           f"exist for {', '.join(RANDOM_ROADS)}")
+    records = records or {}
+    names = list(loops)
+    out = {"models": names, "roads": list(roads), "metrics": {}, "model_of": {}}
+    for name, loop in loops.items():
+        model = loop.model
+        out["model_of"][name] = model
+        out["metrics"][name] = {}
+        for road in roads:
+            exact = exact_metrics(loop, road, duration=duration, dt=dt)
+            freqs = {q: v["psd_max_freq"] for q, v in exact["quantities"].items()}
+            raw, efforts = [], []
+            for s in seeds:
+                res = records.get(name, {}).get(road) if s == seeds[0] else None
+                if res is None:
+                    if on_run is not None:
+                        on_run(name, road, s)
+                    res = run_road(loop, road, duration=duration, dt=dt, seed=s)
+                raw.append(_mc_values(res, model, dt, freqs))
+                if model.actuators:
+                    efforts.append(metrics.effort_metrics(res, model, loop.parameters, dt))
+            quantities_ = {}
+            for q, row in exact["quantities"].items():
+                entry = dict(row)
+                for stat, kind in _KIND.items():
+                    if stat not in raw[0][q]:
+                        continue
+                    est, lo, hi = interval([r[q][stat] for r in raw], kind, confidence)
+                    if stat == "peak":
+                        entry["peak"] = est
+                    entry[f"{stat}_estimate"], entry[f"{stat}_ci"] = est, [lo, hi]
+                quantities_[q] = {k: entry[k] for k in (*STATS, *COMFORT_STATS) if k in entry}
+                quantities_[q] |= {k: v for k, v in entry.items() if k not in quantities_[q]}
+            effort = exact["effort"]
+            for act, row in effort.items():
+                if act == "cmd_unit":
+                    continue
+                for measure in list(row):
+                    values = [e[act][measure] for e in efforts]
+                    if not np.all(np.isfinite(values)):
+                        continue
+                    kind = "square" if measure in _EFFORT_RMS else "mean"
+                    sq = [v * v for v in values] if kind == "square" else values
+                    est, lo, hi = interval(sq, kind, confidence)
+                    row[f"{measure}_estimate"], row[f"{measure}_ci"] = est, [lo, hi]
+            out["metrics"][name][road] = {
+                "quantities": quantities_, "effort": effort, "percent_vs_passive": {},
+                "statistics": {"method": "exact", "note": STATISTICS_NOTE,
+                               "seeds": list(seeds), "record_s": float(duration),
+                               "confidence": confidence}}
+    passive = out["metrics"].get(reference, {})
+    for name in names:
+        for road, entry in out["metrics"][name].items():
+            if road in passive:
+                entry["percent_vs_passive"] = _percent(entry["quantities"],
+                                                       passive[road]["quantities"])
+    return out
+
+
+def evaluate_study(loops: Mapping[str, ClosedLoop], records: Mapping[str, Mapping], *,
+                   duration: float = DURATION, dt: float = SAMPLE_TIME, seeds=None,
+                   reference: str = "passive", confidence: float = CONFIDENCE,
+                   on_run=None) -> dict:
+    """Evaluate simulated ``records`` ``{name: {road: SimulationResult}}`` of ``loops``:
+    random roads by :func:`evaluate_random` (exact, with the Monte-Carlo check over
+    ``seeds``, whose first seed is the records' own), other roads (the bump) by
+    :func:`evaluate` (the records themselves); the result has the layout of both, roads in
+    the records' order, and each road's ``statistics`` says which.
+    """
+    names = list(records)
+    roads: list[str] = []
+    for m in names:
+        roads += [r for r in records[m] if r not in roads]
+    random_roads = [r for r in roads if r in RANDOM_ROADS]
+    other = {m: {r: res for r, res in records[m].items() if r not in RANDOM_ROADS}
+             for m in names}
+    exact = evaluate_random({m: loops[m] for m in names}, random_roads, duration=duration,
+                            dt=dt, seeds=seeds, records=records, reference=reference,
+                            confidence=confidence, on_run=on_run) if random_roads else None
+    sampled = evaluate(other, reference=reference) if any(other.values()) else None
+    out = {"models": names, "roads": roads, "metrics": {}, "model_of": {}}
+    for m in names:
+        out["model_of"][m] = loops[m].model
+        out["metrics"][m] = {}
+        for r in roads:
+            if r in RANDOM_ROADS:
+                out["metrics"][m][r] = exact["metrics"][m][r]
+            elif sampled is not None and r in sampled["metrics"].get(m, {}):
+                entry = sampled["metrics"][m][r]
+                res = records[m][r]
+                entry["statistics"] = {"method": "transient event", "seed": res.meta.get("seed"),
+                                       "window_s": BUMP_WINDOW if r == "bump" else
+                                       res.meta.get("duration")}
+                out["metrics"][m][r] = entry
     return out
 
 

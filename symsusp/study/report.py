@@ -184,13 +184,28 @@ def _cell_text(entry: dict, passive: bool) -> str:
     return values if passive else f"**{entry['verdict']}**: {values}"
 
 
-def _summary_section(s: dict, provenance: dict) -> list[str]:
+def _statistics_sentence(results: dict) -> str:
+    """How the random-road numbers were obtained (from the passive fragment)."""
+    st = results.get("passive", {}).get("statistics")
+    if not st:
+        return ""
+    seeds = st["seeds"]
+    return (f"Random-road RMS, Wk RMS, VDV, PSD maxima and effort are the exact stationary "
+            f"values of the linear loops (Lyapunov equation; PSD from the transfer function "
+            f"and the road spectrum with the rear-wheel delay); the Monte-Carlo estimates over "
+            f"seeds {seeds[0]} to {seeds[-1]} with their {100 * st['confidence']:g} % t "
+            f"intervals stand beside them in sections 4 and 5. ")
+
+
+def _summary_section(s: dict, provenance: dict, results: dict | None = None) -> list[str]:
     quick = provenance["quick"]
     out = ["## Summary", "",
            f"Seed {provenance['seed']}, {'quick' if quick else 'full'} run; random roads only "
-           "(the bump, a transient, is in sections 4 to 6). Each number comes from one record of "
-           "the length given" + (", a short one: `--quick` trades accuracy for time, so treat "
-                                 "these as rough estimates" if quick else "") + ".", ""]
+           "(the bump, a transient, is in sections 4 to 6). "
+           + _statistics_sentence(results or {})
+           + ("`--quick`: the exact values do not depend on the record length, but its sample "
+              "numbers (Monte-Carlo estimates, peaks, the bump and the figures) are rough "
+              "estimates from short records." if quick else ""), ""]
     effort_label, effort_unit = EFFORT_LABEL
     for road, r in s["roads"].items():
         out += [f"**{road.capitalize()} road** (V = {_fmt(r['speed_m_s'])} m/s, "
@@ -273,8 +288,13 @@ def _roads_section(results: dict) -> list[str]:
         out.append(f"| {name} | {_fmt(r['nu_rad_per_m'])} | {_fmt(r['speed_m_s'])} | "
                    f"{_fmt(r['psi0'])} | {_fmt(r['rms_m'])} | {_fmt(r['rear_delay_s'])} |")
     b = roads["bump"]
+    window = (f" Every bump statistic (peak, RMS, Wk RMS, VDV, settling time to within "
+              f"{100 * b['settling_band']:g} % of the peak) is taken over the event window, 0 to "
+              f"{_fmt(b['window_s'])} s after the front wheel meets the bump, in every command."
+              if "window_s" in b else "")
     out += ["", f"Bump: {_fmt(b['height_m'])} m high, {_fmt(b['length_s'])} s long, at "
-            f"{_fmt(b['speed_m_s'])} m/s (rear delay {_fmt(b['rear_delay_s'])} s). Records: "
+            f"{_fmt(b['speed_m_s'])} m/s (rear delay {_fmt(b['rear_delay_s'])} s).{window} "
+            "Records: "
             + ", ".join(f"{k} {_fmt(v)} s" for k, v in results["passive"]["durations_s"].items())
             + ".", ""]
     return out
@@ -310,26 +330,42 @@ def _tables(tables) -> list[str]:
 
 def _passive_section(doc: dict, figures, svg_links: bool = True) -> list[str]:
     out = ["## 4. Passive car", "",
-           "One table per quantity, one row per road (thesis layout).", ""]
-    out += _tables([tb.model_table(doc, "passive", q.name) for q in ev.quantities("passive")])
+           "One table per quantity, one row per road (thesis layout). Random roads: exact "
+           "stationary RMS and PSD maximum, with the Monte-Carlo RMS and its interval beside "
+           "(`statistics` in `results.json`); the bump: its record.", ""]
+    random_roads = [r for r in doc["roads"] if r in ev.RANDOM_ROADS]
+    out += _tables([tb.model_table(doc, "passive", q.name,
+                                   ("rms", "rms_mc", "psd_max", "psd_max_mc", "psd_max_freq"),
+                                   roads=random_roads)
+                    for q in ev.quantities("passive")])
+    if "bump" in doc["roads"]:
+        out += _tables([tb.transient_table(doc, "passive")])
     return out + _figures(figures, "passive_", svg_links)
 
 
 def _hinf_section(doc: dict, figures, svg_links: bool = True) -> list[str]:
     out = ["## 5. H∞ results", "",
-           "Closed loops with Table 3.1 sensor noise; RMS and PSD maximum per quantity.", ""]
+           "Closed loops with Table 3.1 sensor noise; RMS and PSD maximum per quantity "
+           "(random roads: exact stationary values, then the Monte-Carlo estimate with its "
+           "interval; the bump, a transient: its statistics over the stated event window, "
+           "no PSD).", ""]
     tables = []
     for q in tb.quantity_names(doc):
-        tables += [tb.table(doc, q, "rms"), tb.table(doc, q, "psd_max")]
-    tables += [tb.table(doc, "heave_acc", "wk_rms"), tb.table(doc, "heave_acc", "vdv")]
+        tables += [tb.table(doc, q, "rms"), tb.table(doc, q, "rms_mc"),
+                   tb.table(doc, q, "psd_max")]
+    tables += [tb.table(doc, "heave_acc", "wk_rms"), tb.table(doc, "heave_acc", "wk_rms_mc"),
+               tb.table(doc, "heave_acc", "vdv")]
+    if "bump" in doc["roads"]:
+        tables += [tb.transient_table(doc, m) for m in doc["models"] if m != "passive"]
     out += _tables(tables)
     return (out + _figures(figures, "compare_", svg_links)
             + _figures(figures, "sigma", svg_links))
 
 
 def _comparison_section(doc: dict) -> list[str]:
-    out = ["## 6. Comparison against the passive car", "", "Per-cent change (negative = better).",
-           ""]
+    out = ["## 6. Comparison against the passive car", "",
+           "Per-cent change (negative = better); on random roads from the exact stationary "
+           "values.", ""]
     tables = []
     for q in tb.quantity_names(doc):
         if not q.startswith("cmd_"):
@@ -489,7 +525,7 @@ def markdown(run, provenance: dict, *, svg_links: bool = True) -> str:
              f"{'quick' if provenance['quick'] else 'full'} run, {provenance['duration_s']:g} s "
              f"random-road records). Every number is in `results.json` with its provenance "
              f"(parameters, seeds, tool versions, hashes of `generated/`).", ""]
-    summary_lines = _summary_section(summary(results), provenance)
+    summary_lines = _summary_section(summary(results), provenance, results)
     detail = _models_section(results, provenance)
     detail += _roads_section(results)
     detail += _synthesis_section(results)

@@ -81,9 +81,11 @@ def designs(run) -> dict:
 
 
 def _durations(run) -> dict[str, float]:
-    # the bump is a transient: a long record would mostly measure the noise-driven
-    # response on flat road, so it is evaluated over 5 s (the response has decayed by then)
-    return {"smooth": run.duration, "rough": run.duration, "bump": 5.0}
+    # the bump is a transient: it is evaluated over its event window (the same definition
+    # as `symsusp simulate --road bump`, symsusp.study.evaluation.bump_event)
+    from . import evaluation as ev
+
+    return {road: ev.record_duration(road, run.duration) for road in ROADS}
 
 
 def _simulate(run, loops: dict) -> dict:
@@ -98,6 +100,24 @@ def _simulate(run, loops: dict) -> dict:
     return out
 
 
+def mc_seeds(run) -> list[int]:
+    """The independent seeds of the Monte-Carlo check: 5 (full run) or 3 (quick), from
+    the run's seed on."""
+    from . import evaluation as ev
+
+    return ev.mc_seeds(run.seed, 3 if run.quick else ev.MC_SEEDS)
+
+
+def _evaluate(run, loops: dict, results: dict) -> dict:
+    """Exact random-road statistics with the Monte-Carlo check; the bump from its record."""
+    from ..log import logger
+    from . import evaluation as ev
+
+    return ev.evaluate_study(
+        loops, results, duration=run.duration, seeds=mc_seeds(run),
+        on_run=lambda m, r, s: logger.info(f"Monte-Carlo check: {m} on the {r} road, seed {s}"))
+
+
 def _road_parameters(run) -> dict:
     from ..sim import roads
 
@@ -107,8 +127,12 @@ def _road_parameters(run) -> dict:
         f = roads.road_filter(name)
         out[name] = {"nu_rad_per_m": row["nu"], "speed_m_s": row["speed"], "psi0": row["psi0"],
                      "rms_m": f.variance ** 0.5, "rear_delay_s": wheelbase / row["speed"]}
+    from . import evaluation as ev
+
+    event = ev.bump_event()
     out["bump"] = {"height_m": 2 * roads.BUMP_HALF_HEIGHT, "length_s": roads.BUMP_DURATION,
-                   "speed_m_s": roads.BUMP_SPEED, "rear_delay_s": wheelbase / roads.BUMP_SPEED}
+                   "speed_m_s": roads.BUMP_SPEED, "rear_delay_s": wheelbase / roads.BUMP_SPEED,
+                   "window_s": event["window_s"], "settling_band": event["settling_band"]}
     return out
 
 
@@ -120,7 +144,7 @@ def passive(run) -> dict:
     loops = {"passive": ev.default_loop("passive", run.params)}
     results = _simulate(run, loops)
     run.cache["results"] = results
-    data = ev.evaluate(results)
+    data = _evaluate(run, loops, results)
     for road in ROADS:
         paths = plots.road_figures({"passive": results["passive"][road]}, road,
                                    run.out / "figures", prefix="passive_", seed=run.seed,
@@ -129,6 +153,8 @@ def passive(run) -> dict:
                      f"Passive car on the {road} road: time series")
         run.register(f"passive_psd_{road}", paths[2], f"Passive car on the {road} road: PSD")
     return {"roads": _road_parameters(run), "durations_s": _durations(run),
+            "statistics": {"note": ev.STATISTICS_NOTE, "seeds": mc_seeds(run),
+                           "confidence": ev.CONFIDENCE},
             "metrics": data["metrics"]["passive"]}
 
 
@@ -140,7 +166,8 @@ def closed_loop(run) -> dict:
 
     loops = {m: run.cache[f"design:{m}"].closed_loop for m in ACTIVE}
     results = run.cache["results"] | _simulate(run, loops)
-    data = ev.evaluate(results)
+    all_loops = {"passive": ev.default_loop("passive", run.params), **loops}
+    data = _evaluate(run, all_loops, results)
     run.cache["metrics"] = data
     for road in ROADS:
         paths = plots.road_figures({m: results[m][road] for m in MODELS}, road,
@@ -150,7 +177,6 @@ def closed_loop(run) -> dict:
                      f"Passive, slow-active and full-active on the {road} road: time series")
         run.register(f"compare_psd_{road}", paths[2],
                      f"Passive, slow-active and full-active on the {road} road: PSD")
-    all_loops = {"passive": ev.default_loop("passive", run.params), **loops}
     sigmas = {m: singular_values(loop) for m, loop in all_loops.items()}
     run.register("sigma", plots.sigma_plot(sigmas, run.out / "figures" / "sigma")[0],
                  "Largest singular value from the road inputs to each performance output")
@@ -187,7 +213,9 @@ def _variants(run, results, metrics, spectra) -> dict:
         d = design.synthesize_named(name, run.params)
         variant = _simulate(run, {model: d.closed_loop})[model]
         base = metrics[model]
-        new = ev.evaluate({"passive": results["passive"], model: variant})["metrics"][model]
+        new = _evaluate(run, {"passive": ev.default_loop("passive", run.params),
+                              model: d.closed_loop},
+                        {"passive": results["passive"], model: variant})["metrics"][model]
         rows = {}
         for road in ("smooth", "rough"):
             spec = command_spectrum_vs_lpf(variant[road])

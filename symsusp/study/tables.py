@@ -18,8 +18,12 @@ from ..errors import SymsuspError
 from ..models.model import as_model, pretty_unit
 from .evaluation import COMFORT_STATS, EFFORT_MEASURES, STAT_LABELS, STATS, Quantity, quantities
 
-__all__ = ["Table", "quantity_names", "table", "percent_table", "model_table", "effort_table",
-           "model_effort_table", "format_table", "markdown_table", "print_tables"]
+__all__ = ["Table", "MC_STATS", "estimate_text", "quantity_names", "table", "percent_table",
+           "model_table", "transient_table", "effort_table", "model_effort_table", "format_table",
+           "markdown_table", "print_tables"]
+
+#: Monte-Carlo columns: the estimate and its interval (``<stat>_estimate``, ``<stat>_ci``).
+MC_STATS: tuple[str, ...] = ("rms_mc", "peak_mc", "psd_max_mc", "wk_rms_mc", "vdv_mc")
 
 
 @dataclass
@@ -44,7 +48,26 @@ def _models_roads(data: dict, models, roads):
     return models, roads
 
 
+def estimate_text(estimate, ci) -> str | None:
+    """``'0.4364 [0.4048, 0.4658]'``: a Monte-Carlo estimate and its interval.
+
+    Examples
+    --------
+    >>> estimate_text(0.43639, [0.40483, 0.46582])
+    '0.4364 [0.4048, 0.4658]'
+    """
+    if estimate is None:
+        return None
+    if ci is None:
+        return _fmt(estimate)
+    return f"{_fmt(estimate)} [{_fmt(ci[0])}, {_fmt(ci[1])}]"
+
+
 def _cell(data, model, road, *keys):
+    if keys and isinstance(keys[-1], str) and keys[-1] in MC_STATS:
+        base = keys[-1][:-len("_mc")]
+        return estimate_text(_cell(data, model, road, *keys[:-1], f"{base}_estimate"),
+                             _cell(data, model, road, *keys[:-1], f"{base}_ci"))
     node = data["metrics"].get(model, {}).get(road)
     for k in keys:
         if not isinstance(node, Mapping) or k not in node:
@@ -88,9 +111,9 @@ def _unit_for(data: dict, qname: str, stat: str, models) -> str:
 
 def table(metrics_: dict, quantity_name: str, stat: str, *, models=None, roads=None) -> Table:
     """One quantity, one statistic: a row per road, a column per model (thesis layout)."""
-    if stat not in STATS + COMFORT_STATS:
+    if stat not in STATS + COMFORT_STATS + MC_STATS:
         raise SymsuspError(f"stat {stat!r} is not allowed; valid: "
-                           f"{', '.join(STATS + COMFORT_STATS)}")
+                           f"{', '.join(STATS + COMFORT_STATS + MC_STATS)}")
     models, roads = _models_roads(metrics_, models, roads)
     models = _models_with(metrics_, quantity_name, models)
     label = _quantity(metrics_, quantity_name, models).label
@@ -114,7 +137,7 @@ def percent_table(metrics_: dict, quantity_name: str, stat: str, *, models=None,
 
 
 def model_table(metrics_: dict, model: str, quantity_name: str,
-                stats: Sequence[str] = ("rms", "psd_max", "psd_max_freq"), *,
+                stats: Sequence[str] = ("rms", "rms_mc", "psd_max", "psd_max_freq"), *,
                 roads=None) -> Table:
     """One model, one quantity: a row per road, a column per statistic (passive layout)."""
     _, roads = _models_roads(metrics_, None, roads)
@@ -123,6 +146,27 @@ def model_table(metrics_: dict, model: str, quantity_name: str,
     rows = [[road] + [_cell(metrics_, model, road, "quantities", quantity_name, s)
                       for s in stats] for road in roads]
     return Table(f"{model}: {q.label}", header, rows)
+
+
+def transient_table(metrics_: dict, model: str, road: str = "bump") -> Table:
+    """One model on a transient (the bump): a row per quantity, peak, RMS over the event
+    window, settling time (and Wk RMS, VDV where defined); the title states the event."""
+    from .evaluation import TRANSIENT_STATS, bump_event
+
+    event = bump_event()
+    stats = list(TRANSIENT_STATS) + ["wk_rms", "vdv"]
+    header = ["quantity"] + [STAT_LABELS[s] + (" [m/s^1.75]" if s == "vdv" else
+                                               " [s]" if s == "settling_time" else "")
+                             for s in stats]
+    rows = []
+    for q in quantities(metrics_.get("model_of", {}).get(model, model)):
+        cells = [_cell(metrics_, model, road, "quantities", q.name, s) for s in stats]
+        if all(c is None for c in cells):
+            continue
+        rows.append([f"{q.label} [{q.unit}]"] + cells)
+    title = (f"{model}: {road} ({event['height_m']:g} m, {event['length_s']:g} s long, at "
+             f"{event['speed_m_s']:g} m/s; statistics over {event['window']})")
+    return Table(title, header, rows)
 
 
 def _actuators(data: dict, models) -> list[tuple[str, str]]:

@@ -18,10 +18,13 @@ def test_simulate_passive_json_and_plots(tmp_path, capsys):
     assert doc["roads"] == ["bump"] and doc["model"] == "passive" and doc["design"] is None
     q = doc["metrics"]["bump"]["quantities"]
     assert list(q) == [x.name for x in evaluation.quantities("passive")]
-    assert {"rms", "psd_max", "psd_max_freq", "peak"} <= set(q["tyre_f"])
+    # the bump is a transient: statistics over its event window, no PSD maximum
+    assert set(q["tyre_f"]) == {"rms", "peak", "settling_time"}
     assert {"wk_rms", "vdv"} <= set(q["heave_acc"])
+    assert doc["metrics"]["bump"]["event"]["window_s"] == evaluation.BUMP_WINDOW
     titles = [t["title"] for t in doc["tables"]]
-    assert "passive: heave acceleration" in titles
+    assert any(t.startswith("passive: bump (0.03 m, 0.25 s long, at 10 m/s; statistics over "
+                            "0 to 5 s") for t in titles)
     for name in ("passive_timeseries_bump", "passive_psd_bump"):
         for ext in (".png", ".svg"):
             assert (out / (name + ext)).stat().st_size > 1000
