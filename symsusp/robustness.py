@@ -394,6 +394,20 @@ def closed_poles_batch(M: control.StateSpace, deltas: np.ndarray) -> np.ndarray:
     return np.linalg.eigvals(A[None] + B[None] @ gain)
 
 
+def check_samples(n, states: int, blocks: int) -> int:
+    """Validate a Monte-Carlo sample count before any work: an integer >= 0 whose batch of
+    closed loops (``n`` state matrices of ``states`` states, ``blocks`` uncertain
+    parameters) fits in memory (:func:`symsusp.sim.linear.check_memory`)."""
+    from .sim.linear import check_memory
+
+    if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < 0:
+        raise SymsuspError(f"samples = {n!r} is not allowed; give an integer >= 0")
+    per = 8.0 * (3 * blocks * blocks + 2 * blocks * states + 3 * states * states + 2 * states)
+    check_memory(n * per, f"{n} Monte-Carlo samples of a {states}-state loop",
+                 f"give fewer samples (--samples; each takes about {per / 1e3:.3g} kB)")
+    return int(n)
+
+
 def monte_carlo(rs: RobustStability, n: int = 2000, seed: int = 0,
                 shrink: float = SHRINK) -> dict:
     """Random ``delta`` uniform in ``(1 - shrink) x margin x box`` and the ``2^k`` vertices
@@ -401,8 +415,7 @@ def monte_carlo(rs: RobustStability, n: int = 2000, seed: int = 0,
     if rs.unmodelled:
         raise SymsuspError("monte_carlo samples real parameters only; use the analysis with "
                            "unmodelled = False")
-    if not (isinstance(n, int) and n >= 0):
-        raise SymsuspError(f"samples = {n!r} is not allowed; give an integer >= 0")
+    n = check_samples(n, rs.M.nstates, len(rs.block_names))
     k = len(rs.block_names)
     level = (1.0 - shrink) * min(rs.margin, _map_level(rs))
     rng = np.random.default_rng(seed)
@@ -564,4 +577,4 @@ __all__ = ["DEFAULT_OMEGA", "analysable", "unmodelled_weight", "uncertain_plant"
            "RobustStability", "stability", "perturbed_vector", "rederived_loop",
            "verify_worst_case", "closed_poles_batch", "monte_carlo", "worst_case_rms",
            "uncertain_generalized_plant", "RobustPerformance", "robust_performance",
-           "stability_summary", "sweep_summary"]
+           "stability_summary", "sweep_summary", "check_samples"]

@@ -231,10 +231,35 @@ class Model:
 
         return family(self.family, self.folder).defaults()
 
+    def resolve_params(self, params=None):
+        """``params`` as :class:`~symsusp.models.params.Parameters` of this model's family:
+        ``None`` the defaults, a ``{name: value}`` dict the defaults with those values
+        changed; anything else is refused with a :class:`~symsusp.errors.ParameterError`.
+
+        Examples
+        --------
+        >>> from symsusp import model
+        >>> model("passive").resolve_params({"M_b": 900}).M_b
+        900.0
+        """
+        from collections.abc import Mapping
+
+        from ..errors import ParameterError
+        from .params import Parameters
+
+        if params is None:
+            return self.default_params()
+        if isinstance(params, Parameters):
+            return params
+        if isinstance(params, Mapping):
+            return self.default_params().replace(**dict(params))
+        raise ParameterError(f"params is a {type(params).__name__}; give Parameters (e.g. "
+                             f"symsusp.model({self.name!r}).default_params()), a dict of values "
+                             "to change such as {'M_b': 900}, or None for the defaults")
+
     def vector(self, params=None) -> np.ndarray:
         """``params`` as this model's parameter vector ``p`` (declaration order)."""
-        params = self.default_params() if params is None else params
-        return params.vector(self)
+        return self.resolve_params(params).vector(self)
 
     def matrices(self, params=None) -> dict[str, np.ndarray]:
         """Numeric linear blocks ``A, B1, B2, C1, ... Dm2`` at ``params`` (defaults if None)."""

@@ -63,6 +63,97 @@ def zoh_matrices(A, B, dt: float):
     return E[..., :n, :n], E[..., :n, n:]
 
 
+#: One allocation may take at most this share of the memory the system has available.
+MEMORY_SHARE = 0.5
+#: A mode needs at least this many samples per period to be resolved by the step.
+SAMPLES_PER_PERIOD = 4
+
+
+def available_memory() -> int | None:
+    """Memory available to a new allocation [bytes] (``MemAvailable``), or None if unknown."""
+    import os
+
+    try:
+        with open("/proc/meminfo", encoding="ascii") as f:
+            for line in f:
+                if line.startswith("MemAvailable:"):
+                    return int(line.split()[1]) * 1024
+    except (OSError, ValueError, IndexError):
+        pass
+    try:
+        return int(os.sysconf("SC_AVPHYS_PAGES") * os.sysconf("SC_PAGE_SIZE"))
+    except (ValueError, OSError, AttributeError):
+        return None
+
+
+def _size(n_bytes: float) -> str:
+    for unit, scale in (("TB", 1e12), ("GB", 1e9), ("MB", 1e6)):
+        if n_bytes >= scale:
+            return f"{n_bytes / scale:.3g} {unit}"
+    return f"{n_bytes / 1e3:.3g} kB"
+
+
+def check_memory(n_bytes: float, what: str, fix: str) -> None:
+    """Refuse (:class:`SymsuspError`) before allocating ``n_bytes`` for ``what`` when that is
+    more than :data:`MEMORY_SHARE` of the available memory; ``fix`` says what to change.
+
+    Examples
+    --------
+    >>> check_memory(1e3, "a small array", "nothing")
+    >>> check_memory(1e18, "a record", "use a shorter one")
+    Traceback (most recent call last):
+    ...
+    symsusp.errors.SymsuspError: a record would need about 1e+06 TB of memory, ...
+    """
+    avail = available_memory()
+    if avail is None or n_bytes <= MEMORY_SHARE * avail:
+        return
+    raise SymsuspError(f"{what} would need about {_size(n_bytes)} of memory, more than "
+                       f"{100 * MEMORY_SHARE:.0f} % of the {_size(avail)} available; {fix}")
+
+
+def resolution_warnings(sys, dt: float) -> list[str]:
+    """What a sampling step ``dt`` cannot simulate faithfully in ``sys``: one message per
+    oscillatory mode with fewer than :data:`SAMPLES_PER_PERIOD` samples per period (above
+    the Nyquist frequency it is aliased to a false frequency), unless it decays within one
+    step (then the exact ZOH step has nothing left of it to alias).
+
+    Examples
+    --------
+    >>> import control
+    >>> w = 2 * math.pi * 1000.0  # a 1 kHz mode, lightly damped
+    >>> G = control.ss([[0, 1], [-w * w, -0.02 * w]], [[0], [1]], [[1, 0]], [[0]],
+    ...                states=["z_w", "v_w"])
+    >>> print(resolution_warnings(G, 0.0025)[0][:70])
+    a mode at 999.9 Hz (damping 0.01, mostly v_w, z_w) lies above the Nyqu
+    """
+    dt = _check_dt(dt)
+    A = np.asarray(sys.A, dtype=float)
+    if A.size == 0:
+        return []
+    names = list(getattr(sys, "state_labels", [])) or [f"x[{i}]" for i in range(A.shape[0])]
+    eig, vec = np.linalg.eig(A)
+    nyquist = 0.5 / dt
+    out = []
+    for lam, v in zip(eig, vec.T):
+        if lam.imag <= 0:
+            continue
+        f = abs(lam.imag) / (2 * math.pi)
+        if f * SAMPLES_PER_PERIOD <= 1.0 / dt or math.exp(lam.real * dt) < 0.01:
+            continue
+        zeta = -lam.real / abs(lam)
+        top = [names[i] for i in np.argsort(-np.abs(v))[:2]]
+        where = (f"above the Nyquist frequency {nyquist:g} Hz of dt = {dt:g} s: the sampled "
+                 "response aliases it to a false lower frequency" if f > nyquist else
+                 f"below the Nyquist frequency {nyquist:g} Hz of dt = {dt:g} s but with fewer "
+                 f"than {SAMPLES_PER_PERIOD} samples per period: the step does not resolve it")
+        out.append(f"a mode at {f:.4g} Hz (damping {zeta:.2g}, mostly {', '.join(top)}) lies "
+                   f"{where}; a step dt <= {1.0 / (SAMPLES_PER_PERIOD * f):.2g} s would "
+                   "resolve it, or check the parameters that make it (a stiffness far too "
+                   "high or a mass far too low, e.g. a tyre stiffness of 1e12 N/m)")
+    return out
+
+
 def _check_dt(dt) -> float:
     if isinstance(dt, bool) or not isinstance(dt, (int, float, np.floating)) \
             or not (math.isfinite(dt) and dt > 0):
@@ -365,6 +456,18 @@ def _sumsq_lyapunov(Ad, Bd, C, D, U, x0):
     return sumsq, xN
 
 
+def _input_length(inputs) -> int | None:
+    """Number of samples of ``inputs`` (dict of arrays or an array), without copying."""
+    try:
+        if isinstance(inputs, Mapping):
+            first = next(iter(inputs.values()), None)
+            return None if first is None else int(np.shape(first)[-1])
+        shape = np.shape(inputs)
+        return int(shape[-2]) if len(shape) >= 2 else None
+    except (TypeError, IndexError, ValueError):
+        return None
+
+
 def _input_array(inputs, labels, K: int | None):
     """Inputs as (N, m) (shared) or (K, N, m) (per system) in the order of ``labels``."""
     if isinstance(inputs, Mapping):
@@ -527,6 +630,13 @@ def simulate_batch(systems, inputs, dt: float, x0=None, *, reduce: str | None = 
         raise SymsuspError(f"reduce = {reduce!r} is not allowed; use None, 'rms' or 'stats'")
     Ad, Bd, C, D, labels_in, labels_out, labels_x = _stack_systems(systems, dt)
     K, n = Ad.shape[0], Ad.shape[1]
+    if reduce is None:
+        N = _input_length(inputs)
+        if N is not None:
+            p = (len(outputs) if outputs is not None else len(labels_out)) + (n if states else 0)
+            check_memory(8.0 * K * N * (p + 2 * len(labels_in) + n),
+                         f"simulating {K} system(s) over {N} samples",
+                         "simulate a shorter record (or fewer outputs)")
     U = _input_array(inputs, labels_in, K)
     if outputs is not None:
         unknown = [o for o in outputs if o not in labels_out]

@@ -20,7 +20,7 @@ rational fits (3.1) (fifth order) and (3.12) (second order) are available as
 Examples
 --------
 >>> import numpy as np
->>> from symsusp import metrics
+>>> from symsusp.sim import metrics
 >>> t = np.arange(0, 10, 0.001)
 >>> round(metrics.rms(np.sin(2 * np.pi * 5 * t)), 4)  # 1/sqrt(2)
 0.7071
@@ -183,7 +183,7 @@ def settling_time(x, dt: float, band: float = 0.05, start: float = 0.0) -> float
     --------
     >>> t = np.arange(0, 10, 0.01)
     >>> round(settling_time(np.exp(-t) * np.cos(2 * np.pi * t), 0.01), 2)  # e^-t = 0.05
-    2.98
+    3.0
     """
     x = np.abs(_signal(x))
     dt = _dt(dt)

@@ -481,6 +481,16 @@ def make_road(name: str, duration: float, dt: float = SAMPLE_TIME, seed: int = 0
     params = model.default_params() if params is None else params
     speed = default_speed(name) if speed is None else _check_positive("speed", speed)
     n_samples = int(math.floor(duration / dt + 1e-9)) + 1
+    if n_samples < 5:
+        raise SymsuspError(f"duration = {duration:g} s at dt = {dt:g} s gives {n_samples} "
+                           "samples; a record needs at least 5 (a longer duration or a "
+                           "smaller dt)")
+    from .linear import check_memory
+
+    # t, each track's profile, and per source its state, drive and delayed reads
+    check_memory(8.0 * n_samples * (1 + 4 * len(model.disturbances)),
+                 f"the {name} road over {duration:g} s ({n_samples} samples)",
+                 "give a shorter duration")
     t = np.arange(n_samples) * dt
     distance = model.track_delays(params)
     delays = {tr: distance[tr] / speed for tr in model.disturbances}

@@ -27,8 +27,8 @@ Examples
 >>> res.dt, res.meta["road"]
 (0.0025, 'bump')
 >>> m = evaluation.evaluate({"passive": {"bump": res}})
->>> sorted(m["metrics"]["passive"]["bump"])
-['effort', 'percent_vs_passive', 'quantities']
+>>> sorted(m["metrics"]["passive"]["bump"])  # the bump: a transient event
+['effort', 'event', 'percent_vs_passive', 'quantities']
 """
 
 from __future__ import annotations
@@ -235,6 +235,60 @@ def record_duration(road_name: str, duration: float = DURATION) -> float:
     return BUMP_WINDOW if road_name == "bump" else duration
 
 
+#: (id(loop), dt) of the loops whose resolution warnings were logged (once per loop).
+_WARNED: set = set()
+#: Fewest samples of a record (below that no statistic means anything).
+MIN_SAMPLES = 5
+
+
+def _check_loop(loop: ClosedLoop) -> None:
+    """The loop's system must be its model's: the road tracks as its first inputs, the
+    model's outputs, parameters of the model's family."""
+    model = loop.model
+    labels = list(loop.input_labels)
+    if labels[:len(model.disturbances)] != list(model.disturbances) or any(
+            o not in loop.output_labels for o in model.performance):
+        raise SymsuspError(f"the loop's system (inputs {', '.join(labels)}) is not a loop of "
+                           f"model {model.name!r} (road tracks {', '.join(model.disturbances)}, "
+                           "performance outputs "
+                           f"{', '.join(model.performance)}); build it with "
+                           "symsusp.design.genplant.closed_loop(model, K, params)")
+    params = loop.parameters
+    family = getattr(getattr(params, "family", None), "name", None)
+    if family is not None and family != model.family:
+        raise SymsuspError(f"the loop's parameters are of the family {family!r}; model "
+                           f"{model.name!r} is of the family {model.family!r}")
+
+
+def _check_run(loop: ClosedLoop, road_name: str, duration, dt) -> float:
+    """Validate duration and dt (enough samples, memory), log what dt cannot resolve."""
+    from ..log import logger
+    from ..sim.linear import _check_dt, check_memory, resolution_warnings
+
+    dt = _check_dt(dt)
+    if isinstance(duration, bool) or not isinstance(duration, (int, float, np.floating)) \
+            or not np.isfinite(duration) or duration <= 0:
+        raise SymsuspError(f"duration = {duration!r} is not allowed; give a number of seconds "
+                           "> 0")
+    n = int(np.floor(duration / dt + 1e-9)) + 1
+    if n < MIN_SAMPLES:
+        raise SymsuspError(f"duration = {duration:g} s at dt = {dt:g} s gives {n} samples; a "
+                           f"record needs at least {MIN_SAMPLES} (a longer duration or a "
+                           "smaller dt)")
+    signals = loop.ninputs + loop.noutputs + len(loop.model.measured) + 4
+    needed = 8.0 * n * (2 * signals + loop.nstates)
+    check_memory(needed, f"{duration:g} s of {loop.model.name} on the {road_name} road "
+                 f"({n} samples of {signals} signals)",
+                 f"give a shorter duration (each second takes about "
+                 f"{needed / duration / 1e6:.3g} MB)")
+    key = (id(loop), dt)
+    if key not in _WARNED:
+        _WARNED.add(key)
+        for message in resolution_warnings(loop, dt):
+            logger.warning(f"{loop.model.name}: {message}")
+    return dt
+
+
 def run_road(loop: ClosedLoop, road_name: str, *, duration: float = DURATION,
              dt: float = SAMPLE_TIME, seed: int = 0, noise: bool = True,
              lanes: str = "independent") -> SimulationResult:
@@ -268,6 +322,8 @@ def run_road(loop: ClosedLoop, road_name: str, *, duration: float = DURATION,
                            "(symsusp.design.genplant.closed_loop(model, K, params))")
     seed = _check_seed(seed)
     params = loop.parameters
+    _check_loop(loop)
+    dt = _check_run(loop, road_name, duration, dt)
     road = make_road(road_name, duration, dt=dt, seed=seed, params=params, model=loop.model,
                      lanes=lanes)
     inputs = road.inputs()

@@ -35,6 +35,9 @@ def analyze(model, params: Parameters | None = None, *, omega=None, samples: int
                          "nothing to analyse")
     design = default_design(model, params)
     loop = closed_loop(model, None, params) if design is None else design.closed_loop
+    # before any analysis: a sample count that cannot fit is refused now, not after the mu
+    # sweep (one uncertain block per uncertain parameter, at least)
+    rob.check_samples(samples, loop.nstates, max(len(params.uncertainty), 1))
     out = {"model": model.name, "gamma": None if design is None else float(design.result.gamma)}
     variants = (False,) if design is None else (False, True)
     if design is not None:

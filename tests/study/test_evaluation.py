@@ -147,7 +147,9 @@ def test_tables_have_every_road_quantity_and_model():
             expected = ["road"] + [m for m in results
                                    if not (q.startswith("cmd_") and m == "passive")]
             assert t.header == expected
-            assert all(isinstance(c, float) for r in t.rows for c in r[1:])
+            # the bump is a transient: no PSD maximum (its window-free spectrum has none)
+            assert all(isinstance(c, float) if stat == "rms" or r[0] != "bump" else c is None
+                       for r in t.rows for c in r[1:])
             text = tables.format_table(t)
             assert text.count("\n") == len(roads) + 2
             assert tables.markdown_table(t).count("| smooth |") == 1
