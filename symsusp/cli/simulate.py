@@ -150,7 +150,8 @@ def _semi_active(args, model, roads, params, out_dir: Path) -> int:
         data = ev.evaluate(results)
     shared = [q for q in tb.quantity_names(data)
               if all(q in data["metrics"][s][roads[0]]["quantities"] for s in results)]
-    tables = [tb.table(data, q, "rms") for q in shared]
+    # nonlinear: Monte-Carlo only; beside each RMS its batch-means interval (one record)
+    tables = [t for q in shared for t in (tb.table(data, q, "rms"), tb.table(data, q, "rms_mc"))]
     tables += [tb.percent_table(data, q, "rms") for q in shared]
     figures = []
     if not args.no_plots:
@@ -171,7 +172,9 @@ def _semi_active(args, model, roads, params, out_dir: Path) -> int:
         return 0
     print(f"symsusp simulate: {model.name} ({', '.join(laws)}) against {', '.join(results)}; "
           f"roads {', '.join(roads)}; {args.duration:g} s, road seed {args.seed}, sensor "
-          f"noise seed {ev.noise_seed(args.seed)}; nonlinear simulation\n")
+          f"noise seed {ev.noise_seed(args.seed)}; nonlinear simulation: Monte-Carlo "
+          f"estimates of one record, random roads with a {ev.CONFIDENCE:.0%} batch-means t "
+          f"interval over {ev.BATCH_LENGTH:g} s batches\n")
     tb.print_tables(tables)
     print(f"wrote {len(figures)} figure files to {out_dir}")
     return 0

@@ -51,7 +51,8 @@ __all__ = ["DURATION", "THESIS_ROADS", "Quantity", "quantities", "quantity", "ch
            "STATS", "COMFORT_STATS", "PERCENT_STATS", "EFFORT_MEASURES", "STAT_LABELS",
            "MC_SEEDS", "CONFIDENCE", "RANDOM_ROADS", "mc_seeds", "interval", "exact_metrics",
            "evaluate_random", "evaluate_study", "STATISTICS_NOTE", "BUMP_WINDOW",
-           "SETTLING_BAND", "TRANSIENT_STATS", "bump_event", "record_duration"]
+           "SETTLING_BAND", "TRANSIENT_STATS", "bump_event", "record_duration",
+           "BATCH_LENGTH", "batch_interval"]
 
 #: Default record length [s].
 DURATION = 60.0
@@ -409,6 +410,54 @@ def _quantity_metrics(result, model: Model, dt: float) -> dict:
     return out
 
 
+#: Batch length [s] of the batch-means interval of a single record (>> the ~1 s
+#: correlation time of the body modes, so batch means are nearly independent).
+BATCH_LENGTH = 5.0
+#: At most this many batches (more, shorter batches would be correlated).
+MAX_BATCHES = 12
+
+
+def batch_interval(x, dt: float, kind: str = "square", confidence: float = CONFIDENCE,
+                   power: float = 2.0):
+    """Estimate and batch-means t interval of one stationary record:
+    ``(estimate, low, high, batches)``, or None if the record holds fewer than two batches
+    of :data:`BATCH_LENGTH`.
+
+    The record is cut into ``b`` equal batches (``b = min(12, T / 5 s)``); the per-batch
+    means of ``|x|^power`` are nearly independent and normal when a batch is much longer
+    than the correlation time, so a t interval with ``b - 1`` degrees of freedom over them
+    covers the mean (:func:`interval`; ``kind`` maps it back through the root).
+
+    Examples
+    --------
+    >>> x = np.random.default_rng(0).standard_normal(24001)  # white, RMS 1
+    >>> est, lo, hi, b = batch_interval(x, 0.0025)
+    >>> b, round(est, 3), round(lo, 3), round(hi, 3)
+    (12, 0.996, 0.989, 1.003)
+    """
+    x = np.asarray(x, dtype=float)
+    b = min(MAX_BATCHES, int(np.floor(x.size * dt / BATCH_LENGTH + 1e-9)))
+    if b < 2:
+        return None
+    n = x.size // b
+    values = np.abs(x[:n * b].reshape(b, n)) ** power
+    est, lo, hi = interval(values.mean(axis=1), kind, confidence)
+    return est, lo, hi, b
+
+
+def _with_batch_intervals(row: dict, result, q: Quantity, dt: float) -> dict:
+    """Add ``<stat>_estimate`` / ``<stat>_ci`` (batch means) for RMS and Wk RMS."""
+    x = np.asarray(result[q.name], dtype=float)
+    signals = [("rms", x)]
+    if "wk_rms" in row:
+        signals.append(("wk_rms", metrics.weighted(x, dt, "wk")))
+    for stat, signal in signals:
+        got = batch_interval(signal, dt)
+        if got is not None:
+            row[f"{stat}_estimate"], row[f"{stat}_ci"] = got[0], [got[1], got[2]]
+    return row
+
+
 def _percent(values: dict, passive: dict) -> dict:
     out = {}
     for qname, row in values.items():
@@ -476,6 +525,19 @@ def evaluate(results_by_model_and_road: Mapping[str, Mapping[str, object]], *,
                 extra["event"] = bump_event() | {"evaluated_s": (n - 1) * dt}
             else:
                 q_metrics = _quantity_metrics(result, model, dt)
+                if road in RANDOM_ROADS:  # one stationary record: batch-means intervals
+                    for q in quantities(model):
+                        _with_batch_intervals(q_metrics[q.name], result, q, dt)
+                    first = next(iter(q_metrics.values()), {})
+                    if "rms_ci" in first:
+                        n = len(result[quantities(model)[0].name])
+                        extra["statistics"] = {
+                            "method": "monte-carlo (one record)",
+                            "interval": f"t interval over batch means of {BATCH_LENGTH:g} s "
+                                        f"batches ({CONFIDENCE:.0%})",
+                            "batches": int(min(MAX_BATCHES,
+                                               np.floor(n * dt / BATCH_LENGTH + 1e-9))),
+                            "confidence": CONFIDENCE}
             effort = {} if not model.actuators else metrics.effort_metrics(
                 result, model, run_params if params is None else params, dt)
             out["metrics"][name][road] = {"quantities": q_metrics, "effort": effort,

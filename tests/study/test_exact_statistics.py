@@ -134,3 +134,26 @@ def test_tables_show_exact_value_and_monte_carlo_interval(data):
     row = d["metrics"]["passive"]["smooth"]["quantities"]["heave_acc"]
     assert cell == tables.estimate_text(row["rms_estimate"], row["rms_ci"])
     assert "[" in cell and "," in cell
+
+
+def test_batch_means_interval_of_one_record_covers_the_exact_value():
+    # the nonlinear simulation keeps Monte-Carlo: one record, a t interval over 12 batch
+    # means of 5 s (>> the ~1 s correlation time of the body modes).  Checked on the linear
+    # passive car, where the exact value is known: at 99.9 % (11 degrees of freedom) for 4
+    # fixed seeds and 3 quantities every interval covers it, and none is vacuous (< +-40 %:
+    # the travel, with the slowest correlation, is the widest).
+    loop = evaluation.default_loop("passive")
+    exact = stationary.stationary_rms(loop, "smooth", dt=SAMPLE_TIME)
+    for seed in (30, 31, 32, 33):
+        res = evaluation.run_road(loop, "smooth", duration=60.0, seed=seed)
+        for q in ("heave_acc", "travel_f", "tyre_r"):
+            est, lo, hi, b = evaluation.batch_interval(res[q], SAMPLE_TIME, confidence=0.999)
+            assert b == 12
+            assert lo <= exact[q] <= hi, (seed, q, lo, exact[q], hi)
+            assert hi - lo < 0.8 * exact[q]
+    # evaluate() (the nonlinear path's evaluation) puts it beside the record's RMS
+    entry = evaluation.evaluate({"passive": {"smooth": res}})["metrics"]["passive"]["smooth"]
+    row = entry["quantities"]["heave_acc"]
+    assert row["rms_estimate"] == pytest.approx(row["rms"], rel=1e-3)
+    assert row["rms_ci"][0] < row["rms"] < row["rms_ci"][1] and "wk_rms_ci" in row
+    assert "batch means" in entry["statistics"]["interval"]
