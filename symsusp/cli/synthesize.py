@@ -28,7 +28,7 @@ from ..study import designs as design_mod
 from ..study import evaluation as ev
 from ..study import tables as tb
 from ..study.designs import default_design
-from ..study.spectra import command_spectrum_vs_lpf, singular_values
+from ..study.spectra import command_fractions_exact, command_spectrum_vs_lpf, singular_values
 from .options import add_generated, add_model_option, add_params, add_run_options, params_for
 
 DEFAULT_OUT = Path("out") / "synthesize"
@@ -189,6 +189,9 @@ def run(args) -> int:
         low_pass = [m for m in compared if any(a.dynamics == "low-pass" for a in m.actuators)]
         spectra = {r: command_spectrum_vs_lpf(results[low_pass[0].name][r]) for r in roads} \
             if low_pass else {}
+        for r in spectra:  # random roads: the exact shares (stationary PSD), not one record's
+            if r in ev.RANDOM_ROADS:
+                spectra[r] |= command_fractions_exact(loops[low_pass[0].name], r)
     tables = result_tables(data)
     figures = []
     if not args.no_plots:

@@ -380,7 +380,9 @@ def _effort_section(doc: dict, results: dict, figures, svg_links: bool = True) -
            "they are compared by the force each actuator transmits, the mechanical power "
            "`F·v` it delivers and the energy over the run.", ""]
     out += _tables([tb.effort_table(doc, m) for m in ev.EFFORT_MEASURES])
-    out += ["**Slow-active command power above the actuator low-pass bandwidth**", "",
+    out += ["**Slow-active command power above the actuator low-pass bandwidth** (exact, from "
+            "the stationary command PSD; the Welch shares of the seed's record are in "
+            "`results.json` as `*_estimate`)", "",
             "| road | front | rear | passed by the low-pass, front | rear |", "|---|---:|---:|---:|---:|"]
     for road, s in results["closed-loop"]["slow_active_command"].items():
         above, passed = s["fraction_above_cutoff"], s["fraction_passed_by_lpf"]

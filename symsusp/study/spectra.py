@@ -15,7 +15,8 @@ import numpy as np
 from ..errors import SymsuspError
 from ..sim import metrics
 
-__all__ = ["frequency_response", "singular_values", "lpf_response", "command_spectrum_vs_lpf"]
+__all__ = ["frequency_response", "singular_values", "lpf_response", "command_spectrum_vs_lpf",
+           "command_fractions_exact"]
 
 
 def frequency_response(loop, inputs: Sequence[str], outputs: Sequence[str], omega) -> np.ndarray:
@@ -122,4 +123,52 @@ def command_spectrum_vs_lpf(result, model=None, params=None) -> dict:
         out["fraction_passed"][act.name] = float(np.sum(P * H2)) / total if total else 0.0
         if i == 0:
             out["lpf_magnitude"] = np.sqrt(H2).tolist()
+    return out
+
+
+def command_fractions_exact(loop, road: str, dt: float | None = None) -> dict:
+    """The shares of :func:`command_spectrum_vs_lpf` from the exact stationary command PSD.
+
+    ``fraction_above_cutoff = 1 - int_0^fc S df / sigma^2`` and ``fraction_passed = int
+    |LPF|^2 S df / sigma^2`` with ``S`` of :func:`symsusp.sim.stationary.stationary_psd`
+    (loop, road with the rear delay, sensor noise) and ``sigma^2`` its Lyapunov variance;
+    the integrals by the trapezoid on a dense log grid (the low-pass part needs no tail
+    beyond the Nyquist frequency: ``|LPF|^2`` has fallen below 1e-6 there).
+
+    Returns ``{"cutoff_hz", "fraction_above_cutoff", "fraction_passed"}`` per actuator.
+    """
+    from ..models.model import as_model
+    from ..sim import SAMPLE_TIME
+    from ..sim.stationary import stationary_output_covariance, stationary_psd
+
+    dt = SAMPLE_TIME if dt is None else dt
+    model = as_model(loop.model)
+    params = loop.parameters
+    acts = [a for a in model.actuators if a.dynamics == "low-pass"]
+    if not acts:
+        raise SymsuspError(f"model {model.name!r} has no displacement actuator behind a "
+                           "low-pass")
+    commands = {sig.actuator: sig.name for sig in model.outputs_with_role("effort")}
+    noise = {n: params.noise[n[len("noise_"):]] for n in loop.noise_inputs}
+    cov = stationary_output_covariance(loop, road, dt=dt, noise=noise)
+    labels = list(loop.output_labels)
+    f = np.concatenate([[0.0], np.logspace(-3, np.log10(0.5 / dt), 4000)])
+    _, S = stationary_psd(loop, road, f, dt=dt, noise=noise,
+                          outputs=[commands[a.name] for a in acts])
+    out: dict = {"cutoff_hz": {}, "fraction_above_cutoff": {}, "fraction_passed": {}}
+    for act in acts:
+        name = commands[act.name]
+        total = float(cov[labels.index(name), labels.index(name)])
+        w0, zeta = act.dynamics_value("omega", params), act.dynamics_value("zeta", params)
+        fc = w0 / (2 * np.pi)
+        P = S[name]
+        low = f <= fc
+        fl = np.append(f[low], fc)
+        Pl = np.append(P[low], np.interp(fc, f, P))
+        H2 = np.abs(lpf_response(2 * np.pi * f, w0, zeta)) ** 2
+        out["cutoff_hz"][act.name] = fc
+        out["fraction_above_cutoff"][act.name] = (1.0 - float(np.trapezoid(Pl, fl)) / total
+                                                  if total else 0.0)
+        out["fraction_passed"][act.name] = (float(np.trapezoid(H2 * P, f)) / total
+                                            if total else 0.0)
     return out

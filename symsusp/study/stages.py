@@ -162,7 +162,7 @@ def closed_loop(run) -> dict:
     """Both closed loops on the three roads, against the passive car."""
     from . import evaluation as ev
     from . import plots
-    from .spectra import command_spectrum_vs_lpf, singular_values
+    from .spectra import command_fractions_exact, command_spectrum_vs_lpf, singular_values
 
     loops = {m: run.cache[f"design:{m}"].closed_loop for m in ACTIVE}
     results = run.cache["results"] | _simulate(run, loops)
@@ -183,9 +183,13 @@ def closed_loop(run) -> dict:
     spectra = {}
     for road in ("smooth", "rough"):
         spec = command_spectrum_vs_lpf(results["slow-active"][road])
-        spectra[road] = {"fraction_above_cutoff": spec["fraction_above_cutoff"],
-                         "fraction_passed_by_lpf": spec["fraction_passed"],
-                         "cutoff_hz": spec["cutoff_hz"]}
+        exact = command_fractions_exact(loops["slow-active"], road)
+        # exact shares (stationary PSD); the Welch shares of the seed's record beside them
+        spectra[road] = {"fraction_above_cutoff": exact["fraction_above_cutoff"],
+                         "fraction_passed_by_lpf": exact["fraction_passed"],
+                         "cutoff_hz": spec["cutoff_hz"],
+                         "fraction_above_cutoff_estimate": spec["fraction_above_cutoff"],
+                         "fraction_passed_by_lpf_estimate": spec["fraction_passed"]}
         path = plots.command_spectrum(spec, run.out / "figures" / f"command_spectrum_{road}",
                                       road, seed=run.seed, record=_durations(run)[road])[0]
         run.register(f"command_spectrum_{road}", path,
@@ -203,7 +207,7 @@ def _variants(run, results, metrics, spectra) -> dict:
     """
     from . import designs as design
     from . import evaluation as ev
-    from .spectra import command_spectrum_vs_lpf
+    from .spectra import command_fractions_exact
 
     stored = design.load_designs()
     out = {}
@@ -218,7 +222,7 @@ def _variants(run, results, metrics, spectra) -> dict:
                         {"passive": results["passive"], model: variant})["metrics"][model]
         rows = {}
         for road in ("smooth", "rough"):
-            spec = command_spectrum_vs_lpf(variant[road])
+            spec = command_fractions_exact(d.closed_loop, road)
             row = {}
             for q in ("heave_acc", "pitch_acc", "tyre_f", "tyre_r", "travel_f", "travel_r",
                       "cmd_f", "cmd_r"):

@@ -157,3 +157,23 @@ def test_batch_means_interval_of_one_record_covers_the_exact_value():
     assert row["rms_estimate"] == pytest.approx(row["rms"], rel=1e-3)
     assert row["rms_ci"][0] < row["rms"] < row["rms_ci"][1] and "wk_rms_ci" in row
     assert "batch means" in entry["statistics"]["interval"]
+
+
+@pytest.mark.slow  # a 600 s record of the slow-active loop and its design (~25 s)
+def test_exact_command_shares_against_welch_of_a_long_record():
+    # The slow-active command's share of power above its low-pass cutoff (report section 7):
+    # exact from the stationary PSD, against the Welch shares of a 600 s record.  The shares
+    # hinge on the band below the 0.92 Hz cutoff: ~9 Welch bins x ~110 segments, so the
+    # estimate's relative error is ~3 %; the tolerances are > 4 of those.
+    from symsusp.study import spectra
+
+    loop = evaluation.default_loop("slow-active")
+    exact = spectra.command_fractions_exact(loop, "smooth")
+    welch = spectra.command_spectrum_vs_lpf(evaluation.run_road(loop, "smooth", duration=600.0,
+                                                                seed=3))
+    for axle in ("f", "r"):
+        assert exact["fraction_above_cutoff"][axle] == pytest.approx(
+            welch["fraction_above_cutoff"][axle], abs=0.005)
+        assert exact["fraction_passed"][axle] == pytest.approx(welch["fraction_passed"][axle],
+                                                               rel=0.15)
+        assert 0.9 < exact["fraction_above_cutoff"][axle] < 1.0
