@@ -570,9 +570,11 @@ def interval(values, kind: str = "mean", confidence: float = CONFIDENCE):
 
     Examples
     --------
-    >>> est, lo, hi = interval([1.0, 2.0, 3.0])
+    >>> est, lo, hi = interval([1.0, 2.0, 3.0])  # non-negative values: the low end stops at 0
     >>> est, round(lo, 3), round(hi, 3)
-    (2.0, -0.484, 4.484)
+    (2.0, 0.0, 4.484)
+    >>> interval([-1.0, 0.0, 1.0])[1] < 0
+    True
     """
     from scipy.stats import t as student
 
@@ -585,6 +587,8 @@ def interval(values, kind: str = "mean", confidence: float = CONFIDENCE):
     half = float(student.ppf(0.5 + confidence / 2, x.size - 1) * x.std(ddof=1)
                  / np.sqrt(x.size))
     lo, hi = mean - half, mean + half
+    if np.all(x >= 0):  # a non-negative quantity: the interval ends at 0 (coverage kept)
+        lo = max(lo, 0.0)
     if kind == "mean":
         return mean, lo, hi
     power = {"square": 2.0, "fourth": 4.0}.get(kind)

@@ -332,7 +332,8 @@ def _passive_section(doc: dict, figures, svg_links: bool = True) -> list[str]:
     out = ["## 4. Passive car", "",
            "One table per quantity, one row per road (thesis layout). Random roads: exact "
            "stationary RMS and PSD maximum, with the Monte-Carlo RMS and its interval beside "
-           "(`statistics` in `results.json`); the bump: its record.", ""]
+           "(`statistics` in `results.json`); the bump, a transient: its own table over the event "
+           "window.", ""]
     random_roads = [r for r in doc["roads"] if r in ev.RANDOM_ROADS]
     out += _tables([tb.model_table(doc, "passive", q.name,
                                    ("rms", "rms_mc", "psd_max", "psd_max_mc", "psd_max_freq"),
