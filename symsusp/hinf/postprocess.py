@@ -58,6 +58,7 @@ def reduce(result_or_K, P: control.StateSpace, order: int, *, nmeas: int | None 
     Examples
     --------
     >>> import control
+    >>> from symsusp.hinf import synthesize
     >>> P = control.ss([[-1.0, 0], [0, -2.0]], [[1.0, 0, 1], [0, 0, 1]],
     ...                [[1.0, 1], [0, 0], [1, 0]], [[0, 0, 0], [0, 0, 1.0], [0, 1.0, 0]])
     >>> r = synthesize(P, 1, 1)
@@ -174,6 +175,7 @@ def discretize(K, dt: float, method: str = "tustin", *, P: control.StateSpace | 
     Examples
     --------
     >>> import control
+    >>> from symsusp.hinf import synthesize
     >>> P = control.ss([[1.0]], [[1.0, 0.0, 1.0]], [[1.0], [0.0], [1.0]],
     ...                [[0, 0, 0], [0, 0, 1.0], [0, 1.0, 0]])
     >>> d = discretize(synthesize(P, 1, 1), 0.001, P=P)

@@ -15,6 +15,7 @@ from slycot.exceptions import SlycotArithmeticError, SlycotError
 from .. import blas
 from ..errors import SymsuspError
 from .assumptions import PlantBlocks, check_assumptions
+from .dgkf import central_controller, dgkf_test
 from .norm import hinf_norm
 
 __all__ = ["REPAIRS", "NORM_ROUNDOFF", "Certificate", "closed_loop", "certify", "Diagnostics",
@@ -149,6 +150,9 @@ class Diagnostics:
     history: tuple[tuple[float, str], ...]
     """Every gamma tried, in order, with its outcome."""
     notes: tuple[str, ...] = ()
+    reasons: tuple[tuple[float, str], ...] = ()
+    """Every gamma tried with the reason of its outcome (who answered: SB10AD, or our
+    DGKF test and central controller, :mod:`symsusp.hinf.dgkf`)."""
 
 
 @dataclass(frozen=True)
@@ -158,8 +162,11 @@ class HinfResult:
     ``gamma`` is certified: an upper bound on the H-infinity norm the returned
     ``K`` achieves on ``P`` (max of ``control.linfnorm`` and :func:`hinf_norm`).
     ``gamma_lower`` is the largest gamma at which SB10AD reported no admissible
-    controller (0 if none was met), so ``gamma_lower <= gamma_opt <= gamma`` as
-    far as SB10AD's infeasibility reports are right (they are not re-checked).
+    controller *and* our own DGKF test (:mod:`symsusp.hinf.dgkf`: the two
+    Hamiltonians by ordered Schur, X >= 0, Y >= 0, rho(XY) < gamma^2) confirmed it,
+    0 if none was met; so ``gamma_lower <= gamma_opt <= gamma``.  Where SB10AD
+    fails but the DGKF conditions hold, the DGKF central controller is certified
+    and used instead.
     SB10AD with job=4 also *returns* stabilizing controllers that miss the
     requested gamma (seen below the optimum on the half car: norm 2.96 at
     gamma 0.32 with gamma_opt ~ 0.484); those are listed in
@@ -203,7 +210,55 @@ def _balanced(b: PlantBlocks, P: control.StateSpace, balance: bool):
     return A, B, C, np.asarray(P.D, float)
 
 
-def _attempt(P, data, nmeas, ncon, gamma, y_names, u_names, min_decay) -> _Attempt:
+def _attempt(P, data, nmeas, ncon, gamma, y_names, u_names, min_decay, b=None) -> _Attempt:
+    """SB10AD at ``gamma``; an answer other than a certified controller is re-checked.
+
+    With the partitioned plant ``b``, an infeasibility answer of SB10AD (or a controller
+    that fails certification) is checked against our own DGKF test: "infeasible" only if
+    both agree; where the DGKF conditions hold, our central controller is built and
+    certified instead; where they are undecided (within the margin of
+    :data:`symsusp.hinf.dgkf.INFEASIBLE_MARGIN`) the attempt is "rejected" (the
+    bisection's low end moves, ``gamma_lower`` does not).
+    """
+    att = _sb10ad_attempt(P, data, nmeas, ncon, gamma, y_names, u_names, min_decay)
+    if att.status == "certified" or b is None:
+        return att
+    test = dgkf_test(b, gamma)
+    if test.status == "infeasible":
+        status = "infeasible"
+        return _Attempt(gamma, status, f"{att.reason}; confirmed by DGKF: {test.reason}",
+                        att.K, att.rcond, att.cert)
+    if test.status == "undecided":
+        return _Attempt(gamma, "rejected", f"{att.reason}; DGKF undecided: {test.reason}",
+                        att.K, att.rcond, att.cert)
+    Kc = central_controller(b, gamma, test)
+    if Kc is None:
+        return _Attempt(gamma, "rejected", f"{att.reason}; DGKF feasible ({test.reason}) but "
+                        "the central controller could not be formed", att.K, att.rcond,
+                        att.cert)
+    K = control.ss(Kc.A, Kc.B, Kc.C, Kc.D, inputs=y_names, outputs=u_names,
+                   states=[f"x{i}" for i in range(Kc.nstates)], name="K")
+    own = _check(P, K, nmeas, ncon, gamma, min_decay, (), "DGKF central controller")
+    if own.status == "certified":
+        return _Attempt(gamma, "certified",
+                        f"DGKF central controller (SB10AD: {att.reason}; {test.reason})",
+                        own.K, own.rcond, own.cert)
+    return _Attempt(gamma, "rejected", f"{att.reason}; DGKF feasible but its central "
+                    f"controller failed certification: {own.reason}", own.K, (), own.cert)
+
+
+def _check(P, K, nmeas, ncon, gamma, min_decay, rcond, what) -> _Attempt:
+    cert = certify(P, K, nmeas, ncon, min_decay=min_decay, hamiltonian=False)
+    if not cert.stable:
+        return _Attempt(gamma, "rejected", f"{what}: {cert.reason}", K, rcond, cert)
+    if cert.norm_linfnorm > gamma * (1.0 + NORM_ROUNDOFF):
+        return _Attempt(gamma, "rejected",
+                        f"{what}: measured closed-loop norm {cert.norm_linfnorm:.6g} > gamma",
+                        K, rcond, cert)
+    return _Attempt(gamma, "certified", cert.reason, K, rcond, cert)
+
+
+def _sb10ad_attempt(P, data, nmeas, ncon, gamma, y_names, u_names, min_decay) -> _Attempt:
     A, B, C, D = data
     n, m, p = A.shape[0], B.shape[1], C.shape[0]
     try:
@@ -212,25 +267,16 @@ def _attempt(P, data, nmeas, ncon, gamma, y_names, u_names, min_decay) -> _Attem
         info = getattr(exc, "info", None)
         if info in _INFEASIBLE_INFO:
             return _Attempt(gamma, "infeasible", f"SB10AD info={info}: {_INFEASIBLE_INFO[info]}")
-        if info in (1, 2, 3, 4):
-            raise SymsuspError(
-                f"SB10AD rejected the plant (info={info}): {str(exc).strip()}; "
-                "check_assumptions passed with its tolerances, so the plant is numerically "
-                "close to violating this assumption") from None
+        if info in (1, 2, 3, 4):  # our own DGKF test and controller take over
+            return _Attempt(gamma, "rejected",
+                            f"SB10AD refused the plant (info={info}): {str(exc).strip()}")
         return _Attempt(gamma, "rejected", f"SB10AD info={info}: {str(exc).strip()}")
     except SlycotError as exc:
         return _Attempt(gamma, "rejected", f"SB10AD error: {str(exc).strip()}")
     Ak, Bk, Ck, Dk, rcond = out[1], out[2], out[3], out[4], tuple(float(r) for r in out[9])
     K = control.ss(Ak, Bk, Ck, Dk, inputs=y_names, outputs=u_names,
                    states=[f"x{i}" for i in range(Ak.shape[0])], name="K")
-    cert = certify(P, K, nmeas, ncon, min_decay=min_decay, hamiltonian=False)
-    if not cert.stable:
-        return _Attempt(gamma, "rejected", cert.reason, K, rcond, cert)
-    if cert.norm_linfnorm > gamma * (1.0 + NORM_ROUNDOFF):
-        return _Attempt(gamma, "rejected",
-                        f"measured closed-loop norm {cert.norm_linfnorm:.6g} > gamma", K, rcond,
-                        cert)
-    return _Attempt(gamma, "certified", cert.reason, K, rcond, cert)
+    return _check(P, K, nmeas, ncon, gamma, min_decay, rcond, "SB10AD controller")
 
 
 def synthesize(P: control.StateSpace, nmeas: int | None = None, ncon: int | None = None, *,
@@ -303,7 +349,7 @@ def synthesize(P: control.StateSpace, nmeas: int | None = None, ncon: int | None
             raise SymsuspError(
                 f"max_iter = {max_iter} SB10AD calls reached without meeting gamma_tol = "
                 f"{gamma_tol}; raise max_iter or gamma_tol")
-        att = _attempt(P, data, nmeas, ncon, gamma, list(b.y), list(b.u), min_decay)
+        att = _attempt(P, data, nmeas, ncon, gamma, list(b.y), list(b.u), min_decay, b)
         attempts.append(att)
         return att
 
@@ -362,8 +408,21 @@ def _result(P, nmeas, ncon, chosen: _Attempt, attempts, gamma_bisection, gamma_t
     cert = certify(P, chosen.K, nmeas, ncon, min_decay=min_decay)
     if not cert.stable:  # cannot happen after a certified attempt; guard anyway
         raise SymsuspError(f"final controller failed certification: {cert.reason}")
+    # gamma_lower: the largest gamma that SB10AD *and* our DGKF test call infeasible,
+    # below the certified norm (a certified controller is a proof; an infeasibility
+    # answer above it would be a contradiction, and is not used)
     lower = max([a.gamma for a in attempts if a.status == "infeasible"
-                 and a.gamma < gamma_bisection], default=0.0)
+                 and a.gamma < min(gamma_bisection, cert.gamma)], default=0.0)
+    if lower > 0 and cert.gamma > (1.0 + gamma_tol) * (1.0 + NORM_ROUNDOFF) * lower \
+            and chosen.gamma <= gamma_bisection:
+        undecided = [f"{a.gamma:.6g} ({a.reason})" for a in attempts
+                     if a.status == "rejected" and lower < a.gamma < gamma_bisection]
+        raise SymsuspError(
+            f"gamma bracket [{lower:.6g}, {cert.gamma:.6g}] is wider than gamma_tol = "
+            f"{gamma_tol}: between them no controller certified and the DGKF test could not "
+            f"prove infeasibility at {'; '.join(undecided) or 'any gamma tried'}. The plant "
+            "is numerically close to violating an assumption; rescale its signals or raise "
+            "gamma_tol")
     K = chosen.K
     ak_eigs = np.linalg.eigvals(K.A) if K.nstates else np.array([])
     rel = abs(cert.norm_hamiltonian[1] - cert.norm_linfnorm) / max(cert.norm_linfnorm, 1e-300)
@@ -381,7 +440,8 @@ def _result(P, nmeas, ncon, chosen: _Attempt, attempts, gamma_bisection, gamma_t
         well_posedness_cond=cert.well_posedness_cond, norm_linfnorm=cert.norm_linfnorm,
         norm_hamiltonian=cert.norm_hamiltonian, peak_frequency=cert.peak_frequency,
         rejected=tuple((a.gamma, a.reason) for a in attempts if a.status == "rejected"),
-        history=tuple((a.gamma, a.status) for a in attempts), notes=tuple(notes))
+        history=tuple((a.gamma, a.status) for a in attempts), notes=tuple(notes),
+        reasons=tuple((a.gamma, a.reason) for a in attempts))
     return HinfResult(K=K, gamma=cert.gamma, closed_loop_norm=cert.norm_linfnorm,
                       gamma_lower=lower, gamma_tol=gamma_tol, iterations=len(attempts),
                       closed_loop_poles=cert.poles, closed_loop=cert.closed_loop,

@@ -235,7 +235,10 @@ def test_random_plants_gamma_never_below_achieved_norm(seed):
     assert parrott_lower_bound(P, 1, 1, FREQS) <= r.gamma
     d = r.diagnostics
     low_end = max(g for g, status in d.history if status != "certified" and g < d.gamma_bisection)
-    assert r.gamma_lower <= low_end < r.gamma <= d.gamma_bisection <= low_end * (1 + TOL)
+    # the certified gamma is the measured norm: up to NORM_ROUNDOFF above the gamma the
+    # controller was built for (SB10AD's or our DGKF central controller, both ~1e-9 off)
+    assert r.gamma_lower <= low_end < r.gamma
+    assert r.gamma <= d.gamma_bisection * (1 + hinf.NORM_ROUNDOFF) <= low_end * (1 + TOL) * (1 + 1e-8)
 
 
 @pytest.mark.parametrize("seed", range(2))
