@@ -16,6 +16,7 @@ from .upper import (
     _crop_certificate,
     _lmi_matrix,
     _upper_ab13md,
+    _upper_ab13md_relaxed,
     _upper_lmi,
     _upper_osborne,
     lmi_max_eig,
@@ -49,9 +50,9 @@ def _bounds_one(struct, M, polish, lower, warm: _Warm):
     elif struct.ab13md_ok:
         D, G = _upper_ab13md(struct, Mp)
         method = "ab13md"
-    else:
-        D, G = np.eye(n, dtype=complex), np.zeros((n, n), complex)
-        method = "lmi"
+    else:  # repeated scalars: AB13MD on the relaxed structure, then the full LMI
+        D, G = _upper_ab13md_relaxed(struct, Mp)
+        method = "ab13md-relaxed"
         polish = True
     beta = _certified_beta(Mp, D, G)
     if polish:

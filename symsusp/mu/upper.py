@@ -183,6 +183,12 @@ def _svec(S):
     return S[i, j] * np.where(i == j, 1.0, math.sqrt(2.0))
 
 
+#: Bound on each G variable in the LMI steps, times n, for ``M`` scaled to norm 1 (there
+#: ``M^H D M`` is at most n with tr D = n, and a G much larger than that only matters
+#: where the optimum is at infinity, approached within ~1/G_BOUND).
+G_BOUND = 1e4
+
+
 def _lmi_step(basis, Mp, beta2, eps):
     """One Dinkelbach step: min t s.t. A(D,G) - beta2 D <= t I, tr D = n, D >= eps I."""
     import clarabel
@@ -200,6 +206,14 @@ def _lmi_step(basis, Mp, beta2, eps):
     A_blocks.append(eq)
     b_blocks.append(np.array([float(n)]))
     cones.append(clarabel.ZeroConeT(1))
+    if ng:  # |g| <= G_BOUND: the optimal G can be at infinity (rank-one M), which
+        # makes the interior-point method fail with a NumericalError
+        Ag = np.zeros((2 * ng, nz))
+        Ag[np.arange(ng), nd + np.arange(ng)] = 1.0
+        Ag[ng + np.arange(ng), nd + np.arange(ng)] = -1.0
+        A_blocks.append(Ag)
+        b_blocks.append(np.full(2 * ng, G_BOUND * n))
+        cones.append(clarabel.NonnegativeConeT(2 * ng))
     if basis.d_scalar:
         Ad = np.zeros((len(basis.d_scalar), nz))
         Ad[np.arange(len(basis.d_scalar)), basis.d_scalar] = -1.0
@@ -227,26 +241,83 @@ def _lmi_step(basis, Mp, beta2, eps):
     return x if x.size == nz and np.all(np.isfinite(x)) else None
 
 
-def _upper_lmi(struct, Mp, D0, G0, iters=25):
-    """Dinkelbach / method-of-centers iteration on the generalized-eigenvalue LMI."""
+#: Floor of the D scalings in the LMI steps, relative to the normalisation tr D = n.  With
+#: eps = 0 the interior-point solver returns a singular D on problems whose optimum is at
+#: the boundary (rank-one M, Young 1994), which certifies nothing; 1e-7 keeps D
+#: invertible and costs ~1e-7 relative of bound there (measured on issue 12's rank-one
+#: case: 1.6e-7 above mu).  A step that still fails raises the floor 100x.
+LMI_EPS = 1e-7
+
+
+def _upper_lmi(struct, Mp, D0, G0, max_steps=40, rtol=1e-8):
+    """Best certified beta from Dinkelbach steps, then a bracketing search of the target.
+
+    Each step solves the LMI (:func:`_lmi_step`) at a target beta and certifies the
+    scalings it returns with :func:`_certified_beta`; only certified betas are kept.
+    Dinkelbach steps (target = best beta) run while they lower the bound by >= 1 %;
+    then the target is pushed below the best bound by a relative ``delta``, doubled
+    after a success and quartered after a failure, until ``delta < rtol``.  This does
+    not stall where the optimal D is singular (rank-one M), where Dinkelbach steps
+    alone creep.
+    """
     basis = _LmiBasis(struct)
+    n = struct.n_pad
+    scale = float(np.linalg.norm(Mp, 2))
+    Mn = Mp / scale  # steps on M / ||M|| (bound / ||M||, same D, G / ||M||)
     best = (_certified_beta(Mp, D0, G0), D0, G0)
-    scale = max(np.linalg.norm(Mp, 2) ** 2, 1e-300)
-    for _ in range(iters):
-        beta2 = best[0] ** 2
-        x = _lmi_step(basis, Mp, beta2, eps=0.0)
-        if x is None:
-            break
-        D, G = basis.assemble(x)
-        beta = _certified_beta(Mp, D, G)
+    if not math.isfinite(best[0]):
+        eye = np.eye(n, dtype=complex)
+        best = (_certified_beta(Mp, eye, np.zeros((n, n), complex)), eye,
+                np.zeros((n, n), complex))
+    eps, delta, target = LMI_EPS, None, best[0]
+    for _ in range(max_steps):
+        x = _lmi_step(basis, Mn, (target / scale) ** 2, eps)
+        beta = math.inf
+        if x is not None:
+            D, G = basis.assemble(x)
+            G = G * scale
+            beta = _certified_beta(Mp, D, G)
+        if not math.isfinite(beta) and eps < 1e-3:
+            eps *= 100.0  # regularise more and retry the same target
+            continue
         previous = best[0]
         if beta < previous:
             best = (beta, D, G)
-        # stop when the step no longer lowers beta by a relative 1e-8, or when
-        # t* ~ 0 says beta is already optimal for this normalization
-        if beta > previous * (1 - 1e-8) or x[-1] > -1e-10 * scale:
+        if delta is None:  # Dinkelbach phase
+            if beta < previous * (1 - 1e-2):
+                target = best[0]
+                continue
+            delta = max((previous - beta) / previous, 1e-4) if beta < previous else 1e-4
+        else:
+            delta = delta * 2.0 if beta < target else delta / 4.0
+        if delta < rtol:
             break
+        target = best[0] * (1.0 - delta)
     return best
+
+
+def _upper_ab13md_relaxed(struct, Mp):
+    """AB13MD on a coarser structure; its scalings are valid for ``struct``.
+
+    Repeated real scalars become independent real scalars and repeated complex scalars
+    full blocks (each Delta of ``struct`` is one of the coarser structure, so its bound
+    is an upper bound, and its diagonal D, G lie in ``struct``'s scaling sets).
+    """
+    import slycot
+
+    nblock, itype = [], []
+    for b in struct.blocks:
+        if b.kind == "real":
+            nblock += [1] * b.size
+            itype += [1] * b.size
+        else:
+            nblock.append(b.size)
+            itype.append(2)
+    try:
+        _, d, g, _ = slycot.ab13md(Mp, np.array(nblock, dtype=int), np.array(itype, dtype=int))
+    except Exception as exc:  # noqa: BLE001 - SlycotArithmeticError and kin
+        raise SymsuspError(f"mu upper bound: SLICOT AB13MD failed ({exc})") from exc
+    return np.diag(d.astype(float) ** 2).astype(complex), np.diag(g).astype(complex)
 
 
 def _crop_certificate(struct, D, G):
