@@ -10,7 +10,7 @@ import slycot
 
 from symsusp import mu
 from symsusp.mu.structure import parse_blocks
-from symsusp.mu.upper import _LmiBasis, _lmi_step
+from symsusp.mu.upper import _lmi_step, _LmiBasis
 
 #: The LMI's D floor (symsusp.mu.upper.LMI_EPS = 1e-7 of tr D = n) costs ~1e-7 relative
 #: where the optimal D is singular (rank one), the interior-point tolerance ~1e-8: 2e-6
