@@ -190,7 +190,8 @@ def check_assumptions(P: control.StateSpace, nmeas: int, ncon: int, *,
             f"(singular values {np.array2string(s, precision=3)}): control input(s) "
             f"{culprits} have no independent direct feedthrough to any performance output. "
             "Give every control input a non-zero effort weight (a static or biproper weight "
-            "on u, e.g. symsusp.design.weights.effort with gain > 0)")
+            "on u, e.g. symsusp.design.weights.effort with gain > 0), or synthesize the singular "
+            "problem with hinf.synthesize(..., regularize=eps)")
     U21, s21, Vh21, rank21 = _rank_split(b.D21, rank_tol)
     if rank21 < len(b.y):
         null = U21[:, rank21:]
@@ -199,7 +200,8 @@ def check_assumptions(P: control.StateSpace, nmeas: int, ncon: int, *,
             f"D21 (exogenous inputs -> measurements) has rank {rank21} < {len(b.y)} "
             f"(singular values {np.array2string(s21, precision=3)}): measurement(s) "
             f"{culprits} have no independent direct feedthrough from any exogenous input. "
-            "Put noise on every measurement (symsusp.design.weights.noise, a non-zero RMS each)")
+            "Put noise on every measurement (symsusp.design.weights.noise, a non-zero RMS each), "
+            "or synthesize the singular problem with hinf.synthesize(..., regularize=eps)")
     _check_p12_zeros(b, U, Vh, rank, pbh_tol, axis_tol)
     _check_p21_zeros(b, U21, Vh21, rank21, pbh_tol, axis_tol)
     return b

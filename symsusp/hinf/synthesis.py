@@ -283,7 +283,7 @@ def synthesize(P: control.StateSpace, nmeas: int | None = None, ncon: int | None
                gamma_tol: float = 1e-3,
                gamma_max: float | None = None, gamma_start: float | None = None,
                backoff: float = 1.0, balance: bool = True, min_decay: float = 1e-9,
-               max_iter: int = 100) -> HinfResult:
+               max_iter: int = 100, regularize: float | None = None) -> HinfResult:
     """Certified H-infinity controller by bisection over fixed-gamma SB10AD solves.
 
     Parameters
@@ -310,6 +310,18 @@ def synthesize(P: control.StateSpace, nmeas: int | None = None, ncon: int | None
         Closed-loop poles must have Re < -min_decay.
     max_iter : int
         Maximum number of SB10AD calls.
+    regularize : float, optional
+        For singular problems (D12 without full column rank, e.g. a control without
+        an effort weight; D21 without full row rank, e.g. full information or a
+        noise-free measurement): the standard epsilon-regularisation.  Each control
+        gets an extra performance output ``regularize * u`` if D12 is rank-deficient,
+        each measurement an extra noise input ``regularize * v`` if D21 is; the
+        regularized plant is synthesized, and the returned controller is certified on
+        the **original** plant (``gamma`` is its measured norm there, never more than
+        on the regularized plant).  ``gamma_lower`` is then 0: the regularized
+        problem's lower end is not one for ``P`` (its bracket is in
+        ``diagnostics.notes``).  As ``regularize -> 0`` the achieved norm tends to the
+        singular problem's infimum, with controllers of growing gain.
 
     Returns
     -------
@@ -323,6 +335,15 @@ def synthesize(P: control.StateSpace, nmeas: int | None = None, ncon: int | None
     >>> r = synthesize(P, 1, 1, gamma_tol=1e-4)
     >>> bool(r.closed_loop_norm <= r.gamma), bool(r.gamma < 0.8)
     (True, True)
+
+    A state-feedback problem (y = x, no noise: D21 = 0) by regularisation; its
+    infimum is 1/sqrt(2) (static u = -x):
+
+    >>> Psf = control.ss([[-1.0]], [[1.0, 1.0]], [[1.0], [0.0], [1.0]],
+    ...                  [[0, 0], [0, 1.0], [0, 0]])
+    >>> r = synthesize(Psf, 1, 1, regularize=1e-3)
+    >>> bool(0.7071 < r.gamma < 0.71), r.gamma_lower
+    (True, 0.0)
     """
     started = time.perf_counter()
     if nmeas is None or ncon is None:
@@ -339,6 +360,15 @@ def synthesize(P: control.StateSpace, nmeas: int | None = None, ncon: int | None
         if value is not None and not (isinstance(value, (int, float)) and math.isfinite(value)
                                       and ok(value)):
             raise SymsuspError(f"{arg} = {value!r} is not allowed; {allowed}")
+    if regularize is not None:
+        if not (isinstance(regularize, (int, float)) and not isinstance(regularize, bool)
+                and math.isfinite(regularize) and regularize > 0):
+            raise SymsuspError(f"regularize = {regularize!r} is not allowed; give a small "
+                               "epsilon > 0 (e.g. 1e-4 of the plant's signal scale) or None")
+        return _regularized_synthesis(
+            P, nmeas, ncon, float(regularize), started, gamma_tol=gamma_tol,
+            gamma_max=gamma_max, gamma_start=gamma_start, backoff=backoff, balance=balance,
+            min_decay=min_decay, max_iter=max_iter)
     b = check_assumptions(P, nmeas, ncon)
     data = _balanced(b, P, balance)
     gamma_max = 1e12 if gamma_max is None else float(gamma_max)
@@ -375,6 +405,63 @@ def synthesize(P: control.StateSpace, nmeas: int | None = None, ncon: int | None
                              "returned the bisection controller")
         return _result(P, nmeas, ncon, chosen, attempts, gamma_bisection, gamma_tol, notes,
                        min_decay, started)
+
+
+def _regularized_plant(P, nmeas, ncon, eps):
+    """P with eps * u appended to z (D12 rank-deficient) and eps * v added to y (D21)."""
+    from .assumptions import _check_sizes
+
+    _check_sizes(P, nmeas, ncon)
+    nw, nz = P.ninputs - ncon, P.noutputs - nmeas
+    A, B, C, D = (np.asarray(getattr(P, m), float) for m in "ABCD")
+    D12, D21 = D[:nz, nw:], D[nz:, :nw]
+    fix12 = np.linalg.matrix_rank(D12, tol=1e-10 * max(np.abs(D12).max(), 1e-300)) < ncon \
+        if D12.size else True
+    fix21 = np.linalg.matrix_rank(D21, tol=1e-10 * max(np.abs(D21).max(), 1e-300)) < nmeas \
+        if D21.size else True
+    u, y = list(P.input_labels[nw:]), list(P.output_labels[nz:])
+    n_e, m_e = (ncon if fix12 else 0), (nmeas if fix21 else 0)
+    n = A.shape[0]
+    Bn = np.hstack([B[:, :nw], np.zeros((n, m_e)), B[:, nw:]])
+    Cn = np.vstack([C[:nz], np.zeros((n_e, n)), C[nz:]])
+    Dn = np.zeros((nz + n_e + nmeas, nw + m_e + ncon))
+    Dn[:nz, :nw], Dn[:nz, nw + m_e:] = D[:nz, :nw], D12
+    Dn[nz + n_e:, :nw], Dn[nz + n_e:, nw + m_e:] = D21, D[nz:, nw:]
+    if n_e:
+        Dn[nz:nz + n_e, nw + m_e:] = eps * np.eye(ncon)
+    if m_e:
+        Dn[nz + n_e:, nw:nw + m_e] = eps * np.eye(nmeas)
+    Pr = control.ss(A, Bn, Cn, Dn,
+                    inputs=list(P.input_labels[:nw]) + [f"eps_{v}" for v in y[:m_e]] + u,
+                    outputs=list(P.output_labels[:nz]) + [f"eps_{c}" for c in u[:n_e]] + y,
+                    states=list(P.state_labels))
+    return Pr, fix12, fix21
+
+
+def _regularized_synthesis(P, nmeas, ncon, eps, started, **options) -> HinfResult:
+    import dataclasses
+
+    Pr, fix12, fix21 = _regularized_plant(P, nmeas, ncon, eps)
+    if not (fix12 or fix21):  # nothing singular: the plain problem
+        return synthesize(P, nmeas, ncon, **options)
+    r = synthesize(Pr, nmeas, ncon, **options)
+    cert = certify(P, r.K, nmeas, ncon, min_decay=options["min_decay"])
+    if not cert.stable:  # the loop with the original plant is a sub-loop: cannot happen
+        raise SymsuspError(f"regularized controller failed on the original plant: {cert.reason}")
+    what = " and ".join(x for x, f in (("D12 (eps * u appended to z)", fix12),
+                                       ("D21 (eps * noise added to y)", fix21)) if f)
+    diag = dataclasses.replace(
+        r.diagnostics, norm_linfnorm=cert.norm_linfnorm,
+        norm_hamiltonian=cert.norm_hamiltonian, peak_frequency=cert.peak_frequency,
+        closed_loop_max_real=cert.max_real_pole,
+        notes=r.diagnostics.notes + (
+            f"singular problem regularized with eps = {eps:g} on {what}; the regularized "
+            f"problem's bracket [{r.gamma_lower:.6g}, {r.gamma:.6g}]; certified on the "
+            f"original plant: {cert.gamma:.6g}",))
+    return HinfResult(K=r.K, gamma=cert.gamma, closed_loop_norm=cert.norm_linfnorm,
+                      gamma_lower=0.0, gamma_tol=r.gamma_tol, iterations=r.iterations,
+                      closed_loop_poles=cert.poles, closed_loop=cert.closed_loop,
+                      diagnostics=diag, time=time.perf_counter() - started)
 
 
 def _bracket(run, start: float, gamma_max: float):
