@@ -41,7 +41,8 @@ def _check_sizes(P, nmeas, ncon) -> None:
     if not P.isctime(strict=True):
         raise SymsuspError(
             f"P has dt = {P.dt!r}; only continuous-time plants (dt = 0) are allowed "
-            "(synthesize the continuous controller, then use hinf.discretize)")
+            "for these checks (hinf.synthesize takes a discrete plant directly, through its "
+            "bilinear image; or synthesize the continuous controller and use hinf.discretize)")
     for arg, value, total, what in (("nmeas", nmeas, P.noutputs, "outputs"),
                                     ("ncon", ncon, P.ninputs, "inputs")):
         if isinstance(value, bool) or not isinstance(value, (int, np.integer)):

@@ -9,6 +9,7 @@ import control
 import numpy as np
 
 from ..errors import SymsuspError
+from .bilinear import discrete_frequency, sample_time, to_continuous
 
 __all__ = ["hinf_norm"]
 
@@ -20,7 +21,7 @@ def _freq_gain(A, B, C, D, w: float) -> float:
 
 def hinf_norm(sys: control.StateSpace, *, rtol: float = 1e-9, max_iter: int = 60
               ) -> tuple[float, float, float]:
-    """H-infinity norm of a stable continuous system by Hamiltonian bisection (BBB).
+    """H-infinity norm of a stable system by Hamiltonian bisection (BBB).
 
     Boyd-Balakrishnan-Bruinsma: the lower bound is a singular value actually
     evaluated at some frequency; the upper bound ``(1 + 2 rtol) lower`` is
@@ -29,6 +30,11 @@ def hinf_norm(sys: control.StateSpace, *, rtol: float = 1e-9, max_iter: int = 60
     If the bisection stagnates (no frequency gains more), the crossing level times
     ``1 + 10 rtol`` is returned as the upper bound.
     Independent of SLICOT AB13DD (``control.linfnorm``).
+
+    A discrete system (``dt > 0`` or ``True``) is mapped by the bilinear transform
+    ``z = (1 + s dt/2)/(1 - s dt/2)`` (:mod:`symsusp.hinf.bilinear`), which maps the unit
+    circle onto the imaginary axis and preserves the norm; the peak frequency is mapped
+    back (``omega = 2 atan(nu dt/2)/dt``, at most the Nyquist frequency ``pi/dt``).
 
     Returns
     -------
@@ -41,7 +47,17 @@ def hinf_norm(sys: control.StateSpace, *, rtol: float = 1e-9, max_iter: int = 60
     >>> lo, hi, w = hinf_norm(control.ss(control.tf([1], [1, 0.2, 1])))
     >>> round(lo, 4), bool(hi / lo - 1 < 1e-8)
     (5.0252, True)
+    >>> lo, hi, w = hinf_norm(control.ss([[0.5]], [[1.0]], [[1.0]], [[0.0]], 0.1))
+    >>> round(lo, 9), w                              # 1/(z - 0.5) peaks at z = 1
+    (2.0, 0.0)
     """
+    if sys.isdtime(strict=True):
+        poles = np.linalg.eigvals(np.asarray(sys.A, float)) if sys.nstates else np.array([])
+        if poles.size and np.max(np.abs(poles)) >= 1.0:
+            raise SymsuspError("hinf_norm needs a stable system (discrete: all poles with "
+                               f"|z| < 1; max |z| = {np.max(np.abs(poles)):.6g})")
+        lo, hi, nu = hinf_norm(to_continuous(sys), rtol=rtol, max_iter=max_iter)
+        return lo, hi, discrete_frequency(nu, sample_time(sys))
     A, B, C, D = (np.asarray(getattr(sys, m), float) for m in "ABCD")
     n = A.shape[0]
     sig_d = float(np.linalg.svd(D, compute_uv=False)[0]) if D.size else 0.0

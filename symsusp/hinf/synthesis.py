@@ -50,7 +50,9 @@ class Certificate:
     """An independent check of a closed loop ``P.lft(K, ncon, nmeas)``.
 
     ``gamma`` is the certified upper bound on the closed-loop H-infinity norm
-    (``inf`` if the loop is unstable or ill-posed).
+    (``inf`` if the loop is unstable or ill-posed).  For a discrete loop
+    ``max_real_pole`` holds ``max |pole| - 1`` (stable iff < 0) and the norms are
+    discrete-time norms (peak frequency in rad/s, at most pi/dt).
     """
 
     stable: bool
@@ -72,7 +74,7 @@ def closed_loop(P: control.StateSpace, K: control.StateSpace, nmeas: int, ncon: 
     cl = P.lft(K, ncon, nmeas)
     nw, nz = P.ninputs - ncon, P.noutputs - nmeas
     states = list(P.state_labels) + [f"{K.name}.{s}" for s in K.state_labels]
-    return control.ss(cl.A, cl.B, cl.C, cl.D, inputs=P.input_labels[:nw],
+    return control.ss(cl.A, cl.B, cl.C, cl.D, cl.dt, inputs=P.input_labels[:nw],
                       outputs=P.output_labels[:nz], states=states, name="closed_loop")
 
 
@@ -108,11 +110,16 @@ def certify(P: control.StateSpace, K: control.StateSpace, nmeas: int, ncon: int,
                            f"interconnection ill-posed: cond([I -D22; -Dk I]) = {cond:.3g}")
     cl = closed_loop(P, K, nmeas, ncon)
     poles = np.linalg.eigvals(cl.A)
-    max_real = float(np.max(poles.real)) if poles.size else -math.inf
+    discrete = P.isdtime(strict=True)
+    if discrete:  # stability margin as max |z| - 1, so "< -min_decay" reads the same
+        max_real = float(np.max(np.abs(poles))) - 1.0 if poles.size else -math.inf
+    else:
+        max_real = float(np.max(poles.real)) if poles.size else -math.inf
     if not max_real < -min_decay:
+        what = "max |pole| - 1" if discrete else "max Re(pole)"
         return Certificate(False, True, math.inf, math.inf, (math.inf, math.inf), math.nan,
                            poles, max_real, cond, cl,
-                           f"closed loop unstable: max Re(pole) = {max_real:.3g}")
+                           f"closed loop unstable: {what} = {max_real:.3g}")
     norm, peak = control.linfnorm(cl)
     norm = float(norm)
     ham = hinf_norm(cl) if hamiltonian else (norm, norm, float(peak))
@@ -346,6 +353,11 @@ def synthesize(P: control.StateSpace, nmeas: int | None = None, ncon: int | None
     (True, 0.0)
     """
     started = time.perf_counter()
+    if isinstance(P, control.StateSpace) and P.isdtime(strict=True):
+        return _discrete_synthesis(
+            P, nmeas, ncon, started, gamma_tol=gamma_tol, gamma_max=gamma_max,
+            gamma_start=gamma_start, backoff=backoff, balance=balance, min_decay=min_decay,
+            max_iter=max_iter, regularize=regularize)
     if nmeas is None or ncon is None:
         if not (hasattr(P, "nmeas") and hasattr(P, "ncon")):
             raise SymsuspError("give nmeas and ncon, or a generalized plant that carries them "
@@ -460,6 +472,42 @@ def _regularized_synthesis(P, nmeas, ncon, eps, started, **options) -> HinfResul
             f"original plant: {cert.gamma:.6g}",))
     return HinfResult(K=r.K, gamma=cert.gamma, closed_loop_norm=cert.norm_linfnorm,
                       gamma_lower=0.0, gamma_tol=r.gamma_tol, iterations=r.iterations,
+                      closed_loop_poles=cert.poles, closed_loop=cert.closed_loop,
+                      diagnostics=diag, time=time.perf_counter() - started)
+
+
+def _discrete_synthesis(P, nmeas, ncon, started, **options) -> HinfResult:
+    """Bilinear map to continuous time, certified synthesis there, map K back, certify
+    the discrete loop (stability |z| < 1 and the discrete-time norm)."""
+    import dataclasses
+
+    from .bilinear import sample_time, to_continuous, to_discrete
+
+    if nmeas is None or ncon is None:
+        nmeas = getattr(P, "nmeas", None) if nmeas is None else nmeas
+        ncon = getattr(P, "ncon", None) if ncon is None else ncon
+    dt = sample_time(P)
+    Pc = to_continuous(P)
+    r = synthesize(Pc, nmeas, ncon, **options)
+    Kd = to_discrete(r.K, dt)
+    Kd = control.ss(Kd.A, Kd.B, Kd.C, Kd.D, P.dt, inputs=r.K.input_labels,
+                    outputs=r.K.output_labels, states=r.K.state_labels or None, name="K")
+    cert = certify(P, Kd, nmeas, ncon, min_decay=options["min_decay"])
+    if not cert.stable:
+        raise SymsuspError(f"the discrete controller (bilinear image of a certified continuous "
+                           f"one) failed certification on the discrete plant: {cert.reason}")
+    lower = r.gamma_lower if r.gamma_lower <= cert.gamma else 0.0
+    diag = dataclasses.replace(
+        r.diagnostics, norm_linfnorm=cert.norm_linfnorm,
+        norm_hamiltonian=cert.norm_hamiltonian, peak_frequency=cert.peak_frequency,
+        closed_loop_max_real=cert.max_real_pole,
+        closed_loop_max_abs=float(np.max(np.abs(cert.poles))) if cert.poles.size else 0.0,
+        notes=r.diagnostics.notes + (
+            f"discrete plant (dt = {dt:g} s): synthesized on its bilinear image "
+            f"z = (1 + s dt/2)/(1 - s dt/2) (continuous gamma {r.gamma:.9g}), the controller "
+            f"mapped back and certified in discrete time: {cert.gamma:.9g}",))
+    return HinfResult(K=Kd, gamma=cert.gamma, closed_loop_norm=cert.norm_linfnorm,
+                      gamma_lower=lower, gamma_tol=r.gamma_tol, iterations=r.iterations,
                       closed_loop_poles=cert.poles, closed_loop=cert.closed_loop,
                       diagnostics=diag, time=time.perf_counter() - started)
 

@@ -1,0 +1,108 @@
+"""Discrete time: hinf_norm by the bilinear map against dense frequency sweeps, and
+certified discrete synthesis (bilinear image, continuous synthesis, map back, certify in z)."""
+
+import math
+
+import control
+import numpy as np
+import pytest
+
+from symsusp import SymsuspError, hinf
+from symsusp.hinf.bilinear import to_continuous, to_discrete
+from symsusp.sim import SAMPLE_TIME
+
+
+def sweep_norm(sys, n=4001):
+    """max over a dense grid of [0, pi/dt] of sigma_max(G(e^{j w dt})), evaluated here."""
+    dt = 1.0 if sys.dt is True else sys.dt
+    A, B, C, D = (np.asarray(getattr(sys, m), float) for m in "ABCD")
+    w = np.linspace(0.0, math.pi / dt, n)
+    zI = np.exp(1j * w * dt)[:, None, None] * np.eye(A.shape[0])
+    G = D + C @ np.linalg.solve(zI - A, np.broadcast_to(B, (n,) + B.shape))
+    s = np.linalg.svd(G, compute_uv=False)[:, 0]
+    k = int(np.argmax(s))
+    return float(s[k]), float(w[k])
+
+
+def random_discrete(seed, n=4, m=2, p=3, dt=0.01):
+    rng = np.random.default_rng(seed)
+    A = rng.standard_normal((n, n))
+    A *= 0.95 / np.max(np.abs(np.linalg.eigvals(A)))  # spectral radius 0.95
+    return control.ss(A, rng.standard_normal((n, m)), rng.standard_normal((p, n)),
+                      0.1 * rng.standard_normal((p, m)), dt)
+
+
+@pytest.mark.parametrize("seed", range(4))
+def test_discrete_hinf_norm_against_dense_sweep_and_ab13dd(seed):
+    sys = random_discrete(seed)
+    lo, hi, w = hinf.hinf_norm(sys)
+    grid, w_grid = sweep_norm(sys)
+    # the grid can only under-estimate the peak; 2e-3: a 4001-point grid (spacing 8e-4 rad
+    # in w dt) misses a peak of half-width >= 0.05 rad (|poles| <= 0.95) by ~3e-4 at most
+    assert grid <= hi and lo <= grid * (1 + 2e-3)
+    assert lo <= hi <= lo * (1 + 1e-8)
+    assert float(control.linfnorm(sys)[0]) == pytest.approx(lo, rel=1e-7)  # AB13DD, dico='D'
+    assert 0.0 <= w <= math.pi / sys.dt * (1 + 1e-12)
+
+
+def test_discrete_norm_closed_form_and_unstable_refused():
+    # 1/(z - a): peak 1/(1 - a) at z = 1 (a > 0), 1/(1 + a) at z = -1 (Nyquist) for a < 0
+    for a, value, w in ((0.5, 2.0, 0.0), (-0.5, 2.0, math.pi / 0.1)):
+        lo, hi, peak = hinf.hinf_norm(control.ss([[a]], [[1.0]], [[1.0]], [[0.0]], 0.1))
+        assert lo == pytest.approx(value, rel=1e-9) and peak == pytest.approx(w, abs=1e-6)
+    with pytest.raises(SymsuspError, match=r"\|z\| < 1"):
+        hinf.hinf_norm(control.ss([[1.2]], [[1.0]], [[1.0]], [[0.0]], 0.1))
+
+
+def test_bilinear_map_roundtrip_and_frequency_correspondence():
+    sys = random_discrete(7, dt=0.0025)
+    back = to_discrete(to_continuous(sys), 0.0025)
+    for w in (1.0, 100.0, 1000.0):
+        z = np.exp(1j * w * 0.0025)
+        nu = 2 / 0.0025 * math.tan(w * 0.0025 / 2)
+        assert np.allclose(to_continuous(sys)(1j * nu), sys(z), rtol=1e-9)
+        assert np.allclose(back(z), sys(z), rtol=1e-9)
+
+
+def scalar_discrete_plant(dt=0.1):
+    P = control.ss([[1.0]], [[1.0, 0.0, 1.0]], [[1.0], [0.0], [1.0]],
+                   [[0, 0, 0], [0, 0, 1.0], [0, 1.0, 0]],
+                   inputs=["w1", "w2", "u"], outputs=["z1", "z2", "y"])
+    return control.sample_system(P, dt, "zoh")
+
+
+def test_discrete_synthesis_is_certified_in_discrete_time():
+    Pd = scalar_discrete_plant()
+    r = hinf.synthesize(Pd, 1, 1)
+    assert r.K.dt == Pd.dt  # not a continuous design silently (control.hinfsyn's flaw)
+    cl = Pd.lft(r.K, 1, 1)
+    assert np.max(np.abs(np.linalg.eigvals(cl.A))) < 1
+    grid, _ = sweep_norm(cl)
+    assert grid <= r.gamma  # the certified gamma bounds the norm measured here
+    assert r.gamma_lower <= r.gamma <= r.gamma_lower * (1 + 1e-3) * (1 + 1e-8)
+    # no static controller does better than the optimum (brute force over u = k y)
+    best = math.inf
+    for k in np.linspace(-3.0, -0.2, 57):
+        clk = Pd.lft(control.ss([], [], [], [[k]], Pd.dt), 1, 1)
+        if np.max(np.abs(np.linalg.eigvals(clk.A))) < 1:
+            best = min(best, float(control.linfnorm(clk)[0]))
+    assert r.gamma_lower <= best
+
+
+def test_direct_discrete_design_at_the_thesis_sample_time_beats_the_discretized_one():
+    from symsusp.design import genplant
+    from symsusp.study import designs as design
+
+    P = genplant.generalized_plant("full-active", design.stored_spec("full-active"))
+    nmeas, ncon = P.nmeas, P.ncon
+    Pd = control.sample_system(P, SAMPLE_TIME, "zoh")
+    rd = hinf.synthesize(Pd, nmeas, ncon)
+    rc = hinf.synthesize(P, nmeas, ncon)
+    Kt = hinf.discretize(rc, SAMPLE_TIME, "tustin").K
+    cl = Pd.lft(Kt, ncon, nmeas)
+    assert np.max(np.abs(np.linalg.eigvals(cl.A))) < 1
+    discretized = float(control.linfnorm(cl)[0])
+    # the direct design is optimal for the sampled plant: the discretized continuous
+    # controller cannot beat its proven lower end
+    assert rd.gamma_lower <= discretized * (1 + 1e-9)
+    assert float(control.linfnorm(Pd.lft(rd.K, ncon, nmeas))[0]) <= rd.gamma
