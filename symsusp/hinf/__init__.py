@@ -19,6 +19,11 @@ interconnection, and the H-infinity norm measured by ``control.linfnorm``
 (SLICOT AB13DD).  The returned design is certified again with this module's
 own Hamiltonian norm algorithm (:func:`hinf_norm`); the reported ``gamma`` is
 the larger of the two measured norms, so it is never below the achieved norm.
+SB10AD's infeasibility answers are re-checked by our own DGKF test
+(:mod:`symsusp.hinf.dgkf`); where SB10AD fails but the DGKF conditions hold, the central
+controller built from our own Riccati solutions is certified instead.  Singular problems
+are regularized on request (``regularize=eps``), and discrete plants are synthesized
+through their bilinear image and certified in discrete time (:mod:`symsusp.hinf.bilinear`).
 
 Examples
 --------
@@ -36,6 +41,7 @@ True
 """
 
 from .assumptions import PlantBlocks, blocks, check_assumptions
+from .dgkf import DgkfTest, central_controller, dgkf_test
 from .norm import hinf_norm
 from .postprocess import DiscreteController, discretize, reduce
 from .synthesis import (
@@ -51,4 +57,5 @@ from .synthesis import (
 
 __all__ = ["REPAIRS", "NORM_ROUNDOFF", "PlantBlocks", "blocks", "check_assumptions",
            "hinf_norm", "Certificate", "closed_loop", "certify", "Diagnostics", "HinfResult",
-           "synthesize", "reduce", "DiscreteController", "discretize"]
+           "synthesize", "reduce", "DiscreteController", "discretize", "DgkfTest",
+           "dgkf_test", "central_controller"]

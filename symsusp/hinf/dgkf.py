@@ -187,7 +187,7 @@ def central_controller(b: PlantBlocks, gamma: float, test: DgkfTest | None = Non
                        ) -> control.StateSpace | None:
     """The central H-infinity controller at a feasible ``gamma`` (None if not feasible).
 
-    Zhou, Doyle & Glover (1996), Theorem 17.? (general D11), on the normalised plant,
+    Zhou, Doyle & Glover (1996), ch. 17 (general D11 formulas), on the normalised plant,
     mapped back through the scalings and the loop shift ``u = (I + K~ D22)^-1 K~ y``.
     Positive feedback ``u = K y`` as in :mod:`symsusp.hinf`.
     """

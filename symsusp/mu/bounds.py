@@ -3,6 +3,7 @@
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -31,6 +32,8 @@ _ORDER_TOL = 1e-7
 class _Warm:
     logd: object = None
     delta_p: object = None
+    D: object = None  # the previous frequency's certified scalings (continuation)
+    G: object = None
 
 
 def _bounds_one(struct, M, polish, lower, warm: _Warm):
@@ -50,11 +53,19 @@ def _bounds_one(struct, M, polish, lower, warm: _Warm):
     elif struct.ab13md_ok:
         D, G = _upper_ab13md(struct, Mp)
         method = "ab13md"
+        # continuation: the previous frequency's scalings, where they certify a tighter
+        # bound here (AB13MD is loose, by up to 11 % measured, where rows or columns of M
+        # are nearly zero: the robustness loops above ~1e3 rad/s)
+        if warm.D is not None:
+            if _certified_beta(Mp, warm.D, warm.G) < _certified_beta(Mp, D, G):
+                D, G, method = warm.D, warm.G, "continuation"
     else:  # repeated scalars: AB13MD on the relaxed structure, then the full LMI
         D, G = _upper_ab13md_relaxed(struct, Mp)
         method = "ab13md-relaxed"
         polish = True
     beta = _certified_beta(Mp, D, G)
+    if math.isfinite(beta):
+        warm.D, warm.G = D, G
     if polish:
         beta_l, D_l, G_l = _upper_lmi(struct, Mp, D, G)
         if beta_l < beta:

@@ -135,8 +135,8 @@ class MuBounds:
         Structured perturbation with ``det(I - M delta) = 0`` and
         ``||delta|| = 1 / lower``.
     method : str or tuple of str
-        Which algorithm produced the upper bound ("ab13md", "ab13md-relaxed", "osborne",
-        "lmi", "zero").
+        Which algorithm produced the upper bound ("ab13md", "ab13md-relaxed", "continuation",
+        "osborne", "lmi", "zero").
     """
 
     upper: float | np.ndarray

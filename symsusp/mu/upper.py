@@ -262,20 +262,33 @@ def _upper_lmi(struct, Mp, D0, G0, max_steps=40, rtol=1e-8):
     """
     basis = _LmiBasis(struct)
     n = struct.n_pad
-    scale = float(np.linalg.norm(Mp, 2))
-    Mn = Mp / scale  # steps on M / ||M|| (bound / ||M||, same D, G / ||M||)
     best = (_certified_beta(Mp, D0, G0), D0, G0)
     if not math.isfinite(best[0]):
         eye = np.eye(n, dtype=complex)
         best = (_certified_beta(Mp, eye, np.zeros((n, n), complex)), eye,
                 np.zeros((n, n), complex))
+    # Work on S M S^-1 with S = D_start^1/2 (block-diagonal, so it commutes with Delta and
+    # mu is unchanged): the start becomes D = I, and scalings of a huge dynamic range
+    # (nearly-zero rows or columns of M) stay representable under the D floor.  Scalings
+    # found for S M S^-1 map back as D = S D~ S, G = S G~ S; certified on M itself.
+    w, V = np.linalg.eigh(0.5 * (best[1] + best[1].conj().T))
+    w = w / w.max()
+    if w.min() > 1e-300:
+        S = (V * np.sqrt(w)) @ V.conj().T
+        Si = (V / np.sqrt(w)) @ V.conj().T
+    else:
+        S = Si = np.eye(n, dtype=complex)
+    Mt = S @ Mp @ Si
+    scale = float(np.linalg.norm(Mt, 2))
+    Mn = Mt / scale  # steps on M~ / ||M~|| (bound / ||M~||, same D~, G~ / ||M~||)
     eps, delta, target = LMI_EPS, None, best[0]
     for _ in range(max_steps):
         x = _lmi_step(basis, Mn, (target / scale) ** 2, eps)
         beta = math.inf
         if x is not None:
-            D, G = basis.assemble(x)
-            G = G * scale
+            Dt, Gt = basis.assemble(x)
+            D, G = S @ Dt @ S, S @ (Gt * scale) @ S
+            D, G = 0.5 * (D + D.conj().T), 0.5 * (G + G.conj().T)
             beta = _certified_beta(Mp, D, G)
         if not math.isfinite(beta) and eps < 1e-3:
             eps *= 100.0  # regularise more and retry the same target

@@ -139,3 +139,20 @@ def test_repeated_scalars_never_looser_than_ab13md_on_the_relaxed_structure():
     ref = ab13md(M, [(-1, 0), (-1, 0), (2, 2), (-1, 0)])
     r = mu.bounds(M, [(-2, 0), (2, 0), (-1, 0)], lower=False)
     assert r.upper <= ref * (1 + AB13MD_SLACK)  # AB13MD_SLACK: see test_never_looser_than_ab13md
+
+
+def test_sweep_with_nearly_zero_rows_is_never_looser_than_ab13md():
+    # a smooth frequency response whose rows 1, 2 and columns 5, 6 are ~1e-5 of ||M||, as
+    # on the slow-active loop with unmodelled blocks above 1e3 rad/s, where AB13MD is
+    # loose: the sweep keeps the previous frequency's scalings where they are tighter
+    rng = np.random.default_rng(11)
+    A0, A1 = (rng.standard_normal((7, 7)) + 1j * rng.standard_normal((7, 7)) for _ in range(2))
+    scale = np.ones(7)
+    scale[[1, 2]] = 1e-5
+    F = np.array([(A0 + t * A1) * scale[:, None] * np.where(np.arange(7) >= 5, 1e-5, 1.0)
+                  for t in np.linspace(0.0, 0.3, 6)])
+    blocks = [(-1, 0)] * 5 + [(1, 0), (1, 0)]
+    r = mu.sweep(F, blocks, np.linspace(1.0, 2.0, 6), refine=False, polish_peak=False,
+                 lower=False)
+    refs = np.array([ab13md(Fk, blocks) for Fk in F])
+    assert np.all(r.upper <= refs * (1 + AB13MD_SLACK))  # AB13MD_SLACK: see above
