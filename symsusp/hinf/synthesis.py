@@ -15,6 +15,7 @@ from slycot.exceptions import SlycotArithmeticError, SlycotError
 from .. import blas
 from ..errors import SymsuspError
 from .assumptions import PlantBlocks, check_assumptions
+from .dgkf import central_controller, dgkf_test
 from .norm import hinf_norm
 
 __all__ = ["REPAIRS", "NORM_ROUNDOFF", "Certificate", "closed_loop", "certify", "Diagnostics",
@@ -49,7 +50,9 @@ class Certificate:
     """An independent check of a closed loop ``P.lft(K, ncon, nmeas)``.
 
     ``gamma`` is the certified upper bound on the closed-loop H-infinity norm
-    (``inf`` if the loop is unstable or ill-posed).
+    (``inf`` if the loop is unstable or ill-posed).  For a discrete loop
+    ``max_real_pole`` holds ``max |pole| - 1`` (stable iff < 0) and the norms are
+    discrete-time norms (peak frequency in rad/s, at most pi/dt).
     """
 
     stable: bool
@@ -71,7 +74,7 @@ def closed_loop(P: control.StateSpace, K: control.StateSpace, nmeas: int, ncon: 
     cl = P.lft(K, ncon, nmeas)
     nw, nz = P.ninputs - ncon, P.noutputs - nmeas
     states = list(P.state_labels) + [f"{K.name}.{s}" for s in K.state_labels]
-    return control.ss(cl.A, cl.B, cl.C, cl.D, inputs=P.input_labels[:nw],
+    return control.ss(cl.A, cl.B, cl.C, cl.D, cl.dt, inputs=P.input_labels[:nw],
                       outputs=P.output_labels[:nz], states=states, name="closed_loop")
 
 
@@ -107,11 +110,16 @@ def certify(P: control.StateSpace, K: control.StateSpace, nmeas: int, ncon: int,
                            f"interconnection ill-posed: cond([I -D22; -Dk I]) = {cond:.3g}")
     cl = closed_loop(P, K, nmeas, ncon)
     poles = np.linalg.eigvals(cl.A)
-    max_real = float(np.max(poles.real)) if poles.size else -math.inf
+    discrete = P.isdtime(strict=True)
+    if discrete:  # stability margin as max |z| - 1, so "< -min_decay" reads the same
+        max_real = float(np.max(np.abs(poles))) - 1.0 if poles.size else -math.inf
+    else:
+        max_real = float(np.max(poles.real)) if poles.size else -math.inf
     if not max_real < -min_decay:
+        what = "max |pole| - 1" if discrete else "max Re(pole)"
         return Certificate(False, True, math.inf, math.inf, (math.inf, math.inf), math.nan,
                            poles, max_real, cond, cl,
-                           f"closed loop unstable: max Re(pole) = {max_real:.3g}")
+                           f"closed loop unstable: {what} = {max_real:.3g}")
     norm, peak = control.linfnorm(cl)
     norm = float(norm)
     ham = hinf_norm(cl) if hamiltonian else (norm, norm, float(peak))
@@ -149,6 +157,9 @@ class Diagnostics:
     history: tuple[tuple[float, str], ...]
     """Every gamma tried, in order, with its outcome."""
     notes: tuple[str, ...] = ()
+    reasons: tuple[tuple[float, str], ...] = ()
+    """Every gamma tried with the reason of its outcome (who answered: SB10AD, or our
+    DGKF test and central controller, :mod:`symsusp.hinf.dgkf`)."""
 
 
 @dataclass(frozen=True)
@@ -158,8 +169,11 @@ class HinfResult:
     ``gamma`` is certified: an upper bound on the H-infinity norm the returned
     ``K`` achieves on ``P`` (max of ``control.linfnorm`` and :func:`hinf_norm`).
     ``gamma_lower`` is the largest gamma at which SB10AD reported no admissible
-    controller (0 if none was met), so ``gamma_lower <= gamma_opt <= gamma`` as
-    far as SB10AD's infeasibility reports are right (they are not re-checked).
+    controller *and* our own DGKF test (:mod:`symsusp.hinf.dgkf`: the two
+    Hamiltonians by ordered Schur, X >= 0, Y >= 0, rho(XY) < gamma^2) confirmed it,
+    0 if none was met; so ``gamma_lower <= gamma_opt <= gamma``.  Where SB10AD
+    fails but the DGKF conditions hold, the DGKF central controller is certified
+    and used instead.
     SB10AD with job=4 also *returns* stabilizing controllers that miss the
     requested gamma (seen below the optimum on the half car: norm 2.96 at
     gamma 0.32 with gamma_opt ~ 0.484); those are listed in
@@ -203,7 +217,55 @@ def _balanced(b: PlantBlocks, P: control.StateSpace, balance: bool):
     return A, B, C, np.asarray(P.D, float)
 
 
-def _attempt(P, data, nmeas, ncon, gamma, y_names, u_names, min_decay) -> _Attempt:
+def _attempt(P, data, nmeas, ncon, gamma, y_names, u_names, min_decay, b=None) -> _Attempt:
+    """SB10AD at ``gamma``; an answer other than a certified controller is re-checked.
+
+    With the partitioned plant ``b``, an infeasibility answer of SB10AD (or a controller
+    that fails certification) is checked against our own DGKF test: "infeasible" only if
+    both agree; where the DGKF conditions hold, our central controller is built and
+    certified instead; where they are undecided (within the margin of
+    :data:`symsusp.hinf.dgkf.INFEASIBLE_MARGIN`) the attempt is "rejected" (the
+    bisection's low end moves, ``gamma_lower`` does not).
+    """
+    att = _sb10ad_attempt(P, data, nmeas, ncon, gamma, y_names, u_names, min_decay)
+    if att.status == "certified" or b is None:
+        return att
+    test = dgkf_test(b, gamma)
+    if test.status == "infeasible":
+        status = "infeasible"
+        return _Attempt(gamma, status, f"{att.reason}; confirmed by DGKF: {test.reason}",
+                        att.K, att.rcond, att.cert)
+    if test.status == "undecided":
+        return _Attempt(gamma, "rejected", f"{att.reason}; DGKF undecided: {test.reason}",
+                        att.K, att.rcond, att.cert)
+    Kc = central_controller(b, gamma, test)
+    if Kc is None:
+        return _Attempt(gamma, "rejected", f"{att.reason}; DGKF feasible ({test.reason}) but "
+                        "the central controller could not be formed", att.K, att.rcond,
+                        att.cert)
+    K = control.ss(Kc.A, Kc.B, Kc.C, Kc.D, inputs=y_names, outputs=u_names,
+                   states=[f"x{i}" for i in range(Kc.nstates)], name="K")
+    own = _check(P, K, nmeas, ncon, gamma, min_decay, (), "DGKF central controller")
+    if own.status == "certified":
+        return _Attempt(gamma, "certified",
+                        f"DGKF central controller (SB10AD: {att.reason}; {test.reason})",
+                        own.K, own.rcond, own.cert)
+    return _Attempt(gamma, "rejected", f"{att.reason}; DGKF feasible but its central "
+                    f"controller failed certification: {own.reason}", own.K, (), own.cert)
+
+
+def _check(P, K, nmeas, ncon, gamma, min_decay, rcond, what) -> _Attempt:
+    cert = certify(P, K, nmeas, ncon, min_decay=min_decay, hamiltonian=False)
+    if not cert.stable:
+        return _Attempt(gamma, "rejected", f"{what}: {cert.reason}", K, rcond, cert)
+    if cert.norm_linfnorm > gamma * (1.0 + NORM_ROUNDOFF):
+        return _Attempt(gamma, "rejected",
+                        f"{what}: measured closed-loop norm {cert.norm_linfnorm:.6g} > gamma",
+                        K, rcond, cert)
+    return _Attempt(gamma, "certified", cert.reason, K, rcond, cert)
+
+
+def _sb10ad_attempt(P, data, nmeas, ncon, gamma, y_names, u_names, min_decay) -> _Attempt:
     A, B, C, D = data
     n, m, p = A.shape[0], B.shape[1], C.shape[0]
     try:
@@ -212,32 +274,23 @@ def _attempt(P, data, nmeas, ncon, gamma, y_names, u_names, min_decay) -> _Attem
         info = getattr(exc, "info", None)
         if info in _INFEASIBLE_INFO:
             return _Attempt(gamma, "infeasible", f"SB10AD info={info}: {_INFEASIBLE_INFO[info]}")
-        if info in (1, 2, 3, 4):
-            raise SymsuspError(
-                f"SB10AD rejected the plant (info={info}): {str(exc).strip()}; "
-                "check_assumptions passed with its tolerances, so the plant is numerically "
-                "close to violating this assumption") from None
+        if info in (1, 2, 3, 4):  # our own DGKF test and controller take over
+            return _Attempt(gamma, "rejected",
+                            f"SB10AD refused the plant (info={info}): {str(exc).strip()}")
         return _Attempt(gamma, "rejected", f"SB10AD info={info}: {str(exc).strip()}")
     except SlycotError as exc:
         return _Attempt(gamma, "rejected", f"SB10AD error: {str(exc).strip()}")
     Ak, Bk, Ck, Dk, rcond = out[1], out[2], out[3], out[4], tuple(float(r) for r in out[9])
     K = control.ss(Ak, Bk, Ck, Dk, inputs=y_names, outputs=u_names,
                    states=[f"x{i}" for i in range(Ak.shape[0])], name="K")
-    cert = certify(P, K, nmeas, ncon, min_decay=min_decay, hamiltonian=False)
-    if not cert.stable:
-        return _Attempt(gamma, "rejected", cert.reason, K, rcond, cert)
-    if cert.norm_linfnorm > gamma * (1.0 + NORM_ROUNDOFF):
-        return _Attempt(gamma, "rejected",
-                        f"measured closed-loop norm {cert.norm_linfnorm:.6g} > gamma", K, rcond,
-                        cert)
-    return _Attempt(gamma, "certified", cert.reason, K, rcond, cert)
+    return _check(P, K, nmeas, ncon, gamma, min_decay, rcond, "SB10AD controller")
 
 
 def synthesize(P: control.StateSpace, nmeas: int | None = None, ncon: int | None = None, *,
                gamma_tol: float = 1e-3,
                gamma_max: float | None = None, gamma_start: float | None = None,
                backoff: float = 1.0, balance: bool = True, min_decay: float = 1e-9,
-               max_iter: int = 100) -> HinfResult:
+               max_iter: int = 100, regularize: float | None = None) -> HinfResult:
     """Certified H-infinity controller by bisection over fixed-gamma SB10AD solves.
 
     Parameters
@@ -264,6 +317,18 @@ def synthesize(P: control.StateSpace, nmeas: int | None = None, ncon: int | None
         Closed-loop poles must have Re < -min_decay.
     max_iter : int
         Maximum number of SB10AD calls.
+    regularize : float, optional
+        For singular problems (D12 without full column rank, e.g. a control without
+        an effort weight; D21 without full row rank, e.g. full information or a
+        noise-free measurement): the standard epsilon-regularisation.  Each control
+        gets an extra performance output ``regularize * u`` if D12 is rank-deficient,
+        each measurement an extra noise input ``regularize * v`` if D21 is; the
+        regularized plant is synthesized, and the returned controller is certified on
+        the **original** plant (``gamma`` is its measured norm there, never more than
+        on the regularized plant).  ``gamma_lower`` is then 0: the regularized
+        problem's lower end is not one for ``P`` (its bracket is in
+        ``diagnostics.notes``).  As ``regularize -> 0`` the achieved norm tends to the
+        singular problem's infimum, with controllers of growing gain.
 
     Returns
     -------
@@ -277,8 +342,22 @@ def synthesize(P: control.StateSpace, nmeas: int | None = None, ncon: int | None
     >>> r = synthesize(P, 1, 1, gamma_tol=1e-4)
     >>> bool(r.closed_loop_norm <= r.gamma), bool(r.gamma < 0.8)
     (True, True)
+
+    A state-feedback problem (y = x, no noise: D21 = 0) by regularisation; its
+    infimum is 1/sqrt(2) (static u = -x):
+
+    >>> Psf = control.ss([[-1.0]], [[1.0, 1.0]], [[1.0], [0.0], [1.0]],
+    ...                  [[0, 0], [0, 1.0], [0, 0]])
+    >>> r = synthesize(Psf, 1, 1, regularize=1e-3)
+    >>> bool(0.7071 < r.gamma < 0.71), r.gamma_lower
+    (True, 0.0)
     """
     started = time.perf_counter()
+    if isinstance(P, control.StateSpace) and P.isdtime(strict=True):
+        return _discrete_synthesis(
+            P, nmeas, ncon, started, gamma_tol=gamma_tol, gamma_max=gamma_max,
+            gamma_start=gamma_start, backoff=backoff, balance=balance, min_decay=min_decay,
+            max_iter=max_iter, regularize=regularize)
     if nmeas is None or ncon is None:
         if not (hasattr(P, "nmeas") and hasattr(P, "ncon")):
             raise SymsuspError("give nmeas and ncon, or a generalized plant that carries them "
@@ -293,6 +372,15 @@ def synthesize(P: control.StateSpace, nmeas: int | None = None, ncon: int | None
         if value is not None and not (isinstance(value, (int, float)) and math.isfinite(value)
                                       and ok(value)):
             raise SymsuspError(f"{arg} = {value!r} is not allowed; {allowed}")
+    if regularize is not None:
+        if not (isinstance(regularize, (int, float)) and not isinstance(regularize, bool)
+                and math.isfinite(regularize) and regularize > 0):
+            raise SymsuspError(f"regularize = {regularize!r} is not allowed; give a small "
+                               "epsilon > 0 (e.g. 1e-4 of the plant's signal scale) or None")
+        return _regularized_synthesis(
+            P, nmeas, ncon, float(regularize), started, gamma_tol=gamma_tol,
+            gamma_max=gamma_max, gamma_start=gamma_start, backoff=backoff, balance=balance,
+            min_decay=min_decay, max_iter=max_iter)
     b = check_assumptions(P, nmeas, ncon)
     data = _balanced(b, P, balance)
     gamma_max = 1e12 if gamma_max is None else float(gamma_max)
@@ -303,7 +391,7 @@ def synthesize(P: control.StateSpace, nmeas: int | None = None, ncon: int | None
             raise SymsuspError(
                 f"max_iter = {max_iter} SB10AD calls reached without meeting gamma_tol = "
                 f"{gamma_tol}; raise max_iter or gamma_tol")
-        att = _attempt(P, data, nmeas, ncon, gamma, list(b.y), list(b.u), min_decay)
+        att = _attempt(P, data, nmeas, ncon, gamma, list(b.y), list(b.u), min_decay, b)
         attempts.append(att)
         return att
 
@@ -329,6 +417,99 @@ def synthesize(P: control.StateSpace, nmeas: int | None = None, ncon: int | None
                              "returned the bisection controller")
         return _result(P, nmeas, ncon, chosen, attempts, gamma_bisection, gamma_tol, notes,
                        min_decay, started)
+
+
+def _regularized_plant(P, nmeas, ncon, eps):
+    """P with eps * u appended to z (D12 rank-deficient) and eps * v added to y (D21)."""
+    from .assumptions import _check_sizes
+
+    _check_sizes(P, nmeas, ncon)
+    nw, nz = P.ninputs - ncon, P.noutputs - nmeas
+    A, B, C, D = (np.asarray(getattr(P, m), float) for m in "ABCD")
+    D12, D21 = D[:nz, nw:], D[nz:, :nw]
+    fix12 = np.linalg.matrix_rank(D12, tol=1e-10 * max(np.abs(D12).max(), 1e-300)) < ncon \
+        if D12.size else True
+    fix21 = np.linalg.matrix_rank(D21, tol=1e-10 * max(np.abs(D21).max(), 1e-300)) < nmeas \
+        if D21.size else True
+    u, y = list(P.input_labels[nw:]), list(P.output_labels[nz:])
+    n_e, m_e = (ncon if fix12 else 0), (nmeas if fix21 else 0)
+    n = A.shape[0]
+    Bn = np.hstack([B[:, :nw], np.zeros((n, m_e)), B[:, nw:]])
+    Cn = np.vstack([C[:nz], np.zeros((n_e, n)), C[nz:]])
+    Dn = np.zeros((nz + n_e + nmeas, nw + m_e + ncon))
+    Dn[:nz, :nw], Dn[:nz, nw + m_e:] = D[:nz, :nw], D12
+    Dn[nz + n_e:, :nw], Dn[nz + n_e:, nw + m_e:] = D21, D[nz:, nw:]
+    if n_e:
+        Dn[nz:nz + n_e, nw + m_e:] = eps * np.eye(ncon)
+    if m_e:
+        Dn[nz + n_e:, nw:nw + m_e] = eps * np.eye(nmeas)
+    Pr = control.ss(A, Bn, Cn, Dn,
+                    inputs=list(P.input_labels[:nw]) + [f"eps_{v}" for v in y[:m_e]] + u,
+                    outputs=list(P.output_labels[:nz]) + [f"eps_{c}" for c in u[:n_e]] + y,
+                    states=list(P.state_labels))
+    return Pr, fix12, fix21
+
+
+def _regularized_synthesis(P, nmeas, ncon, eps, started, **options) -> HinfResult:
+    import dataclasses
+
+    Pr, fix12, fix21 = _regularized_plant(P, nmeas, ncon, eps)
+    if not (fix12 or fix21):  # nothing singular: the plain problem
+        return synthesize(P, nmeas, ncon, **options)
+    r = synthesize(Pr, nmeas, ncon, **options)
+    cert = certify(P, r.K, nmeas, ncon, min_decay=options["min_decay"])
+    if not cert.stable:  # the loop with the original plant is a sub-loop: cannot happen
+        raise SymsuspError(f"regularized controller failed on the original plant: {cert.reason}")
+    what = " and ".join(x for x, f in (("D12 (eps * u appended to z)", fix12),
+                                       ("D21 (eps * noise added to y)", fix21)) if f)
+    diag = dataclasses.replace(
+        r.diagnostics, norm_linfnorm=cert.norm_linfnorm,
+        norm_hamiltonian=cert.norm_hamiltonian, peak_frequency=cert.peak_frequency,
+        closed_loop_max_real=cert.max_real_pole,
+        notes=r.diagnostics.notes + (
+            f"singular problem regularized with eps = {eps:g} on {what}; the regularized "
+            f"problem's bracket [{r.gamma_lower:.6g}, {r.gamma:.6g}]; certified on the "
+            f"original plant: {cert.gamma:.6g}",))
+    return HinfResult(K=r.K, gamma=cert.gamma, closed_loop_norm=cert.norm_linfnorm,
+                      gamma_lower=0.0, gamma_tol=r.gamma_tol, iterations=r.iterations,
+                      closed_loop_poles=cert.poles, closed_loop=cert.closed_loop,
+                      diagnostics=diag, time=time.perf_counter() - started)
+
+
+def _discrete_synthesis(P, nmeas, ncon, started, **options) -> HinfResult:
+    """Bilinear map to continuous time, certified synthesis there, map K back, certify
+    the discrete loop (stability |z| < 1 and the discrete-time norm)."""
+    import dataclasses
+
+    from .bilinear import sample_time, to_continuous, to_discrete
+
+    if nmeas is None or ncon is None:
+        nmeas = getattr(P, "nmeas", None) if nmeas is None else nmeas
+        ncon = getattr(P, "ncon", None) if ncon is None else ncon
+    dt = sample_time(P)
+    Pc = to_continuous(P)
+    r = synthesize(Pc, nmeas, ncon, **options)
+    Kd = to_discrete(r.K, dt)
+    Kd = control.ss(Kd.A, Kd.B, Kd.C, Kd.D, P.dt, inputs=r.K.input_labels,
+                    outputs=r.K.output_labels, states=r.K.state_labels or None, name="K")
+    cert = certify(P, Kd, nmeas, ncon, min_decay=options["min_decay"])
+    if not cert.stable:
+        raise SymsuspError(f"the discrete controller (bilinear image of a certified continuous "
+                           f"one) failed certification on the discrete plant: {cert.reason}")
+    lower = r.gamma_lower if r.gamma_lower <= cert.gamma else 0.0
+    diag = dataclasses.replace(
+        r.diagnostics, norm_linfnorm=cert.norm_linfnorm,
+        norm_hamiltonian=cert.norm_hamiltonian, peak_frequency=cert.peak_frequency,
+        closed_loop_max_real=cert.max_real_pole,
+        closed_loop_max_abs=float(np.max(np.abs(cert.poles))) if cert.poles.size else 0.0,
+        notes=r.diagnostics.notes + (
+            f"discrete plant (dt = {dt:g} s): synthesized on its bilinear image "
+            f"z = (1 + s dt/2)/(1 - s dt/2) (continuous gamma {r.gamma:.9g}), the controller "
+            f"mapped back and certified in discrete time: {cert.gamma:.9g}",))
+    return HinfResult(K=Kd, gamma=cert.gamma, closed_loop_norm=cert.norm_linfnorm,
+                      gamma_lower=lower, gamma_tol=r.gamma_tol, iterations=r.iterations,
+                      closed_loop_poles=cert.poles, closed_loop=cert.closed_loop,
+                      diagnostics=diag, time=time.perf_counter() - started)
 
 
 def _bracket(run, start: float, gamma_max: float):
@@ -362,8 +543,21 @@ def _result(P, nmeas, ncon, chosen: _Attempt, attempts, gamma_bisection, gamma_t
     cert = certify(P, chosen.K, nmeas, ncon, min_decay=min_decay)
     if not cert.stable:  # cannot happen after a certified attempt; guard anyway
         raise SymsuspError(f"final controller failed certification: {cert.reason}")
+    # gamma_lower: the largest gamma that SB10AD *and* our DGKF test call infeasible,
+    # below the certified norm (a certified controller is a proof; an infeasibility
+    # answer above it would be a contradiction, and is not used)
     lower = max([a.gamma for a in attempts if a.status == "infeasible"
-                 and a.gamma < gamma_bisection], default=0.0)
+                 and a.gamma < min(gamma_bisection, cert.gamma)], default=0.0)
+    if lower > 0 and cert.gamma > (1.0 + gamma_tol) * (1.0 + NORM_ROUNDOFF) * lower \
+            and chosen.gamma <= gamma_bisection:
+        undecided = [f"{a.gamma:.6g} ({a.reason})" for a in attempts
+                     if a.status == "rejected" and lower < a.gamma < gamma_bisection]
+        raise SymsuspError(
+            f"gamma bracket [{lower:.6g}, {cert.gamma:.6g}] is wider than gamma_tol = "
+            f"{gamma_tol}: between them no controller certified and the DGKF test could not "
+            f"prove infeasibility at {'; '.join(undecided) or 'any gamma tried'}. The plant "
+            "is numerically close to violating an assumption; rescale its signals or raise "
+            "gamma_tol")
     K = chosen.K
     ak_eigs = np.linalg.eigvals(K.A) if K.nstates else np.array([])
     rel = abs(cert.norm_hamiltonian[1] - cert.norm_linfnorm) / max(cert.norm_linfnorm, 1e-300)
@@ -381,7 +575,8 @@ def _result(P, nmeas, ncon, chosen: _Attempt, attempts, gamma_bisection, gamma_t
         well_posedness_cond=cert.well_posedness_cond, norm_linfnorm=cert.norm_linfnorm,
         norm_hamiltonian=cert.norm_hamiltonian, peak_frequency=cert.peak_frequency,
         rejected=tuple((a.gamma, a.reason) for a in attempts if a.status == "rejected"),
-        history=tuple((a.gamma, a.status) for a in attempts), notes=tuple(notes))
+        history=tuple((a.gamma, a.status) for a in attempts), notes=tuple(notes),
+        reasons=tuple((a.gamma, a.reason) for a in attempts))
     return HinfResult(K=K, gamma=cert.gamma, closed_loop_norm=cert.norm_linfnorm,
                       gamma_lower=lower, gamma_tol=gamma_tol, iterations=len(attempts),
                       closed_loop_poles=cert.poles, closed_loop=cert.closed_loop,
