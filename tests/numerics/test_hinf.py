@@ -329,21 +329,30 @@ def test_single_threaded_blas_sets_and_restores_thread_counts():
 
 # --------------------------------------------------------- post-processing
 
-def test_reduce_keeps_loop_stable_and_recertifies():
-    P = random_plant(5, n=5, nw=2, nz=2, nu=1, ny=1)
+# seeds chosen so that every outcome occurs (and is asserted, so none can silently vanish):
+# (seed, one-state reduction keeps the loop stable, unstable poles of the full controller)
+REDUCTION_CASES = [(5, True, 0), (7, False, 0), (1, True, 2)]
+
+
+@pytest.mark.parametrize("seed, reduced_stable, unstable", REDUCTION_CASES)
+def test_reduce_keeps_loop_stable_and_recertifies(seed, reduced_stable, unstable):
+    P = random_plant(seed, n=5, nw=2, nz=2, nu=1, ny=1)
     r = hinf.synthesize(P, 1, 1, backoff=1.2)
     full = hinf.reduce(r, P, r.K.nstates)
     assert full.gamma == pytest.approx(r.gamma, rel=1e-9)
-    unstable = r.diagnostics.controller_unstable_poles
+    assert r.diagnostics.controller_unstable_poles == unstable
     red = hinf.reduce(r, P, r.K.nstates - 1, strict=False)
     assert red.K.nstates == r.K.nstates - 1
     assert red.K.input_labels == r.K.input_labels
-    if red.stable:
+    assert red.stable == reduced_stable
+    if reduced_stable:
         assert np.all(np.linalg.eigvals(P.lft(red.K, 1, 1).A).real < 0)
         assert grid_norm(P, red.K, 1, 1, FREQS) <= red.gamma
     else:
         assert red.gamma == math.inf
-    if unstable:
+        with pytest.raises(SymsuspError, match="does not stabilize"):
+            hinf.reduce(r, P, r.K.nstates - 1)
+    if unstable:  # balanced truncation keeps the unstable part: fewer states cannot hold it
         with pytest.raises(SymsuspError, match="unstable pole"):
             hinf.reduce(r, P, unstable - 1)
 
@@ -379,11 +388,9 @@ def test_discretize_stable_and_unstable_sampling():
 # --------------------------------------------------------------- half car
 
 def _half_car_plant():
-    symsusp = pytest.importorskip("symsusp")
-    try:
-        G = symsusp.plant("full-active")
-    except SymsuspError as exc:  # generated/ not built yet
-        pytest.skip(str(exc))
+    import symsusp
+
+    G = symsusp.plant("full-active")
     road = weights.diag(*[
         control.ss([[-4 * np.pi]], [[4 * np.pi * 0.01]], [[1.0]], [[0.0]],
                    inputs=[f"r_{h}"], outputs=[h], states=[f"road_{h}"], name=f"road_{h}")
