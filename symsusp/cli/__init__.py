@@ -35,6 +35,8 @@ COMMANDS: dict[str, tuple[str, str]] = {
     "robustness": ("symsusp.cli.robustness",
                    "mu robust-stability margin, worst case and robust performance"),
     "reproduce": ("symsusp.cli.reproduce", "run the whole study and write the report"),
+    "thesis": ("symsusp.cli.thesis",
+               "the thesis' printed results next to symsusp's, differences explained"),
     "export": ("symsusp.cli.export",
                "an FMI 2.0 FMU of a model (optionally with its controller), or C code"),
     "docs": ("symsusp.cli.docs", "build the documentation (HTML pages and API reference)"),

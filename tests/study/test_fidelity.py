@@ -125,3 +125,132 @@ def test_table_4_15_transcribed():
                                                  rec["printed"][system])]
             assert (lo, hi) == ((-nums[0], nums[0]) if "pm" in rec["printed"][system]
                                 else (nums[0], nums[1]))
+
+
+# --------------------------------------------------------------------------- side by side
+import math  # noqa: E402
+
+import numpy as np  # noqa: E402
+
+from symsusp.design.genplant import closed_loop  # noqa: E402
+from symsusp.sim.stationary import stationary_rms  # noqa: E402
+from symsusp.study import fidelity  # noqa: E402
+
+
+@pytest.fixture(scope="module")
+def passive():
+    return closed_loop("passive")
+
+
+def test_exact_psd_integrates_to_the_lyapunov_rms(passive):
+    # two independent computations of the same variance: the frequency-domain PSD (exact
+    # delay e^{-j w tau}) integrated over 0.01-200 Hz, and the continuous Lyapunov equation
+    # (Pade delay of order 8).  1 %: the truncation above 200 Hz (tyre compression decays as
+    # 1/f^2) and the trapezoid on the grid are each below 0.5 % here.
+    S = fidelity.output_psd(passive, "smooth")
+    lyap = stationary_rms(passive, "smooth")
+    for o in ("heave_acc", "pitch_acc", "travel_f", "travel_r", "tyre_f", "tyre_r"):
+        rms = math.sqrt(np.trapezoid(S[o], fidelity.PSD_GRID))
+        assert rms == pytest.approx(lyap[o], rel=0.01), o
+
+
+def test_side_by_side_has_one_record_per_printed_cell():
+    # symsusp values set to the thesis' own absolute values: every absolute ratio is 1 and the
+    # per-cent cells are the thesis' tables recomputed from its absolute tables
+    values = {}
+    for c in tt.cells():
+        if fidelity._absolute(c.table):
+            values[(c.system, c.quantity, c.road, c.stat)] = c.value
+    for system in tt.SYSTEMS:
+        for road in tt.ROADS:
+            for stat in ("rms", "psd_max"):
+                values[(system, "tyre_mean", road, stat)] = 0.5 * (
+                    values[(system, "tyre_f", road, stat)] + values[(system, "tyre_r", road, stat)])
+                if system != "passive":
+                    values[(system, "cmd_mean", road, stat)] = 0.5 * (
+                        values[(system, "cmd_f", road, stat)]
+                        + values[(system, "cmd_r", road, stat)])
+    recs = fidelity.side_by_side(values)
+    assert len(recs) == 180
+    assert all(r["ratio"] == 1.0 for r in recs if fidelity._absolute(r["table"]))
+    off = [r for r in recs if r["stat"].endswith("_change") and abs(r["difference"]) > 0.06]
+    assert [(r["table"], r["system"], r["stat"]) for r in off] == [
+        ("4.20", "slow-active", "psd_change")]
+    assert off[0]["symsusp"] == pytest.approx(100 * (0.0019 - 5.59e-4) / 0.0019)
+    md = fidelity.markdown_table(recs)
+    assert md.count("\n") == 182
+
+
+def test_internal_consistency_of_the_printed_tables():
+    ic = fidelity.internal_consistency()
+    # the two roads share the pole nu V = 6 rad/s and differ by the gain 0.125/0.05 = 2.5
+    assert ic["rms_ratio_range"] == pytest.approx([0.1904 / 0.0782, 0.0091 / 0.0036])
+    assert 2.43 < ic["rms_ratio_range"][0] and ic["rms_ratio_range"][1] < 2.53
+    bad = [r for r in ic["mean_recomputed"] if abs(r["relative_difference"]) > 0.01]
+    assert [(r["table"], r["system"], r["stat"]) for r in bad] == [
+        ("4.25", "slow-active", "rms"), ("4.25", "slow-active", "psd_max")]
+
+
+def test_rough_over_smooth_ratio_tells_the_rear_delay(passive):
+    # without a speed-dependent delay every output's rough/smooth RMS ratio is the gain
+    # ratio 2.5 (same pole); the stated delay (l_f + l_r)/V differs between 30 and 7.5 m/s
+    r = fidelity._random_road_readings({"passive": passive})
+    def ratio(reading, o):
+        return r[(reading, "passive", o, "rough")][0] / r[(reading, "passive", o, "smooth")][0]
+    for o in ("heave_acc", "pitch_acc", "travel_f", "tyre_r"):
+        assert ratio("delay=none, road=stated", o) == pytest.approx(2.5, rel=1e-9)
+        assert ratio("delay=none, road=spatial", o) == pytest.approx(5.0, rel=1e-9)
+    assert ratio("delay=stated, road=stated", "pitch_acc") > 3.0
+
+
+def test_passive_travel_bound_holds_for_symsusp_and_excludes_the_print(passive):
+    b = fidelity.passive_travel_bound()
+    assert b["smooth"]["f"]["travel_bound_m"] == pytest.approx(
+        (1.6477 * 997 * 0.0782 + 3800 * 0.0134) / (1.2963 + 1.6477) / 111000)
+    assert all(b[r][a]["printed_m"] > 3 * b[r][a]["travel_bound_m"]
+               for r in tt.ROADS for a in "fr")
+    # the inequality itself, on symsusp's own passive car (exact values, another road)
+    s = stationary_rms(passive, "iso-C")
+    ff = (1.6477 * 997 * s["heave_acc"] + 3800 * s["pitch_acc"]) / (1.2963 + 1.6477)
+    assert s["travel_f"] <= ff / 111000
+
+
+def test_gaussian_power_formula():
+    rng = np.random.default_rng(3)
+    x = rng.standard_normal((2, 400000))
+    rho = 0.6
+    f, v = 3.0 * x[0], 2.0 * (rho * x[0] + math.sqrt(1 - rho**2) * x[1])
+    expected = 2 / math.pi * 6.0 * (math.sqrt(1 - rho**2) + rho * math.asin(rho))
+    # 400000 samples: the standard error of mean |f v| is ~0.015 (0.3 % of 5.6)
+    assert np.mean(np.abs(f * v)) == pytest.approx(expected, rel=0.01)
+
+
+def test_table_4_15_is_table_3_1_times_one_factor():
+    t = fidelity.table_4_15_reading()
+    by = {(r["parameter"], r["system"]): r for r in t["rows"]}
+    assert by[("M_b", "slow-active")]["factor"] == pytest.approx((1.1, 1.1))
+    assert by[("k_wf", "full-active")]["factor"] == pytest.approx((1.94, 1.94))
+    assert by[("M_b", "slow-active")]["best_normalization"] == "linear"
+    assert by[("c_bf", "slow-active")]["best_normalization"] == "bilinear"
+    assert by[("c_bf", "full-active")]["best_normalization"] == "linear"
+    # the rear damper of Table 3.1 reaches zero at margin 2.01 under the bilinear map
+    assert "2.01 (bilinear)" in by[("c_br", "slow-active")]["edge"]
+
+
+@pytest.mark.slow
+def test_thesis_command_json(tmp_path):
+    import json
+    import subprocess
+    import sys
+
+    out = subprocess.run([sys.executable, "-m", "symsusp", "-q", "thesis", "--json", "--out",
+                          str(tmp_path)], capture_output=True, text=True, check=True)
+    data = json.loads(out.stdout)
+    assert data["count"] == 180 and data["compared"] == 180
+    assert len(data["cells"]) == 180
+    assert (tmp_path / "thesis.md").read_text().count("| 4.") >= 180
+    verdicts = {(c["claim"], c["measure"]): c["verdict"] for c in data["claims"]}
+    assert verdicts[("slow-active needs about four times less actuator effort",
+                     "command RMS (as the thesis compares)")] == "not comparable"
+    mu = {(m["system"], m["unmodelled"]): m for m in data["table_4_15"]["mu"]}
+    assert mu[("slow-active", False)]["edge"] == ["c_br"]
