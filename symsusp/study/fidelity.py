@@ -47,7 +47,7 @@ from . import thesis_tables as tt
 __all__ = ["BUMP_WINDOW", "loops", "random_road_rms", "random_road_psd_max", "bump_stats",
            "symsusp_values", "side_by_side", "internal_consistency", "markdown_table",
            "hypotheses", "passive_travel_bound", "bump_peak_bound", "judge_claims",
-           "table_4_15_reading", "mu_margins", "compare", "summary", "output_psd"]
+           "table_4_15_reading", "mu_margins", "compare", "summary", "output_psd", "mu_claim"]
 
 #: Window [s] of the bump simulation for the side by side (the bump starts at t = 0; the thesis
 #: states no window).  symsusp's study uses its record length; this is our stated choice.
@@ -362,6 +362,8 @@ def _random_road_readings(lps: Mapping) -> dict:
                         k = _scale(scale, speed)
                         out[(f"delay={delay}, road={scale}", system, o, road)] = (k * rms,
                                                                                   k * k * pmax)
+            if system == "passive":
+                out.update(_printed_matrix_readings(road))
             for cls in roads_mod.ISO_CLASSES:
                 r = stationary_rms(loop, f"iso-{cls}", speed=speed, dt=SAMPLE_TIME)
                 for o in names:
@@ -369,6 +371,30 @@ def _random_road_readings(lps: Mapping) -> dict:
                         (r[o], math.nan)
                     out[(f"ISO 8608 class {cls}, G_d(n0) read in cm^3", system, o, road)] = \
                         (r[o] * 1e-3, math.nan)
+    return out
+
+
+def _printed_matrix_readings(road: str) -> dict:
+    """The passive tables under the thesis' *printed* appendix matrices (6.1 slow-active,
+    6.2 full-active, minimal repairs, :mod:`symsusp.study.errata`) at zero command: both are
+    a passive car then.  Exact stationary RMS, stated delay or none."""
+    import control
+
+    from . import errata
+
+    appendix = errata.load()
+    out = {}
+    for name in appendix.models:
+        M = appendix.matrices(name)["printed"]
+        info = appendix.model(name)
+        sys = control.ss(M["A"], M["B1"], M["C1"], M["D11"], inputs=["h_f", "h_r"],
+                         outputs=info["outputs"])
+        for delay, label in (("exact", "stated"), ("independent", "none")):
+            r = stationary_rms(sys, road, dt=SAMPLE_TIME, model="passive", delay=delay)
+            for o in info["outputs"]:
+                if o in _OUTPUTS[:6]:
+                    out[(f"printed appendix {info['section']} ({name}) at u = 0, delay={label}",
+                         "passive", o, road)] = (r[o], math.nan)
     return out
 
 
@@ -503,6 +529,32 @@ def _bump_readings(lps: Mapping, windows=(0.5, 1.0, 2.0, 5.0, 10.0, 60.0)) -> di
     return out
 
 
+def _bump_psd_readings(lps: Mapping, window: float = BUMP_WINDOW) -> dict:
+    """Scale-free test of the bump's PSD column: PSD max / RMS^2 [s] of every bump cell,
+    printed vs symsusp under two estimators (the record's length cancels for a transient
+    recorded whole): Welch (symsusp's :func:`symsusp.sim.metrics.psd_peak`) and the
+    one-sided periodogram of the whole record, ``2 |X(f)|^2 / T``."""
+    from .evaluation import run_road
+
+    pairs: dict = {"Welch (symsusp)": [], "periodogram of the whole record": []}
+    for system, loop in lps.items():
+        res = run_road(loop, "bump", duration=window, noise=False)
+        for o in _OUTPUTS:
+            cr, cp = _printed(system, o, "bump", "rms"), _printed(system, o, "bump", "psd_max")
+            if cr is None or o not in loop.output_labels:
+                continue
+            x = np.asarray(res[o], float)
+            T = x.size * SAMPLE_TIME
+            ms = float(np.mean(x * x))
+            welch = metrics.psd_peak(x, SAMPLE_TIME)[0]
+            X = np.fft.rfft(x) * SAMPLE_TIME
+            pgram = float(np.max(2.0 * np.abs(X[1:]) ** 2 / T))
+            printed = cp.value / cr.value**2
+            pairs["Welch (symsusp)"].append((welch / ms, printed))
+            pairs["periodogram of the whole record"].append((pgram / ms, printed))
+    return {k: _score(v) for k, v in pairs.items()}
+
+
 def hypotheses(lps: Mapping | None = None) -> dict:
     """Every reading tried, scored against the printed cells (see :func:`_score`).
 
@@ -575,7 +627,7 @@ def hypotheses(lps: Mapping | None = None) -> dict:
             "printed_rough_over_smooth": internal_consistency()["rms_ratio_range"],
             "best": best, "cells_best": cells_best,
             "outputs": outputs, "bump_windows": bump_scores, "bounds": bounds,
-            "psd_units": psd_units(lps)}
+            "psd_units": psd_units(lps), "bump_psd": _bump_psd_readings(lps)}
 
 
 def psd_units(lps: Mapping) -> dict:
@@ -631,6 +683,7 @@ def compare(*, bump_window: float = BUMP_WINDOW, claims: bool = True) -> dict:
         out["claims"] = judge_claims(lps, values)
         out["table_4_15"] = table_4_15_reading()
         out["table_4_15"]["mu"] = mu_margins(lps)
+        out["claims"] += mu_claim(out["table_4_15"]["mu"])
         progress.advance()
     return out
 
@@ -698,6 +751,10 @@ def summary(result: Mapping) -> str:
     for t, d in h["bump_windows"].items():
         w = min(d, key=lambda k: d[k]["raw"])
         lines.append(f"| {t} | {w} | {d[w]['raw']:.3g} | {d[w]['scale']:.3g} |")
+    lines += ["", "#### Bump: PSD max / RMS² (scale-free estimator test)", "",
+              "| estimator | raw | scale | shape |", "|---|---:|---:|---:|"]
+    for k, sc in h["bump_psd"].items():
+        lines.append(f"| {k} | {sc['raw']:.3g} | {sc['scale']:.3g} | {sc['shape']:.3g} |")
     lines += ["", "#### Bounds: printed numbers the stated model cannot give", ""]
     for road, axles in h["bounds"]["passive_travel_from_printed_accelerations"].items():
         for a, b in axles.items():
@@ -872,6 +929,24 @@ def judge_claims(lps: Mapping | None = None, values: Mapping | None = None) -> l
         out.append({"claim": "slow-active needs about four times less actuator effort",
                     "measure": measure + " (mean of the actuators)",
                     "verdict": "holds" if ok else "fails", "numbers": "; ".join(rows)})
+    return out
+
+
+def mu_claim(mu: list[dict]) -> list[dict]:
+    """The claim 'slow-active tolerates an extra 110 %, full-active 194 %' against symsusp's
+    mu margins (:func:`mu_margins`): with and without the unmodelled-dynamics block."""
+    out = []
+    for unmodelled in (False, True):
+        m = {r["system"]: r for r in mu if r["unmodelled"] == unmodelled}
+        s, f = m["slow-active"]["margin"], m["full-active"]["margin"]
+        edge = "; slow-active's margin is set by " + ", ".join(m["slow-active"]["edge"]) + \
+            " reaching zero" if m["slow-active"]["edge"] else ""
+        out.append({"claim": "mu: full-active tolerates more uncertainty than slow-active "
+                             "(printed margins 1.10 and 1.94)",
+                    "measure": "mu robust-stability margin, bilinear normalization, "
+                               + ("with" if unmodelled else "without") + " unmodelled block",
+                    "verdict": "holds" if f > s else "fails",
+                    "numbers": f"slow {s:.3g}, full {f:.3g}{edge}"})
     return out
 
 

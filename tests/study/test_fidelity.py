@@ -254,3 +254,29 @@ def test_thesis_command_json(tmp_path):
                      "command RMS (as the thesis compares)")] == "not comparable"
     mu = {(m["system"], m["unmodelled"]): m for m in data["table_4_15"]["mu"]}
     assert mu[("slow-active", False)]["edge"] == ["c_br"]
+
+
+def test_printed_matrices_at_zero_command_are_a_passive_car_too(passive):
+    # appendix 6.2 (repaired) is the derived full-active-ideal model: at u = 0 its road
+    # responses are those of the derived passive car (1e-6: Lyapunov round-off)
+    r = fidelity._printed_matrix_readings("smooth")
+    own = stationary_rms(passive, "smooth", dt=0.0025)
+    key = "printed appendix 6.2 (full-active) at u = 0, delay=stated"
+    for o in ("heave_acc", "travel_f", "tyre_r"):
+        assert r[(key, "passive", o, "smooth")][0] == pytest.approx(own[o], rel=1e-6)
+
+
+def test_bump_psd_estimator_scores(passive):
+    s = fidelity._bump_psd_readings({"passive": passive})
+    # the whole-record periodogram explains the printed PSD/RMS^2 far better than Welch
+    assert s["periodogram of the whole record"]["raw"] < 0.5 * s["Welch (symsusp)"]["raw"]
+
+
+def test_mu_claim_verdicts():
+    mu = [{"system": "slow-active", "unmodelled": u, "margin": 2.0, "edge": ["c_br"] if not u
+           else []} for u in (False, True)]
+    mu += [{"system": "full-active", "unmodelled": u, "margin": m, "edge": []}
+           for u, m in ((False, 1.5), (True, 3.0))]
+    v = fidelity.mu_claim(mu)
+    assert [c["verdict"] for c in v] == ["fails", "holds"]
+    assert "c_br reaching zero" in v[0]["numbers"]
