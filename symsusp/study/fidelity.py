@@ -586,7 +586,7 @@ def hypotheses(lps: Mapping | None = None) -> dict:
     for kind, table in (("rms", rms), ("psd_max", psd), ("rms", rms_sys), ("psd_max", psd_sys)):
         for t, d in table.items():
             raw = min(d, key=lambda r: d[r]["raw"])
-            shape = min(d, key=lambda r: d[r]["shape"])
+            shape = min(d, key=lambda r: (round(d[r]["shape"], 9), d[r]["raw"]))
             best.setdefault(t, {})[kind] = {"least_raw": raw, "raw": d[raw]["raw"],
                                             "least_shape": shape, "shape": d[shape]["shape"],
                                             "scale_at_least_shape": d[shape]["scale"]}
@@ -767,6 +767,25 @@ def summary(result: Mapping) -> str:
             lines.append(f"- {key}, bump: printed RMS {b['printed_rms']:.4g} exceeds the "
                          f"largest peak any road with |h| ≤ 0.03 m gives, {b['bound']:.4g}: "
                          "**impossible**")
+    lines += ["", "#### What stays unexplained", ""]
+    for kind, label in (("random_rms_by_system", "RMS"), ("random_psd_by_system", "PSD max")):
+        for system, d in h[kind].items():
+            r = min(d, key=lambda k: (round(d[k]["shape"], 9), d[k]["raw"]))
+            lines.append(f"- {system}, random-road {label}: the best reading up to one scale "
+                         f"(*{r}*, scale {d[r]['scale']:.3g}) still leaves a residual factor "
+                         f"×/÷ {math.exp(d[r]['shape']):.3g} (RMS over the cells) between "
+                         "outputs: no single road scaling explains the printed pattern.")
+    bw = h["bump_windows"]
+    wins = {t: min(d, key=lambda k: d[k]["raw"]) for t, d in bw.items()}
+    lines.append("- Bump: the best record window differs between tables (" + ", ".join(
+        f"{t}: {w}" for t, w in wins.items()) + "): no one window explains the bump rows.")
+    lines += ["", "#### Per-cell residuals of the best reading (RMS, random roads, per table)", "",
+              "| table | system | quantity | road | reading | thesis | symsusp | ln ratio |",
+              "|---|---|---|---|---|---:|---:|---:|"]
+    for c in h["cells_best"]:
+        lines.append(f"| {c['table']} | {c['system']} | {c['quantity']} | {c['road']} | "
+                     f"{c['reading']} | {c['thesis']:.4g} | {c['symsusp']:.4g} | "
+                     f"{c['log_ratio']:+.2f} |")
     lines += ["", "## Internal consistency of the thesis", ""]
     bad = [r for r in ic["percent_recomputed"] if abs(r["difference"]) > 0.06]
     lines.append(f"- Per-cent tables recomputed from Tables 4.1-4.12: "
@@ -793,7 +812,8 @@ def summary(result: Mapping) -> str:
         for r in t["rows"]:
             lines.append(f"| {r['parameter']} | {r['system']} | {r['printed'][0]:g}, "
                          f"{r['printed'][1]:g} | {r['table_3_1'][0]:g}, {r['table_3_1'][1]:g} | "
-                         f"{r['factor'][0]:.3g}, {r['factor'][1]:.3g} | {r['edge']} |")
+                         f"{r['factor'][0]:.3g}, {r['factor'][1]:.3g} | {r['edge']}; fits: "
+                         f"{r['best_normalization']} |")
         lines += ["", t["note"], "", "symsusp's mu margins (bilinear normalization, Table 3.1 "
                   "box, 80-point grid refined at the peak):", "",
                   "| system | unmodelled block | margin | printed | set by a parameter "
@@ -968,24 +988,40 @@ def table_4_15_reading(params=None) -> dict:
         for system in ("slow-active", "full-active"):
             lo, hi = rec[system]
             factor = (lo / lo3, hi / hi3)
-            # which uniform margin k reproduces the printed ends, under each normalization
-            k = 0.5 * (factor[0] + factor[1])
-            bil = (normalized_value(nominal, -lo3, hi3, -k) - nominal,
-                   normalized_value(nominal, -lo3, hi3, k) - nominal)
-            lin = (lo3 * k, hi3 * k)
-            err = {"linear": max(abs(lin[0] - lo), abs(lin[1] - hi)) / max(abs(lo), hi),
-                   "bilinear": max(abs(bil[0] - lo), abs(bil[1] - hi)) / max(abs(lo), hi)}
+            # the one margin k that best reproduces both printed ends, per normalization
+            # (grid over k, 1e-3 steps; a bilinear k stays below the map's pole 1/|c|)
+            def ends(kind, k, nominal=nominal, lo3=lo3, hi3=hi3):
+                if kind == "linear":
+                    return (lo3 * k, hi3 * k)
+                return (normalized_value(nominal, -lo3, hi3, -k) - nominal,
+                        normalized_value(nominal, -lo3, hi3, k) - nominal)
+
+            def error(e, lo=lo, hi=hi):
+                return max(abs(e[0] - lo), abs(e[1] - hi)) / max(abs(lo), abs(hi))
+
+            pole = 1.0 / abs(c) if c else math.inf
+            fit = {}
+            for kind in ("linear", "bilinear"):
+                grid = [k for k in np.arange(0.5, 3.0, 1e-3) if kind == "linear" or k < pole]
+                k = min(grid, key=lambda k, kind=kind: error(ends(kind, k)))
+                fit[kind] = (float(k), ends(kind, k), error(ends(kind, k)))
+            err = {kind: float(fit[kind][2]) for kind in fit}
+            best = "either (symmetric range)" if abs(err["linear"] - err["bilinear"]) < 1e-12 \
+                else min(err, key=err.get)
+            lin, bil = fit["linear"][1], fit["bilinear"][1]
             rows.append({"parameter": name, "system": system, "printed": (lo, hi),
-                         "table_3_1": (lo3, hi3), "factor": factor, "margin": k,
+                         "table_3_1": (lo3, hi3), "factor": factor,
+                         "margin": {kind: fit[kind][0] for kind in fit},
                          "linear_ends": lin, "bilinear_ends": bil,
-                         "best_normalization": min(err, key=err.get), "relative_error": err,
+                         "best_normalization": best, "relative_error": err,
                          "edge": f"zero at margin {edge['linear']:.3g} (linear), "
                                  f"{edge['bilinear']:.3g} (bilinear)"})
-    note = ("Every printed range is its Table 3.1 range times one factor per system: 1.10 "
-            "(slow-active) and 1.94 (full-active), i.e. mu margins 1/mu = 1.10 and 1.94 — "
-            "10 % and 94 % beyond the design ranges, not 'an extra 110 % / 194 %'. "
-            "The factors come from a linear scaling of the ranges except the slow-active "
-            "dampers (-650, +270), which a bilinear map gives (see best_normalization).")
+    note = ("Every printed range is its Table 3.1 range times about one factor per system: "
+            "1.10 (slow-active) and 1.94 (full-active; its M_b lower end is 1.90), i.e. margins "
+            "1/mu = 1.10 and 1.94 -- 10 % and 94 % beyond the design ranges, not 'an extra "
+            "110 % / 194 %'.  A linear scaling gives every end except the slow-active dampers' "
+            "(-650, +270), which the bilinear map gives at margin 1.107 (-650.6, +268.9); "
+            "so the table mixes the two normalizations.")
     return {"rows": rows, "note": note}
 
 

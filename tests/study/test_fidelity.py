@@ -233,6 +233,11 @@ def test_table_4_15_is_table_3_1_times_one_factor():
     assert by[("M_b", "slow-active")]["best_normalization"] == "linear"
     assert by[("c_bf", "slow-active")]["best_normalization"] == "bilinear"
     assert by[("c_bf", "full-active")]["best_normalization"] == "linear"
+    assert by[("k_wf", "slow-active")]["best_normalization"] == "either (symmetric range)"
+    # the slow-active dampers' (-650, +270): the bilinear map at one margin, to 0.2 %
+    assert by[("c_bf", "slow-active")]["margin"]["bilinear"] == pytest.approx(1.107, abs=2e-3)
+    assert by[("c_bf", "slow-active")]["relative_error"]["bilinear"] < 0.002
+    assert by[("c_bf", "slow-active")]["relative_error"]["linear"] > 0.02
     # the rear damper of Table 3.1 reaches zero at margin 2.01 under the bilinear map
     assert "2.01 (bilinear)" in by[("c_br", "slow-active")]["edge"]
 
