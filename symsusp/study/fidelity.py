@@ -448,13 +448,13 @@ def _output_readings(params=None) -> dict:
         r = stationary_rms(sys, road, params=params, dt=SAMPLE_TIME, model=model)
         base = random_road_rms(closed_loop_of(model, params), road)
         for a in ("f", "r"):
-            out[(f"travel_{a}", road)] = {"z_b{a} - z_w{a} (stated)": base[f"travel_{a}"],
-                                          "z_b{a} - h_{a} (body over road)":
+            out[(f"travel_{a}", road)] = {f"z_b{a} - z_w{a} (stated)": base[f"travel_{a}"],
+                                          f"z_b{a} - h_{a} (body over road)":
                                               r[f"body_over_road_{a}"],
-                                          "z_b{a} (body at the axle)": r[f"body_at_axle_{a}"]}
-            out[(f"tyre_{a}", road)] = {"z_w{a} - h_{a} (stated)": base[f"tyre_{a}"],
+                                          f"z_b{a} (body at the axle)": r[f"body_at_axle_{a}"]}
+            out[(f"tyre_{a}", road)] = {f"z_w{a} - h_{a} (stated)": base[f"tyre_{a}"],
                                         "k_w (z_w - h) tyre force [N]": r[f"tyre_force_{a}"],
-                                        "z_w{a} (wheel displacement)": r[f"wheel_{a}"]}
+                                        f"z_w{a} (wheel displacement)": r[f"wheel_{a}"]}
     return out
 
 
@@ -887,12 +887,14 @@ def judge_claims(lps: Mapping | None = None, values: Mapping | None = None) -> l
     roads = ("smooth", "rough", "bump")
 
     def order_verdict(key):
-        rows, ok = [], True
+        rows, failed = [], []
         for road in roads:
             p, s, f = (values[(sy, key, road, "rms")] for sy in tt.SYSTEMS)
-            ok &= f < s < p
+            if not f < s < p:
+                failed.append(road)
             rows.append(f"{road}: passive {p:.4g}, slow {s:.4g}, full {f:.4g}")
-        return ok, "; ".join(rows)
+        tail = f" (order broken on: {', '.join(failed)})" if failed else ""
+        return not failed, "; ".join(rows) + tail
 
     for key, label in (("heave_acc", "heave acceleration RMS"),
                        ("pitch_acc", "pitch acceleration RMS")):
