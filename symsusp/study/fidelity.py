@@ -67,7 +67,7 @@ def loops(params=None) -> dict:
     out = {}
     for system in tt.SYSTEMS:
         model = as_model(system)
-        design = default_design(model, params if params is None else params)
+        design = default_design(model, params)
         out[system] = closed_loop(model, None, params) if design is None else design.closed_loop
     return out
 
@@ -513,11 +513,10 @@ def bump_peak_bound(loop, *, dt: float = SAMPLE_TIME, horizon: float = 10.0) -> 
 
 def _bump_readings(lps: Mapping, windows=(0.5, 1.0, 2.0, 5.0, 10.0, 60.0)) -> dict:
     """Bump RMS of every output for record windows (the bump at t = 0, V = 10 m/s)."""
+    from .evaluation import run_road
+
     out = {}
     for system, loop in lps.items():
-        full = bump_stats(loop, max(windows))
-        from .evaluation import run_road
-
         res = run_road(loop, "bump", duration=max(windows), noise=False)
         for w in windows:
             k = int(round(w / SAMPLE_TIME)) + 1
@@ -525,7 +524,6 @@ def _bump_readings(lps: Mapping, windows=(0.5, 1.0, 2.0, 5.0, 10.0, 60.0)) -> di
                 if o in loop.output_labels:
                     x = np.asarray(res[o], float)[:k]
                     out[(f"window {w:g} s", system, o)] = metrics.rms(x)
-        del full
     return out
 
 

@@ -3,12 +3,17 @@
 from __future__ import annotations
 
 import hashlib
+import math
 import re
 from pathlib import Path
 
+import numpy as np
 import pytest
 
+from symsusp.design.genplant import closed_loop
 from symsusp.errors import SymsuspError
+from symsusp.sim.stationary import stationary_rms
+from symsusp.study import fidelity
 from symsusp.study import thesis_tables as tt
 
 RESULTS = Path(__file__).parent / "data" / "thesis-results.md"
@@ -128,13 +133,6 @@ def test_table_4_15_transcribed():
 
 
 # --------------------------------------------------------------------------- side by side
-import math  # noqa: E402
-
-import numpy as np  # noqa: E402
-
-from symsusp.design.genplant import closed_loop  # noqa: E402
-from symsusp.sim.stationary import stationary_rms  # noqa: E402
-from symsusp.study import fidelity  # noqa: E402
 
 
 @pytest.fixture(scope="module")
