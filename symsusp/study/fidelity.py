@@ -210,7 +210,8 @@ def side_by_side(values: Mapping | None = None, *, bump_window: float = BUMP_WIN
                  ) -> list[dict]:
     """One record per printed cell: the thesis' value as printed and symsusp's.
 
-    Each record has ``table, system, quantity, road, stat, column, unit, printed, thesis``,
+    Each record has ``table, system, quantity, road, row, stat, column, unit, printed,
+    thesis``,
     ``symsusp`` (its value), ``symsusp_unit``, ``ratio`` (symsusp / thesis) and, for per-cent
     cells, ``difference`` (points).
     """
@@ -289,10 +290,10 @@ def _fmt(x: float) -> str:
 
 def markdown_table(records: list[dict]) -> str:
     """The side by side as a Markdown table (one row per printed cell)."""
-    lines = ["| table | system | quantity | road | column (as printed) | thesis | symsusp | "
-             "unit (symsusp) | ratio |", "|---|---|---|---|---|---:|---:|---|---:|"]
+    lines = ["| table | system | quantity | row (as printed) | column (as printed) | thesis | "
+             "symsusp | unit (symsusp) | ratio |", "|---|---|---|---|---|---:|---:|---|---:|"]
     for r in records:
-        lines.append(f"| {r['table']} | {r['system']} | {r['quantity']} | {r['road']} | "
+        lines.append(f"| {r['table']} | {r['system']} | {r['quantity']} | {r['row']} | "
                      f"{r['column']} | {r['printed']} | {_fmt(r['symsusp'])} | "
                      f"{r['symsusp_unit']} | {_fmt(r['ratio'])} |")
     return "\n".join(lines) + "\n"

@@ -78,6 +78,8 @@ class ThesisCell:
         The cell's text as printed.
     value : float
         Its value.
+    row : str
+        The row label as printed (``'smooth road'``, ``'bump'``, ``'H_∞ with slow-active'``).
     """
 
     table: str
@@ -89,6 +91,7 @@ class ThesisCell:
     unit: str
     printed: str
     value: float
+    row: str = ""
 
     def as_dict(self) -> dict:
         """The cell as a JSON-ready dict."""
@@ -205,6 +208,9 @@ _CHANGE = [
 ]
 
 
+_ROW_LABELS = {"smooth": "smooth road", "rough": "rough road", "bump": "bump"}
+
+
 def _build() -> tuple[ThesisCell, ...]:
     out: list[ThesisCell] = []
     for table, quantity, rms_head, psd_head, blocks in _ABSOLUTE:
@@ -215,7 +221,7 @@ def _build() -> tuple[ThesisCell, ...]:
                     head = _HEAD_OVERRIDES.get((table, system, stat), head)
                     unit = head[head.index("[") + 1:-1] if "[" in head else ""
                     out.append(ThesisCell(table, system, quantity, road, stat, head, unit,
-                                          text, parse_printed(text)))
+                                          text, parse_printed(text), _ROW_LABELS[road]))
     for first, quantity, kind, roads in _CHANGE:
         major, minor = first.split(".")
         for offset, road in enumerate(ROADS):
@@ -230,7 +236,7 @@ def _build() -> tuple[ThesisCell, ...]:
                 for stat, head, text in pairs:
                     unit = "%" if kind == "change" else ""
                     out.append(ThesisCell(table, system, quantity, road, stat, head, unit,
-                                          text, parse_printed(text)))
+                                          text, parse_printed(text), f"H_∞ with {system}"))
     return tuple(out)
 
 

@@ -45,10 +45,10 @@ def parse_results(text: str) -> list[dict]:
             heads = parts[1:3]
         elif label.endswith("road") or label == "bump":
             pending.append({"system": system or "passive", "road": label.split()[0],
-                            "heads": heads, "texts": parts[1:3]})
+                            "heads": heads, "texts": parts[1:3], "label": label})
         elif label.startswith("H_∞ with "):
             pending.append({"system": label[len("H_∞ with "):], "road": road, "heads": heads,
-                            "texts": parts[1:3]})
+                            "texts": parts[1:3], "label": label})
     return out
 
 
@@ -63,10 +63,11 @@ def test_the_copy_is_the_printed_chapter():
 
 def test_every_printed_cell_is_transcribed_exactly(printed):
     # the printed chapter, cell by cell, in order, against the transcription
-    from_text = [(r["table"], r["system"], r["road"], col, text.strip())
+    from_text = [(r["table"], r["system"], r["road"], r["label"], col, text.strip())
                  for r in printed for col, text in zip(("a", "b"), r["texts"], strict=True)]
-    transcribed = [(c.table, c.system, c.road, "a" if c.stat in ("rms", "rms_change") else "b",
-                    c.printed) for c in tt.cells()]
+    transcribed = [(c.table, c.system, c.road, c.row,
+                    "a" if c.stat in ("rms", "rms_change") else "b", c.printed)
+                   for c in tt.cells()]
     assert sorted(from_text) == sorted(transcribed)
     assert len(from_text) == 180
     # and the printed column heads
