@@ -528,6 +528,46 @@ def _bump_readings(lps: Mapping, windows=(0.5, 1.0, 2.0, 5.0, 10.0, 60.0)) -> di
     return out
 
 
+#: Bump readings: speeds [m/s] (the thesis states none; symsusp uses 10) and windows [s].
+BUMP_SPEEDS = (5.0, 10.0, 20.0, 30.0)
+BUMP_WINDOWS = (0.5, 1.0, 2.0, 5.0, 10.0)
+
+
+def _bump_speed_readings(lps: Mapping, speeds=BUMP_SPEEDS, windows=BUMP_WINDOWS) -> dict:
+    """RMS of the bump cells under (speed, window) and under eq. 2.35 read as a periodic road
+    (``0.015 (1 - cos 8 pi t)`` for all t, rear delayed), scored per system over its bump
+    RMS cells (efforts excluded): ``{system: {reading: score}}``."""
+    from ..sim.linear import simulate
+
+    out: dict = {}
+    for system, loop in lps.items():
+        pairs: dict = {}
+        for speed in speeds:
+            for periodic in (False, True):
+                road = roads_mod.make_road("bump", max(windows), params=loop.parameters,
+                                           speed=speed, model=loop.model)
+                inputs = road.inputs()
+                if periodic:
+                    for tr, tau in road.delays.items():
+                        tt_ = road.t - tau
+                        inputs[tr] = np.where(tt_ >= 0, roads_mod.BUMP_HALF_HEIGHT
+                                              * (1 - np.cos(roads_mod.BUMP_OMEGA * tt_)), 0.0)
+                for name in getattr(loop, "noise_inputs", []) or []:
+                    inputs[name] = np.zeros(road.t.size)
+                res = simulate(loop, inputs, SAMPLE_TIME)
+                for w in windows:
+                    k = int(round(w / SAMPLE_TIME)) + 1
+                    label = (f"{'periodic cosine' if periodic else 'one bump'}, V = {speed:g} "
+                             f"m/s, window {w:g} s")
+                    for o in _OUTPUTS[:6]:
+                        c = _printed(system, o, "bump", "rms")
+                        if c is not None:
+                            x = np.asarray(res[o], float)[:k]
+                            pairs.setdefault(label, []).append((metrics.rms(x), c.value))
+        out[system] = {r: _score(p) for r, p in pairs.items()}
+    return out
+
+
 def _bump_psd_readings(lps: Mapping, window: float = BUMP_WINDOW) -> dict:
     """Scale-free test of the bump's PSD column: PSD max / RMS^2 [s] of every bump cell,
     printed vs symsusp under two estimators (the record's length cancels for a transient
@@ -626,7 +666,8 @@ def hypotheses(lps: Mapping | None = None) -> dict:
             "printed_rough_over_smooth": internal_consistency()["rms_ratio_range"],
             "best": best, "cells_best": cells_best,
             "outputs": outputs, "bump_windows": bump_scores, "bounds": bounds,
-            "psd_units": psd_units(lps), "bump_psd": _bump_psd_readings(lps)}
+            "psd_units": psd_units(lps), "bump_psd": _bump_psd_readings(lps),
+            "bump_by_system": _bump_speed_readings(lps)}
 
 
 def psd_units(lps: Mapping) -> dict:
@@ -750,6 +791,8 @@ def summary(result: Mapping) -> str:
     for t, d in h["bump_windows"].items():
         w = min(d, key=lambda k: d[k]["raw"])
         lines.append(f"| {t} | {w} | {d[w]['raw']:.3g} | {d[w]['scale']:.3g} |")
+    lines += _md_scores("Bump RMS by system: speed, window, one bump or a periodic cosine "
+                        "(efforts excluded)", h["bump_by_system"], top=4)
     lines += ["", "#### Bump: PSD max / RMS² (scale-free estimator test)", "",
               "| estimator | raw | scale | shape |", "|---|---:|---:|---:|"]
     for k, sc in h["bump_psd"].items():

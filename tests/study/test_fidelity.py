@@ -284,3 +284,15 @@ def test_mu_claim_verdicts():
     v = fidelity.mu_claim(mu)
     assert [c["verdict"] for c in v] == ["fails", "holds"]
     assert "c_br reaching zero" in v[0]["numbers"]
+
+
+def test_bump_readings_cover_speed_window_and_the_periodic_reading(passive):
+    s = fidelity._bump_speed_readings({"passive": passive})["passive"]
+    assert len(s) == len(fidelity.BUMP_SPEEDS) * 2 * len(fidelity.BUMP_WINDOWS)
+    assert all(v["n"] == 6 for v in s.values())
+    # a longer window dilutes one bump's RMS (its energy is fixed): the fitted scale falls
+    one = [s[f"one bump, V = 10 m/s, window {w:g} s"]["scale"] for w in (2.0, 5.0, 10.0)]
+    assert one[0] > one[1] > one[2]
+    # and does not dilute the periodic road's (steady state): within 20 % from 2 to 10 s
+    per = [s[f"periodic cosine, V = 10 m/s, window {w:g} s"]["scale"] for w in (2.0, 10.0)]
+    assert per[1] == pytest.approx(per[0], rel=0.2)
