@@ -47,7 +47,8 @@ from . import thesis_tables as tt
 __all__ = ["BUMP_WINDOW", "loops", "random_road_rms", "random_road_psd_max", "bump_stats",
            "symsusp_values", "side_by_side", "internal_consistency", "markdown_table",
            "hypotheses", "passive_travel_bound", "bump_peak_bound", "judge_claims",
-           "table_4_15_reading", "mu_margins", "compare", "summary", "output_psd", "mu_claim"]
+           "table_4_15_reading", "mu_margins", "compare", "summary", "output_psd", "mu_claim",
+           "vertex_margins"]
 
 #: Window [s] of the bump simulation for the side by side (the bump starts at t = 0; the thesis
 #: states no window).  symsusp's study uses its record length; this is our stated choice.
@@ -723,7 +724,21 @@ def compare(*, bump_window: float = BUMP_WINDOW, claims: bool = True) -> dict:
         out["claims"] = judge_claims(lps, values)
         out["table_4_15"] = table_4_15_reading()
         out["table_4_15"]["mu"] = mu_margins(lps)
+        out["table_4_15"]["vertex"] = vertex_margins(lps)
         out["claims"] += mu_claim(out["table_4_15"]["mu"])
+        vm = {(v["system"], v["normalization"]): v for v in out["table_4_15"]["vertex"]}
+        s_, f_ = vm[("slow-active", "linear")], vm[("full-active", "linear")]
+        out["claims"].append({
+            "claim": "mu: full-active tolerates more uncertainty than slow-active (printed "
+                     "margins 1.10 and 1.94)",
+            "measure": "largest stable box, linear scaling of the Table 3.1 ranges about the "
+                       "nominal (vertices; no unmodelled block)",
+            "verdict": "holds" if f_["vertex_margin"] > s_["vertex_margin"] else "fails",
+            "numbers": f"slow {s_['vertex_margin']:.3g}"
+                       f"{' (a damper reaches zero)' if s_['edge'] else ''}, full "
+                       f"{f_['vertex_margin']:.3g}{' (a damper reaches zero)' if f_['edge'] else ''}"
+                       f"; bilinear vertices: slow {vm[('slow-active', 'bilinear')]['vertex_margin']:.3g},"
+                       f" full {vm[('full-active', 'bilinear')]['vertex_margin']:.3g} (= mu's)"})
         progress.advance()
     return out
 
@@ -864,6 +879,13 @@ def summary(result: Mapping) -> str:
             lines.append(f"| {m['system']} | {'with' if m['unmodelled'] else 'without'} | "
                          f"{m['margin']:.3g} | {m['printed_margin']:g} | "
                          f"{', '.join(m['edge']) or 'no'} |")
+        lines += ["", "Largest box whose 32 vertices give a stable loop (no unmodelled block; "
+                  "bisection): bilinear map vs linear scaling about the nominal.", "",
+                  "| system | normalization | vertex margin | a damper reached zero |",
+                  "|---|---|---:|---|"]
+        for v in t.get("vertex", []):
+            lines.append(f"| {v['system']} | {v['normalization']} | {v['vertex_margin']:.3g} | "
+                         f"{'yes' if v['edge'] else 'no'} |")
     lines += ["", "## Every printed cell", "", markdown_table(result["cells"])]
     return "\n".join(lines) + "\n"
 
@@ -1101,4 +1123,78 @@ def mu_margins(lps: Mapping | None = None, omega=MU_OMEGA) -> list[dict]:
                         "printed_margin": {"slow-active": 1.10, "full-active": 1.94}[system],
                         "edge": [r["parameter"] for r in rows if r["reaches_zero"]],
                         "deviations": rows})
+    return out
+
+
+def _loop_stable_at(loop, values: Mapping[str, float]) -> bool | None:
+    """Is ``loop``'s controller stabilizing at the raw parameter ``values``?  ``None`` where
+    a value leaves the physical range (a damper below zero: the physical edge)."""
+    import control
+
+    from ..errors import ParameterError
+    from ..hinf import closed_loop as lft
+
+    try:
+        q = loop.parameters.replace(uncertainty={}, **values)
+    except ParameterError:
+        return None
+    model = loop.model
+    G = model.plant(q)
+    if loop.K is None:
+        return bool(np.all(np.linalg.eigvals(np.asarray(G.A, float)).real < 0))
+    ins = [list(G.input_labels).index(i) for i in (*model.disturbances, *model.controls)]
+    outs = [list(G.output_labels).index(o) for o in (*model.performance, *model.measured)]
+    P = control.ss(G.A, np.asarray(G.B)[:, ins], np.asarray(G.C)[outs],
+                   np.asarray(G.D)[np.ix_(outs, ins)])
+    cl = lft(P, loop.K, len(model.measured), len(model.controls))
+    return bool(np.all(np.linalg.eigvals(np.asarray(cl.A, float)).real < 0))
+
+
+def vertex_margins(lps: Mapping | None = None, *, k_max: float = 8.0, steps: int = 13
+                   ) -> list[dict]:
+    """Largest ``k`` for which every vertex of the scaled Table 3.1 box gives a stable loop,
+    under the bilinear map (vertices ``p(+-k)``) and under a linear scaling about the nominal
+    (``p0 - k minus``, ``p0 + k plus``), by bisection on ``k`` (``steps`` halvings of
+    ``[0, k_max]``).  Vertices only: an upper estimate of the true margin (compare the
+    bilinear one with mu's certified margin).  ``edge``: the bisection met a vertex outside
+    the physical range (a damper below zero)."""
+    import itertools
+
+    from ..ranges import normalized_value
+
+    lps = loops() if lps is None else lps
+    out = []
+    for system in ("slow-active", "full-active"):
+        loop = lps[system]
+        p = loop.parameters
+        names = list(p.uncertainty)
+        for kind in ("bilinear", "linear"):
+            def vertices_ok(k, kind=kind, p=p, names=names, loop=loop):
+                for signs in itertools.product((-1.0, 1.0), repeat=len(names)):
+                    values = {}
+                    for n, sg in zip(names, signs, strict=True):
+                        minus, plus = p.uncertainty[n]
+                        if kind == "linear":
+                            values[n] = p.values[n] + (plus if sg > 0 else -minus) * k
+                        else:
+                            try:
+                                values[n] = normalized_value(p.values[n], minus, plus, sg * k)
+                            except SymsuspError:
+                                return None
+                    ok = _loop_stable_at(loop, values)
+                    if not ok:
+                        return ok
+                return True
+
+            lo, hi, edge = 0.0, k_max, False
+            for _ in range(steps):
+                mid = 0.5 * (lo + hi)
+                ok = vertices_ok(mid)
+                if ok:
+                    lo = mid
+                else:
+                    edge |= ok is None
+                    hi = mid
+            out.append({"system": system, "normalization": kind, "vertex_margin": lo,
+                        "resolution": k_max / 2**steps, "edge": edge})
     return out

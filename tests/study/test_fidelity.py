@@ -258,6 +258,13 @@ def test_thesis_command_json(tmp_path):
                      "command RMS (as the thesis compares)")] == "not comparable"
     mu = {(m["system"], m["unmodelled"]): m for m in data["table_4_15"]["mu"]}
     assert mu[("slow-active", False)]["edge"] == ["c_br"]
+    # the vertex search under the bilinear map finds mu's margin (real parameters: the worst
+    # case sits on a vertex here); 2e-3: the bisection's resolution 1e-3 plus the mu grid
+    vm = {(v["system"], v["normalization"]): v for v in data["table_4_15"]["vertex"]}
+    for system in ("slow-active", "full-active"):
+        assert vm[(system, "bilinear")]["vertex_margin"] == pytest.approx(
+            mu[(system, False)]["margin"], abs=2e-3)
+        assert vm[(system, "linear")]["vertex_margin"] > mu[(system, False)]["margin"]
 
 
 def test_printed_matrices_at_zero_command_are_a_passive_car_too(passive):
@@ -296,3 +303,8 @@ def test_bump_readings_cover_speed_window_and_the_periodic_reading(passive):
     # and does not dilute the periodic road's (steady state): within 20 % from 2 to 10 s
     per = [s[f"periodic cosine, V = 10 m/s, window {w:g} s"]["scale"] for w in (2.0, 10.0)]
     assert per[1] == pytest.approx(per[0], rel=0.2)
+
+
+def test_stability_at_raw_values_and_the_physical_edge(passive):
+    assert fidelity._loop_stable_at(passive, {"M_b": 1100.0}) is True
+    assert fidelity._loop_stable_at(passive, {"c_br": -1.0}) is None
