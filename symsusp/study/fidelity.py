@@ -1156,8 +1156,9 @@ def vertex_margins(lps: Mapping | None = None, *, k_max: float = 8.0, steps: int
     under the bilinear map (vertices ``p(+-k)``) and under a linear scaling about the nominal
     (``p0 - k minus``, ``p0 + k plus``), by bisection on ``k`` (``steps`` halvings of
     ``[0, k_max]``).  Vertices only: an upper estimate of the true margin (compare the
-    bilinear one with mu's certified margin).  ``edge``: the bisection met a vertex outside
-    the physical range (a damper below zero)."""
+    bilinear one with mu's certified margin).  ``edge``: just above the margin only vertices
+    outside the physical range fail (a damper below zero), none is unstable: the physical
+    edge, not the controller, sets the margin."""
     import itertools
 
     from ..ranges import normalized_value
@@ -1169,7 +1170,10 @@ def vertex_margins(lps: Mapping | None = None, *, k_max: float = 8.0, steps: int
         p = loop.parameters
         names = list(p.uncertainty)
         for kind in ("bilinear", "linear"):
-            def vertices_ok(k, kind=kind, p=p, names=names, loop=loop):
+            def status(k, kind=kind, p=p, names=names, loop=loop):
+                """'stable', 'unstable' (a physical vertex is unstable) or 'edge' (only
+                vertices outside the physical range or beyond the map's pole fail)."""
+                result = "stable"
                 for signs in itertools.product((-1.0, 1.0), repeat=len(names)):
                     values = {}
                     for n, sg in zip(names, signs, strict=True):
@@ -1180,21 +1184,23 @@ def vertex_margins(lps: Mapping | None = None, *, k_max: float = 8.0, steps: int
                             try:
                                 values[n] = normalized_value(p.values[n], minus, plus, sg * k)
                             except SymsuspError:
-                                return None
-                    ok = _loop_stable_at(loop, values)
-                    if not ok:
-                        return ok
-                return True
+                                values = None
+                                break
+                    ok = None if values is None else _loop_stable_at(loop, values)
+                    if ok is False:
+                        return "unstable"
+                    if ok is None:
+                        result = "edge"
+                return result
 
-            lo, hi, edge = 0.0, k_max, False
+            lo, hi = 0.0, k_max
             for _ in range(steps):
                 mid = 0.5 * (lo + hi)
-                ok = vertices_ok(mid)
-                if ok:
+                if status(mid) == "stable":
                     lo = mid
                 else:
-                    edge |= ok is None
                     hi = mid
+            edge = status(hi) == "edge"
             out.append({"system": system, "normalization": kind, "vertex_margin": lo,
                         "resolution": k_max / 2**steps, "edge": edge})
     return out
