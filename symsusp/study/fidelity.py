@@ -48,6 +48,7 @@ __all__ = ["BUMP_WINDOW", "loops", "random_road_rms", "random_road_psd_max", "bu
            "symsusp_values", "side_by_side", "internal_consistency", "markdown_table",
            "hypotheses", "passive_travel_bound", "bump_peak_bound", "judge_claims",
            "table_4_15_reading", "mu_margins", "compare", "summary", "output_psd", "mu_claim",
+           "psd_units",
            "vertex_margins"]
 
 #: Window [s] of the bump simulation for the side by side (the bump starts at t = 0; the thesis
@@ -448,7 +449,7 @@ def _output_readings(params=None) -> dict:
     out = {}
     for road in ("smooth", "rough"):
         r = stationary_rms(sys, road, params=params, dt=SAMPLE_TIME, model=model)
-        base = random_road_rms(closed_loop_of(model, params), road)
+        base = random_road_rms(_closed_loop_of(model, params), road)
         for a in ("f", "r"):
             out[(f"travel_{a}", road)] = {f"z_b{a} - z_w{a} (stated)": base[f"travel_{a}"],
                                           f"z_b{a} - h_{a} (body over road)":
@@ -460,7 +461,7 @@ def _output_readings(params=None) -> dict:
     return out
 
 
-def closed_loop_of(model, params=None):
+def _closed_loop_of(model, params=None):
     """The open-loop plant of ``model`` as a closed loop (no controller)."""
     from ..design.genplant import closed_loop
 
