@@ -480,6 +480,16 @@ def _model_of(name: str, results: Mapping) -> Model:
     return as_model(name)
 
 
+def _fill_percent(out: dict, reference: str) -> None:
+    """Per-cent changes of every entry of ``out["metrics"]`` against ``reference``'s same road."""
+    passive = out["metrics"].get(reference, {})
+    for runs in out["metrics"].values():
+        for road, entry in runs.items():
+            if road in passive:
+                entry["percent_vs_passive"] = _percent(entry["quantities"],
+                                                       passive[road]["quantities"])
+
+
 def evaluate(results_by_model_and_road: Mapping[str, Mapping[str, object]], *,
              params=None, reference: str = "passive") -> dict:
     """Metrics of every model, road and quantity.
@@ -542,12 +552,7 @@ def evaluate(results_by_model_and_road: Mapping[str, Mapping[str, object]], *,
                 result, model, run_params if params is None else params, dt)
             out["metrics"][name][road] = {"quantities": q_metrics, "effort": effort,
                                           "percent_vs_passive": {}, **extra}
-    passive = out["metrics"].get(reference, {})
-    for name in names:
-        for road, entry in out["metrics"][name].items():
-            if road in passive:
-                entry["percent_vs_passive"] = _percent(entry["quantities"],
-                                                       passive[road]["quantities"])
+    _fill_percent(out, reference)
     return out
 
 
@@ -804,12 +809,7 @@ def evaluate_random(loops: Mapping[str, ClosedLoop], roads: Sequence[str], *,
                 "statistics": {"method": "exact", "note": STATISTICS_NOTE,
                                "seeds": list(seeds), "record_s": float(duration),
                                "confidence": confidence}}
-    passive = out["metrics"].get(reference, {})
-    for name in names:
-        for road, entry in out["metrics"][name].items():
-            if road in passive:
-                entry["percent_vs_passive"] = _percent(entry["quantities"],
-                                                       passive[road]["quantities"])
+    _fill_percent(out, reference)
     return out
 
 
