@@ -475,7 +475,10 @@ def _variables(model: str) -> list[str]:
 
 
 def _coefficients(expr: sp.Expr, keys: list[str]) -> list[sp.Expr]:
-    return [sp.diff(expr, V[k]) for k in keys]
+    # the coefficients of an expression linear in the variables (checked by the callers):
+    # its derivatives at zero, each taken with the other variables already zero (faster)
+    variables = [V[k] for k in keys]
+    return list(lagrange.jacobian_at(sp.Matrix([expr]), variables, dict.fromkeys(variables, 0)))
 
 
 def _equation_keys(eq: appendix.Equation) -> list[str]:

@@ -85,15 +85,73 @@ def _casadi_printer_modules():
 
 
 def _to_casadi(exprs, symbols, sx_args):
-    """Evaluate sympy ``exprs`` (a Matrix) on CasADi SX arguments via lambdify."""
+    """Evaluate sympy ``exprs`` (a Matrix) on CasADi SX arguments.
+
+    The expression trees are walked once, each distinct subexpression converted once (so a
+    shared subexpression is one SX node, which CasADi evaluates once); that is many times
+    faster than printing them through ``lambdify``, which stays the fallback for node types
+    the walk does not know (a user's model may use any sympy function CasADi has).
+    """
     import casadi
     import sympy as sp
 
     if exprs.shape[0] == 0:
         return casadi.SX(0, 1)
-    fn = sp.lambdify(symbols, list(exprs), modules=_casadi_printer_modules(), cse=True)
-    values = fn(*sx_args)
-    return casadi.vertcat(*[casadi.SX(v) if not isinstance(v, casadi.SX) else v for v in values])
+    try:
+        values = _sx_of(list(exprs), dict(zip(symbols, sx_args, strict=True)))
+    except _Unsupported:
+        fn = sp.lambdify(symbols, list(exprs), modules=_casadi_printer_modules(), cse=True)
+        values = fn(*sx_args)
+    # CasADi's own common-subexpression elimination: the walk shares only identical sympy
+    # subtrees, so products and sums repeated inside larger terms are merged here
+    return casadi.cse(casadi.vertcat(*[casadi.SX(v) if not isinstance(v, casadi.SX) else v
+                                       for v in values]))
+
+
+class _Unsupported(Exception):
+    """A node :func:`_sx_of` does not convert (then ``lambdify`` does)."""
+
+
+def _sx_of(exprs: list, memo: dict) -> list:
+    """CasADi SX of each sympy expression; ``memo`` maps symbols (and, as it goes, every
+    converted subexpression) to SX."""
+    import functools
+    import operator
+
+    import casadi
+    import sympy as sp
+
+    functions = {sp.sin: casadi.sin, sp.cos: casadi.cos, sp.tan: casadi.tan,
+                 sp.exp: casadi.exp, sp.log: casadi.log, sp.Abs: casadi.fabs,
+                 sp.atan: casadi.atan, sp.tanh: casadi.tanh}
+
+    def convert(e):
+        if e in memo:
+            return memo[e]
+        if e.is_Number:
+            value = casadi.SX(float(e))
+        elif e.is_Symbol:
+            raise _Unsupported(e)  # not an argument: lambdify names it in its error
+        elif e.is_Add:
+            value = functools.reduce(operator.add, [convert(a) for a in e.args])
+        elif e.is_Mul:
+            value = functools.reduce(operator.mul, [convert(a) for a in e.args])
+        elif e.is_Pow:
+            base, exponent = e.args
+            if exponent == sp.S.Half:
+                value = casadi.sqrt(convert(base))
+            elif exponent.is_Integer:
+                value = convert(base) ** int(exponent)
+            else:
+                value = convert(base) ** convert(exponent)
+        elif e.func in functions and len(e.args) == 1:
+            value = functions[e.func](convert(e.args[0]))
+        else:
+            raise _Unsupported(e.func)
+        memo[e] = value
+        return value
+
+    return [convert(sp.sympify(e)) for e in exprs]
 
 
 def _sx(name: str, n: int):

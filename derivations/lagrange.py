@@ -35,7 +35,7 @@ from symsusp.errors import ModelError
 
 from .declaration import AUTO, GROUPS, Model, t
 
-__all__ = ["Derived", "derive", "equilibrium_residual", "jacobians", "MATRIX_BLOCKS"]
+__all__ = ["Derived", "derive", "equilibrium_residual", "jacobians", "jacobian_at", "MATRIX_BLOCKS"]
 
 #: Matrix blocks of the linear plant, with their (row group, column group).
 MATRIX_BLOCKS: dict[str, tuple[str, str]] = {
@@ -277,6 +277,26 @@ def _jacobians(d: Derived) -> dict[str, sp.Matrix]:
         if len(wrt) == 0 or expr.shape[0] == 0:
             out[block] = sp.zeros(expr.shape[0], len(wrt))
         else:
-            # xreplace: the operating point is plain symbols -> numbers (much faster than subs)
-            out[block] = expr.jacobian(sp.Matrix(wrt)).xreplace(at)
+            out[block] = jacobian_at(expr, wrt, at)
+    return out
+
+
+def jacobian_at(expr: sp.Matrix, wrt, at: dict) -> sp.Matrix:
+    """``d expr / d wrt`` at the point ``at`` (plain symbols -> numbers, covering ``wrt``).
+
+    Entry ``(i, j)`` differentiates ``expr[i]`` with every other symbol of ``at`` already
+    replaced by its value: the same number as differentiating first and evaluating after
+    (the partial derivative at a point sees only its own variable), but the expression
+    differentiated is much smaller -- most terms of a nonlinear model vanish at the
+    operating point.  ``xreplace`` rather than ``subs``: plain symbols -> numbers is all it
+    takes, and it is much faster.
+    """
+    out = sp.zeros(expr.shape[0], len(wrt))
+    for i in range(expr.shape[0]):
+        entry = sp.sympify(expr[i])
+        present = entry.free_symbols
+        for j, v in enumerate(wrt):
+            if v in present:
+                others = {s: value for s, value in at.items() if s != v}
+                out[i, j] = entry.xreplace(others).diff(v).xreplace({v: at[v]})
     return out

@@ -169,7 +169,7 @@ def implicit_form(model: str):
     state_lin = sp.Matrix([[1 if col == len(xi) - n_q + acc_rows.index(i) else 0
                             for col in range(len(xi))] if i in acc_rows else f_lin.row(i)
                            for i in range(len(sym.x))])
-    linear = sp.Matrix.vstack(mass_rows, state_lin, outputs.jacobian(xi).xreplace(at))
+    linear = sp.Matrix.vstack(mass_rows, state_lin, lagrange.jacobian_at(outputs, list(xi), at))
     # cancel: the mass times the explicit accelerations is polynomial in the parameters
     # (the preload terms cancel at the equilibrium); without it 1/M_b * M_b stays unexpanded
     J = linear.applyfunc(lambda e: sp.expand(sp.cancel(e)))

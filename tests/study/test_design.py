@@ -3,25 +3,55 @@
 import numpy as np
 import pytest
 
+import symsusp
 from symsusp import SymsuspError, VehicleParams
 from symsusp.design import genplant, weights
 from symsusp.study import designs as design
+from tests.registry import SLOW_STATES
 
 STORED = sorted(design.load_designs())
 
 
+def _by_model_cost(names):
+    """Stored design names as parameters, marked slow by their model's size (registry)."""
+    stored = design.load_designs()
+    return [pytest.param(n, marks=pytest.mark.slow)
+            if len(symsusp.model(stored[n]["record"].get("model", n)).states) > SLOW_STATES
+            else n for n in names]
+
+
+def _own_family_record(car):
+    """The stored record a model's default design takes (its own, or its family's)."""
+    stored = design.load_designs()
+    if car.name in stored:
+        return car.name
+    units = {a.unit for a in car.actuators}
+    for name, entry in stored.items():
+        other = symsusp.model(entry["record"].get("model", name))
+        if other.family == car.family and {a.unit for a in other.actuators} == units:
+            return name
+    return None
+
+
 def test_every_model_and_variant_has_a_stored_record():
-    assert set(STORED) == {"slow-active", "full-active", *design.VARIANTS}
+    # every family with actuators has its own tuned design: none falls back to the
+    # untuned thesis-like weights (with them the quarter car gained only 2.7 % comfort)
+    controlled = [n for n in symsusp.model_names() if symsusp.model(n).has_linear_control]
+    assert {n: _own_family_record(symsusp.model(n)) for n in controlled
+            if _own_family_record(symsusp.model(n)) is None} == {}
+    assert set(STORED) == {n for n in controlled if _own_family_record(symsusp.model(n)) == n} \
+        | set(design.VARIANTS)
 
 
-@pytest.mark.parametrize("name", STORED)
+@pytest.mark.parametrize("name", _by_model_cost(STORED))
 def test_stored_record_is_reproduced_and_feasible(name):
     stored = design.load_designs()[name]
     record, spec = stored["record"], stored["spec"]
     model = record.get("model", name)
     for field, value in record.get("fixed", {}).items():
         assert getattr(spec, field) == value  # fixed fields really reached the spec
-    params = VehicleParams()
+    car = symsusp.model(model)
+    params = car.default_params()
     d = design.synthesize(model, spec, params, gamma_tol=design.SEARCH_GAMMA_TOL)
     trial = design.score(model, d.closed_loop, params)
     chosen = record["chosen"]
@@ -33,13 +63,18 @@ def test_stored_record_is_reproduced_and_feasible(name):
     for key, ratio in chosen["ratios"].items():
         assert trial["ratios"][key] == pytest.approx(ratio, rel=1e-6), key
     assert trial["feasible"] and chosen["feasible"]
-    assert max(trial["ratios"]["tyre_f"], trial["ratios"]["tyre_r"]) <= design.TYRE_LIMIT_RATIO
-    assert max(trial["ratios"]["travel_f"],
-               trial["ratios"]["travel_r"]) <= design.TRAVEL_LIMIT_RATIO
+    # the constraints, from the roles (independently of score's own bookkeeping)
+    holding = [s.name for s in car.outputs_with_role("road-holding")]
+    travel = [s.name for s in car.outputs_with_role("travel")]
+    assert holding and travel
+    assert max(trial["ratios"][k] for k in holding) <= design.TYRE_LIMIT_RATIO
+    assert max(trial["ratios"][k] for k in travel) <= design.TRAVEL_LIMIT_RATIO
     limits = design.command_limits(model)  # declared command range, per command output
-    assert list(limits) == ["cmd_f", "cmd_r"]
+    assert list(limits) == [s.name for s in car.outputs_with_role("effort")]
     for sigma3, limit in zip(trial["rough_cmd_3sigma"], limits.values(), strict=True):
         assert sigma3 <= limit
+    # a tuned design improves comfort on its own car (objective = sum of comfort ratios)
+    assert trial["objective"] < len(car.outputs_with_role("comfort"))
 
 
 def test_lpf_effort_variant_weight_rises_at_the_actuator_bandwidth():
