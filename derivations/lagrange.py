@@ -155,7 +155,8 @@ def derive(model: Model) -> Derived:
                  - sp.diff(work, qi) - extra[c.name]
                  for qi, qdi, c in zip(q, qd, coords)]
     mass = sp.Matrix([[sp.diff(r, a) for a in qdd] for r in residuals])
-    rest = sp.Matrix([r.subs({a: 0 for a in qdd}) for r in residuals])
+    # xreplace: the second derivatives are exact nodes of the residuals (subs is much slower)
+    rest = sp.Matrix([r.xreplace({a: 0 for a in qdd}) for r in residuals])
     if mass.is_diagonal():
         acc = [-rest[i] / mass[i, i] for i in range(len(q))]
     else:
