@@ -219,16 +219,41 @@ def affine_derivatives(model, J: sp.Matrix) -> dict[str, sp.Matrix]:
     Affine with no cross products means every second derivative vanishes, which makes
     ``J(p) = J(p0) + sum (p_i - p0_i) dJ/dp_i`` an identity.
     """
-    out = {}
     P = _symbols(model)
     names = uncertain_names(model)
+    undecided = []
+    for entry in J:
+        pair = _second_order_term(entry, [P[n] for n in names])
+        if pair is None:
+            undecided.append(entry)
+        elif pair:
+            n, m = (names[[P[k] for k in names].index(s)] for s in pair)
+            raise AssertionError(f"the model is not affine in {n} (term with {m})")
+    out = {}
     for n in names:
-        d = J.diff(P[n])
+        d = sp.Matrix([entry.diff(P[n]) for entry in undecided])
         for m in names:
             if any(_nonzero(e) for e in d.diff(P[m])):
                 raise AssertionError(f"the model is not affine in {n} (term with {m})")
-        out[n] = d
+        out[n] = J.diff(P[n])
     return out
+
+
+def _second_order_term(entry, symbols):
+    """``()`` if the expanded ``entry`` is visibly affine in ``symbols`` (each term holds at
+    most one of them, to the first power), the offending pair if a term holds more, ``None``
+    if a symbol sits inside a factor (a denominator, say): then the derivatives decide."""
+    for term in sp.Add.make_args(entry):
+        present = [s for s in symbols if term.has(s)]
+        if not present:
+            continue
+        powers = term.as_powers_dict()
+        if any(powers.get(s) != 1 or any(base.has(s) for base in powers if base != s)
+               for s in present):
+            return None
+        if len(present) > 1:
+            return (present[0], present[1])
+    return ()
 
 
 @functools.lru_cache(maxsize=32)
