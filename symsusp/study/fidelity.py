@@ -48,8 +48,8 @@ __all__ = ["BUMP_WINDOW", "loops", "random_road_rms", "random_road_psd_max", "bu
            "symsusp_values", "side_by_side", "internal_consistency", "markdown_table",
            "hypotheses", "passive_travel_bound", "bump_peak_bound", "judge_claims",
            "table_4_15_reading", "mu_margins", "compare", "summary", "output_psd", "mu_claim",
-           "psd_units",
-           "vertex_margins"]
+           "psd_units", "vertex_margins", "mu_from_run", "table_summary",
+           "hypotheses_by_table", "reproduce_fragment", "ratio_figure", "report_lines"]
 
 #: Window [s] of the bump simulation for the side by side (the bump starts at t = 0; the thesis
 #: states no window).  symsusp's study uses its record length; this is our stated choice.
@@ -700,15 +700,20 @@ def psd_units(lps: Mapping) -> dict:
 
 
 # --------------------------------------------------------------------------- everything
-def compare(*, bump_window: float = BUMP_WINDOW, claims: bool = True) -> dict:
+def compare(*, bump_window: float = BUMP_WINDOW, claims: bool = True,
+            lps: Mapping | None = None, mu: list[dict] | None = None) -> dict:
     """The whole comparison: side by side, internal consistency, hypotheses, claims.
 
     ``count`` is the number of printed cells, ``compared`` those with a finite symsusp value.
+    ``lps`` (``{system: ClosedLoop}``, default :func:`loops`) and ``mu`` (records of
+    :func:`mu_margins`, default computed here) let a caller that has them already
+    (``symsusp reproduce``'s ``thesis`` stage) pass them in.
     """
     from ..log import Progress, stage
 
-    with stage("the thesis' three loops (default designs)"):
-        lps = loops()
+    if lps is None:
+        with stage("the thesis' three loops (default designs)"):
+            lps = loops()
     progress = Progress(3 + bool(claims), "thesis comparison")
     values = symsusp_values(lps, bump_window=bump_window)
     records = side_by_side(values, bump_window=bump_window)
@@ -724,7 +729,7 @@ def compare(*, bump_window: float = BUMP_WINDOW, claims: bool = True) -> dict:
     if claims:
         out["claims"] = judge_claims(lps, values)
         out["table_4_15"] = table_4_15_reading()
-        out["table_4_15"]["mu"] = mu_margins(lps)
+        out["table_4_15"]["mu"] = mu_margins(lps) if mu is None else list(mu)
         out["table_4_15"]["vertex"] = vertex_margins(lps)
         out["claims"] += mu_claim(out["table_4_15"]["mu"])
         vm = {(v["system"], v["normalization"]): v for v in out["table_4_15"]["vertex"]}
@@ -1110,20 +1115,48 @@ def mu_margins(lps: Mapping | None = None, omega=MU_OMEGA) -> list[dict]:
         loop = lps[system]
         for unmodelled in (False, True):
             rs = robustness.stability(loop, omega=omega, unmodelled=unmodelled)
-            tol = robustness.tolerated_deviations(loop.model, loop.parameters, rs.margin)
-            rows = []
-            for t in tol:
-                lo, hi = t["tolerated_minus"], t["tolerated_plus"]
-                rows.append({"parameter": t["parameter"], "tolerated": (lo, hi),
-                             "factor_of_table_3_1": (
-                                 None if lo is None else lo / t["table_minus"],
-                                 None if hi is None else hi / t["table_plus"]),
-                             "reaches_zero": t["reaches_zero"]})
-            out.append({"system": system, "unmodelled": unmodelled, "margin": rs.margin,
-                        "critical_frequency_rad_s": rs.critical_frequency,
-                        "printed_margin": {"slow-active": 1.10, "full-active": 1.94}[system],
-                        "edge": [r["parameter"] for r in rows if r["reaches_zero"]],
-                        "deviations": rows})
+            out.append(_mu_record(system, loop, unmodelled, rs.margin, rs.critical_frequency))
+    return out
+
+
+def _mu_record(system: str, loop, unmodelled: bool, margin: float, critical) -> dict:
+    """One record of :func:`mu_margins` from a margin (the deviations it tolerates)."""
+    from .. import robustness
+
+    tol = robustness.tolerated_deviations(loop.model, loop.parameters, margin)
+    rows = []
+    for t in tol:
+        lo, hi = t["tolerated_minus"], t["tolerated_plus"]
+        rows.append({"parameter": t["parameter"], "tolerated": (lo, hi),
+                     "factor_of_table_3_1": (
+                         None if lo is None else lo / t["table_minus"],
+                         None if hi is None else hi / t["table_plus"]),
+                     "reaches_zero": t["reaches_zero"]})
+    return {"system": system, "unmodelled": unmodelled, "margin": margin,
+            "critical_frequency_rad_s": critical,
+            "printed_margin": {"slow-active": 1.10, "full-active": 1.94}[system],
+            "edge": [r["parameter"] for r in rows if r["reaches_zero"]],
+            "deviations": rows}
+
+
+#: Cases of ``symsusp reproduce``'s robustness fragment -> ``unmodelled`` of :func:`mu_margins`.
+_RUN_CASES = {"parametric": False, "parametric + unmodelled": True}
+
+
+def mu_from_run(robustness_fragment: Mapping, lps: Mapping) -> list[dict]:
+    """The records of :func:`mu_margins` from the margins ``symsusp reproduce`` has already
+    certified (its ``robustness`` fragment: ``loops/<system>/cases/<case>/margin``), so no
+    mu analysis is repeated (its frequency grid is the run's, not :data:`MU_OMEGA`)."""
+    out = []
+    for system in ("slow-active", "full-active"):
+        cases = robustness_fragment["loops"][system]["cases"]
+        for case, unmodelled in _RUN_CASES.items():
+            if case not in cases:
+                raise SymsuspError(f"the robustness results of {system} have no case {case!r}; "
+                                   f"the thesis' mu claim needs {', '.join(_RUN_CASES)}")
+            c = cases[case]
+            out.append(_mu_record(system, lps[system], unmodelled, float(c["margin"]),
+                                  c.get("critical_frequency")))
     return out
 
 
@@ -1205,3 +1238,210 @@ def vertex_margins(lps: Mapping | None = None, *, k_max: float = 8.0, steps: int
             out.append({"system": system, "normalization": kind, "vertex_margin": lo,
                         "resolution": k_max / 2**steps, "edge": edge})
     return out
+
+
+# --------------------------------------------------------------------------- in the report
+def _worst(records: list[dict], key) -> dict:
+    r = max(records, key=key)
+    return {k: r[k] for k in ("table", "system", "quantity", "road", "stat", "row", "column",
+                              "printed", "thesis", "symsusp", "ratio", "difference") if k in r}
+
+
+def table_summary(records: list[dict]) -> dict:
+    """Per printed table: its systems, the number of cells, the range of symsusp/thesis
+    (absolute cells) or of symsusp - thesis in points (per-cent cells) and the worst cell
+    (largest ``|ln ratio|``, or largest ``|difference|``).
+
+    Examples
+    --------
+    >>> recs = [{"table": "4.1", "system": "passive", "quantity": "heave_acc", "road": r,
+    ...          "stat": "rms", "ratio": x, "symsusp": x, "thesis": 1.0}
+    ...         for r, x in (("smooth", 5.0), ("rough", 0.1))]
+    >>> s = table_summary(recs)["4.1"]
+    >>> s["cells"], s["ratio_min"], s["ratio_max"], s["worst"]["road"]
+    (2, 0.1, 5.0, 'rough')
+    """
+    out: dict = {}
+    for table in dict.fromkeys(r["table"] for r in records):
+        rs = [r for r in records if r["table"] == table]
+        entry = {"cells": len(rs), "systems": list(dict.fromkeys(r["system"] for r in rs)),
+                 "quantities": list(dict.fromkeys(r["quantity"] for r in rs))}
+        if all(r["stat"].endswith("_change") for r in rs):
+            d = [r["difference"] for r in rs]
+            entry |= {"kind": "per cent", "difference_min": min(d), "difference_max": max(d),
+                      "worst": _worst(rs, lambda r: abs(r["difference"]))}
+        else:
+            ok = [r for r in rs if math.isfinite(r["ratio"]) and r["ratio"] > 0]
+            ratios = [r["ratio"] for r in ok]
+            entry |= {"kind": "absolute",
+                      "ratio_min": min(ratios) if ratios else math.nan,
+                      "ratio_max": max(ratios) if ratios else math.nan,
+                      "worst": _worst(ok, lambda r: abs(math.log(r["ratio"]))) if ok else None}
+        out[table] = entry
+    return out
+
+
+def hypotheses_by_table(hyp: Mapping) -> dict:
+    """Per table of Tables 4.1--4.14 (random roads): how many readings were tried, the
+    best by raw residual, the best up to one scale, the stated reading's score and the
+    factor that stays unexplained (``exp(shape)`` of the best reading up to one scale:
+    the ×/÷ spread no common factor removes); the bump's best record window."""
+    out: dict = {}
+    for kind, stat in (("random_rms", "rms"), ("random_psd", "psd_max")):
+        for table, d in hyp[kind].items():
+            raw = min(d, key=lambda r: d[r]["raw"])
+            shape = min(d, key=lambda r: (round(d[r]["shape"], 9), d[r]["raw"]))
+            stated = d.get("delay=stated, road=stated")
+            out.setdefault(table, {})[stat] = {
+                "tried": len(d), "readings": sorted(d),
+                "best": {"reading": raw, **d[raw]},
+                "best_up_to_scale": {"reading": shape, **d[shape]},
+                "stated": stated,
+                "unexplained_factor": math.exp(d[shape]["shape"])}
+    for table, d in hyp.get("bump_windows", {}).items():
+        w = min(d, key=lambda k: d[k]["raw"])
+        out.setdefault(table, {})["bump_rms"] = {"tried": len(d), "readings": sorted(d),
+                                                 "best": {"reading": w, **d[w]}}
+    return out
+
+
+def reproduce_fragment(lps: Mapping, robustness_fragment: Mapping | None = None, *,
+                       bump_window: float = BUMP_WINDOW) -> dict:
+    """The ``thesis`` fragment of ``symsusp reproduce``'s ``results.json``: :func:`compare`
+    on the run's own loops (``{system: ClosedLoop}``, no synthesis repeated) and, where
+    given, its certified mu margins (:func:`mu_from_run`), plus the per-table summaries
+    :func:`table_summary` and :func:`hypotheses_by_table`."""
+    mu = None if robustness_fragment is None else mu_from_run(robustness_fragment, lps)
+    out = compare(bump_window=bump_window, lps=lps, mu=mu)
+    out["tables"] = table_summary(out["cells"])
+    out["hypotheses_by_table"] = hypotheses_by_table(out["hypotheses"])
+    out["mu_source"] = ("the run's robustness stage" if mu is not None
+                        else f"symsusp.study.fidelity.mu_margins ({MU_OMEGA.size} frequencies)")
+    return out
+
+
+_ROAD_COLORS = {"smooth": "tab:blue", "rough": "tab:orange", "bump": "tab:green"}
+_STAT_MARKERS = {"rms": "o", "psd_max": "^", "rms_change": "o", "psd_change": "^"}
+
+
+def ratio_figure(records: list[dict], base) -> list:
+    """log10(symsusp/thesis) of every absolute cell and symsusp - thesis [points] of every
+    per-cent cell, grouped by table (colour: road, marker: RMS or PSD column); PNG + SVG."""
+    import matplotlib
+    from matplotlib.figure import Figure
+    from matplotlib.lines import Line2D
+
+    from .. import files
+
+    groups = {"absolute": [r for r in records if not r["stat"].endswith("_change")],
+              "per cent": [r for r in records if r["stat"].endswith("_change")]}
+    with matplotlib.rc_context({"font.size": 8}):
+        fig = Figure(figsize=(11, 6.4))
+        axes = fig.subplots(2, 1, gridspec_kw={"height_ratios": [3, 2]})
+        for ax, (kind, rs) in zip(axes, groups.items()):
+            x, ticks, labels, start = 0.0, [], [], 0.0
+            for table in dict.fromkeys(r["table"] for r in rs):
+                cells = [r for r in rs if r["table"] == table]
+                start = x
+                for r in cells:
+                    if kind == "absolute":
+                        y = math.log10(r["ratio"]) if math.isfinite(r["ratio"]) and \
+                            r["ratio"] > 0 else math.nan
+                    else:
+                        y = r["difference"]
+                    face = _ROAD_COLORS[r["road"]] if r["system"] != "full-active" else "none"
+                    ax.plot([x], [y], _STAT_MARKERS[r["stat"]], ms=5, mfc=face,
+                            mec=_ROAD_COLORS[r["road"]])
+                    x += 1.0
+                ticks.append(0.5 * (start + x - 1.0))
+                labels.append(table)
+                ax.axvline(x, color="0.85", lw=0.6)
+                x += 1.0
+            ax.axhline(0.0, color="k", lw=0.8)
+            ax.set_xticks(ticks, labels)
+            ax.set_xlim(-1, x)
+            ax.grid(True, axis="y", alpha=0.3)
+            ax.set_ylabel("log10(symsusp / thesis)" if kind == "absolute"
+                          else "symsusp − thesis [points]")
+            ax.set_title("absolute cells (Tables 4.1–4.14, 4.25–4.27): ratio"
+                         if kind == "absolute" else
+                         "per-cent cells (Tables 4.16–4.24): difference of the reductions")
+        handles = [Line2D([], [], ls="", marker="s", color=c, label=road)
+                   for road, c in _ROAD_COLORS.items()]
+        handles += [Line2D([], [], ls="", marker="o", color="0.3", label="RMS column"),
+                    Line2D([], [], ls="", marker="^", color="0.3", label="PSD column"),
+                    Line2D([], [], ls="", marker="o", mfc="0.3", mec="0.3",
+                           label="passive / slow-active (filled)"),
+                    Line2D([], [], ls="", marker="o", mfc="none", mec="0.3",
+                           label="full-active (open)")]
+        fig.suptitle("symsusp against every printed cell of the thesis", y=0.99)
+        fig.legend(handles=handles, loc="upper center", ncols=7, frameon=False,
+                   bbox_to_anchor=(0.5, 0.955))
+        fig.tight_layout(rect=(0, 0, 1, 0.91))
+        return files.write_figure(fig, base)
+
+
+def report_lines(fragment: Mapping) -> list[str]:
+    """The Markdown of the report's thesis section from the ``thesis`` fragment (numbers
+    copied, nothing recomputed): the count, per table the ratio range and the worst cell,
+    the readings' scores, the claims' verdicts.  The figure and the full table of cells are
+    added by the report."""
+    f = fragment
+    lines = [f"{f['compared']} of {f['count']} printed cells of Tables 4.1–4.14 and 4.16–4.27 "
+             "compared with symsusp's value of the same quantity, under the stated model and "
+             "this run's designs (random roads: exact stationary values; PSD column: exact "
+             "maximum of the one-sided PSD in unit²/Hz; bump: a simulation over "
+             f"{f['bump_window_s']:g} s from its start, the same in `--quick`). Per-cent cells "
+             "are reductions against passive, `100 (passive − system) / passive`, as printed. "
+             "Every cell and every reading's score are in `results.json` under `/thesis`; "
+             "`symsusp thesis` computes the same on the default designs.", "",
+             "**Per printed table**", "",
+             "| table | systems | quantity | cells | symsusp/thesis (or symsusp − thesis, "
+             "points) | worst cell: road, column, thesis → symsusp |",
+             "|---|---|---|---:|---|---|"]
+    for table, t in f["tables"].items():
+        w = t["worst"]
+        if t["kind"] == "per cent":
+            span = f"{t['difference_min']:+.1f} .. {t['difference_max']:+.1f} points"
+        else:
+            span = f"×{_fmt(t['ratio_min'])} .. ×{_fmt(t['ratio_max'])}"
+        worst = "–" if not w else (f"{w['system']}, {w['road']}, {w['stat']}: {w['printed']} → "
+                                   f"{_fmt(w['symsusp'])}")
+        lines.append(f"| {table} | {', '.join(t['systems'])} | {', '.join(t['quantities'])} | "
+                     f"{t['cells']} | {span} | {worst} |")
+    lines += ["", "**Readings of the thesis' conventions, scored per table** (random-road "
+              "cells; score = RMS of ln(symsusp/thesis); *up to one scale*: after the one "
+              "factor that fits best; the unexplained factor is the ×/÷ spread that stays)", "",
+              "| table | column | readings tried | best reading | score | best up to one scale "
+              "| scale | unexplained ×/÷ | stated reading's score |",
+              "|---|---|---:|---|---:|---|---:|---:|---:|"]
+    for table, d in f["hypotheses_by_table"].items():
+        for stat in ("rms", "psd_max"):
+            if stat not in d:
+                continue
+            h = d[stat]
+            st = h["stated"]
+            lines.append(f"| {table} | {stat} | {h['tried']} | {h['best']['reading']} | "
+                         f"{h['best']['raw']:.3g} | {h['best_up_to_scale']['reading']} | "
+                         f"{h['best_up_to_scale']['scale']:.3g} | "
+                         f"{h['unexplained_factor']:.3g} | "
+                         f"{'–' if not st else format(st['raw'], '.3g')} |")
+    bump = {t: d["bump_rms"] for t, d in f["hypotheses_by_table"].items() if "bump_rms" in d}
+    if bump:
+        lines += ["", "Bump rows, record window tried (" + str(next(iter(bump.values()))["tried"])
+                  + " windows); best per table: " + ", ".join(
+                      f"{t} {b['best']['reading']} ({b['best']['raw']:.3g})"
+                      for t, b in bump.items()) + ". No one window fits every table."]
+    ic = f["internal_consistency"]
+    bad = [r for r in ic["percent_recomputed"] if abs(r["difference"]) > 0.06]
+    lines += ["", f"The thesis' own rough/smooth RMS ratios: {ic['rms_ratio_range'][0]:.3f} to "
+              f"{ic['rms_ratio_range'][1]:.3f} (2.5 for any linear car without a "
+              f"speed-dependent rear delay); its per-cent tables recomputed from its absolute "
+              f"ones: {len(ic['percent_recomputed']) - len(bad)} of "
+              f"{len(ic['percent_recomputed'])} agree within 0.06 points.", "",
+              "**The thesis' claims, judged with comparable measures** (μ margins: "
+              f"{f.get('mu_source', 'computed by the comparison')})", "",
+              "| claim | measure | verdict | numbers |", "|---|---|---|---|"]
+    for c in f.get("claims", []):
+        lines.append(f"| {c['claim']} | {c['measure']} | **{c['verdict']}** | {c['numbers']} |")
+    return lines + [""]

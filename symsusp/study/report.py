@@ -506,6 +506,21 @@ def _trade_sentence(rms: dict) -> str:
             "trade-off, bought by spending command where the actuator can follow.")
 
 
+def _thesis_section(results: dict, figures, svg_links: bool = True) -> list[str]:
+    """The thesis' printed results side by side (the ``thesis`` fragment): summary, figure,
+    scores, claims, then every printed cell."""
+    from . import fidelity
+
+    fragment = results.get("thesis")
+    if not fragment:
+        return []
+    out = ["## 11. The thesis side by side", ""] + fidelity.report_lines(fragment)
+    out += _figures(figures, "thesis_", svg_links)
+    out += ["**Every printed cell** (thesis as printed, with its unit; symsusp's value, its "
+            "unit; ratio symsusp/thesis)", "", fidelity.markdown_table(fragment["cells"])]
+    return out
+
+
 def _errata_section(results: dict) -> list[str]:
     a = results["appendix"]
     out = ["## 9. Thesis errata (summary)", "",
@@ -539,6 +554,7 @@ def markdown(run, provenance: dict, *, svg_links: bool = True) -> str:
     detail += _robustness_section(results, run.figures, svg_links)
     detail += _errata_section(results)
     detail += _beyond_section(results)
+    detail += _thesis_section(results, run.figures, svg_links)
     lines += _contents(summary_lines + detail) + summary_lines + detail
     return "\n".join(lines) + "\n"
 

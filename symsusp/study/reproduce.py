@@ -2,9 +2,10 @@
 
 Stages, in order (:data:`STAGES`): check that ``generated/`` is fresh, the appendix
 cross-check, the passive baseline, both H-infinity designs, the closed-loop simulations on
-all roads, the mu-analysis, the report.  Each stage returns a JSON-serializable fragment of
-``results.json`` and the figures it drew; its fragment is written to ``stages/<stage>.json``
-with the run it belongs to (seed, quick, SHA-256 of the parameters) as soon as it finishes.
+all roads, the mu-analysis, the thesis' printed results side by side, the report.  Each
+stage returns a JSON-serializable fragment of ``results.json`` and the figures it drew; its
+fragment is written to ``stages/<stage>.json`` with the run it belongs to (seed, quick,
+SHA-256 of the parameters) as soon as it finishes.
 ``results.json`` and the report are written last.  Nothing that depends on the clock goes
 into ``results.json`` (wall times go to ``timings.json``), so two runs with the same seed
 give identical ``results.json``.
@@ -43,7 +44,8 @@ from ..errors import OutputError, SymsuspError
 from ..log import logger, stage
 from ..models.params import VehicleParams
 
-STAGES = ("generated", "appendix", "passive", "designs", "closed-loop", "robustness", "report")
+STAGES = ("generated", "appendix", "passive", "designs", "closed-loop", "robustness", "thesis",
+          "report")
 SIGNIFICANT_DIGITS = 10
 #: What a reproduce output folder holds; a folder with anything else is not replaced.
 OUTPUT_ENTRIES = frozenset({"report.md", "report.html", "results.json", "timings.json",
@@ -138,7 +140,7 @@ def _stage_functions():
 
     return {"generated": s.generated, "appendix": s.appendix, "passive": s.passive,
             "designs": s.designs, "closed-loop": s.closed_loop, "robustness": s.robustness,
-            "report": s.report}
+            "thesis": s.thesis, "report": s.report}
 
 
 def check_out(out: str | Path) -> Path:

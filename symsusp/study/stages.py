@@ -298,6 +298,22 @@ def robustness(run) -> dict:
                         "and verified by re-deriving the plant there.")}
 
 
+def thesis(run) -> dict:
+    """The thesis' printed results next to this run's (:mod:`symsusp.study.fidelity`): every
+    printed cell, the readings of its conventions scored, its claims judged, on the run's
+    own closed loops and certified mu margins (no synthesis or mu analysis repeated)."""
+    from . import evaluation as ev
+    from . import fidelity
+
+    loops = {"passive": ev.default_loop("passive", run.params),
+             **{m: run.cache[f"design:{m}"].closed_loop for m in ACTIVE}}
+    fragment = fidelity.reproduce_fragment(loops, run.results["robustness"])
+    path = fidelity.ratio_figure(fragment["cells"], run.out / "figures" / "thesis_cells")[0]
+    run.register("thesis_cells", path, "symsusp against every printed cell of the thesis: "
+                 "log10 ratio of the absolute cells, difference of the per-cent cells")
+    return fragment
+
+
 def report(run) -> dict:
     """Write report.md and report.html; the fragment is the report's summary (numbers
     chosen from the fragments above, each with the JSON pointer it comes from)."""

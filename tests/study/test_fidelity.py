@@ -308,3 +308,79 @@ def test_bump_readings_cover_speed_window_and_the_periodic_reading(passive):
 def test_stability_at_raw_values_and_the_physical_edge(passive):
     assert fidelity._loop_stable_at(passive, {"M_b": 1100.0}) is True
     assert fidelity._loop_stable_at(passive, {"c_br": -1.0}) is None
+
+
+def test_the_reproduce_stage_reuses_the_runs_loops_and_margins(monkeypatch, tmp_path):
+    """The thesis stage takes the run's closed loops and certified mu margins: synthesis,
+    the default designs and the mu analysis are not called (they would raise here)."""
+    from types import SimpleNamespace
+
+    from symsusp.models.params import VehicleParams
+    from symsusp.study import designs, reproduce, stages
+
+    def forbidden(*args, **kwargs):
+        raise AssertionError("the thesis stage must not synthesize or run mu again")
+
+    monkeypatch.setattr(designs, "synthesize", forbidden)
+    monkeypatch.setattr(designs, "default_design",  # the passive car has none: None
+                        lambda model, *a, **k: None if not model.actuators else forbidden())
+    monkeypatch.setattr(fidelity, "loops", forbidden)
+    monkeypatch.setattr(fidelity, "mu_margins", forbidden)
+    seen = {}
+
+    def fake_compare(*, bump_window, lps, mu, claims=True):
+        seen.update(lps=lps, mu=mu)
+        cells = [dict(c.as_dict(), thesis=c.value, symsusp=2.0 * c.value, ratio=2.0,
+                      difference=c.value, symsusp_unit="") for c in tt.cells()]
+        return {"cells": cells, "hypotheses": {"random_rms": {}, "random_psd": {}}}
+
+    monkeypatch.setattr(fidelity, "compare", fake_compare)
+    run = reproduce.Run(out=tmp_path, params=VehicleParams(), seed=0, quick=True)
+    cl = {m: closed_loop(m, None) for m in ("slow-active", "full-active")}  # stand-ins
+    for m in cl:
+        run.cache[f"design:{m}"] = SimpleNamespace(closed_loop=cl[m])
+    run.results["robustness"] = {"loops": {m: {"cases": {
+        "parametric": {"margin": 2.0, "critical_frequency": 9.0},
+        "parametric + unmodelled": {"margin": 0.5, "critical_frequency": 30.0}}} for m in cl}}
+    fragment = stages.thesis(run)
+    assert seen["lps"]["slow-active"] is cl["slow-active"]
+    assert seen["lps"]["full-active"] is cl["full-active"]
+    assert [(r["system"], r["unmodelled"], r["margin"]) for r in seen["mu"]] == [
+        ("slow-active", False, 2.0), ("slow-active", True, 0.5),
+        ("full-active", False, 2.0), ("full-active", True, 0.5)]
+    assert fragment["mu_source"] == "the run's robustness stage"
+    assert set(fragment["tables"]) == set(tt.tables())
+    assert (tmp_path / "figures" / "thesis_cells.png").is_file()
+    assert [k for k, *_ in run.figures] == ["thesis_cells"]
+
+
+def test_table_summary_and_report_lines_copy_the_records():
+    cells = tt.cells("4.1") + tt.cells("4.16")
+    records = []
+    for k, c in enumerate(cells):
+        v = c.value * (k + 1) if not c.stat.endswith("_change") else c.value + k
+        records.append(dict(c.as_dict(), thesis=c.value, symsusp=v, symsusp_unit="",
+                            ratio=v / c.value, difference=v - c.value))
+    s = fidelity.table_summary(records)
+    assert s["4.1"]["cells"] == 6 and s["4.1"]["kind"] == "absolute"
+    # independent: the ratios are 1..6, the worst |ln| is the sixth cell
+    assert (s["4.1"]["ratio_min"], s["4.1"]["ratio_max"]) == pytest.approx((1.0, 6.0))
+    assert s["4.1"]["worst"]["printed"] == cells[5].printed
+    assert s["4.16"]["kind"] == "per cent"
+    assert (s["4.16"]["difference_min"], s["4.16"]["difference_max"]) == (6.0, 9.0)
+    hyp = {"random_rms": {"4.1": {"a": {"n": 4, "raw": 0.5, "scale": 2.0, "shape": 0.3},
+                                  "delay=stated, road=stated":
+                                      {"n": 4, "raw": 0.9, "scale": 3.0, "shape": 0.1}}},
+           "random_psd": {}, "bump_windows": {"4.1": {"window 1 s": {"raw": 0.2, "scale": 1,
+                                                                     "shape": 0, "n": 1}}}}
+    h = fidelity.hypotheses_by_table(hyp)["4.1"]
+    assert h["rms"]["best"]["reading"] == "a" and h["rms"]["tried"] == 2
+    assert h["rms"]["best_up_to_scale"]["reading"] == "delay=stated, road=stated"
+    assert h["rms"]["unexplained_factor"] == pytest.approx(math.exp(0.1))
+    frag = {"count": 10, "compared": 10, "bump_window_s": 10.0, "tables": s,
+            "hypotheses_by_table": {"4.1": h},
+            "internal_consistency": fidelity.internal_consistency(),
+            "claims": [{"claim": "c", "measure": "m", "verdict": "holds", "numbers": "1 < 2"}]}
+    text = "\n".join(fidelity.report_lines(frag))
+    assert "10 of 10 printed cells" in text and "| c | m | **holds** | 1 < 2 |" in text
+    assert "+6.0 .. +9.0 points" in text and "| 4.1 | rms | 2 | a | 0.5 |" in text

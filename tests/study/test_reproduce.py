@@ -46,10 +46,10 @@ def test_every_table_and_figure_named_in_the_report_exists(quick_run):
     assert report.index("## Summary") < report.index("## 1. Models")
     for section in ("Models", "Roads", "Weights and H∞ synthesis", "Passive car", "H∞ results",
                     "Comparison against the passive car", "Actuator effort", "Robustness",
-                    "Thesis errata", "Beyond the thesis"):
+                    "Thesis errata", "Beyond the thesis", "The thesis side by side"):
         assert section in report, section
     for key in ("provenance", "generated", "appendix", "passive", "designs", "closed-loop",
-                "robustness", "report", "figures"):
+                "robustness", "thesis", "report", "figures"):
         assert key in results, key
     prov = results["provenance"]
     assert prov["seed"] == SEED and prov["quick"] is True
@@ -154,3 +154,28 @@ def test_invalid_parameter_file_writes_nothing(tmp_path, capsys):
     err = capsys.readouterr().err
     assert "symsusp: error:" in err and "Traceback" not in err
     assert list(tmp_path.iterdir()) == [bad]
+
+
+@pytest.mark.slow
+def test_the_thesis_stage_reuses_the_run_and_its_section_shows_its_numbers(quick_run):
+    results = _results(quick_run)
+    report = (quick_run / "report.md").read_text()
+    t = results["thesis"]
+    assert t["count"] == t["compared"] == len(t["cells"]) == 180
+    # the mu claim uses the margins the robustness stage certified (no second mu analysis)
+    rob = results["robustness"]["loops"]
+    for rec in t["table_4_15"]["mu"]:
+        case = "parametric + unmodelled" if rec["unmodelled"] else "parametric"
+        assert rec["margin"] == rob[rec["system"]]["cases"][case]["margin"]
+    # symsusp's per-cent cells are the run's own per-cent changes (sign: a reduction is +)
+    pct = results["closed-loop"]["metrics"]["full-active"]["smooth"]["percent_vs_passive"]
+    cell = next(c for c in t["cells"] if (c["table"], c["system"], c["stat"])
+                == ("4.16", "full-active", "rms_change"))
+    # two computations of the same exact stationary value (both Lyapunov, road and sensor
+    # noise), each rounded to 10 digits: equal to far better than 0.01 points
+    assert cell["symsusp"] == pytest.approx(-pct["heave_acc"]["rms"], abs=0.01)
+    section = report[report.index("## 11. The thesis side by side"):]
+    assert f"{t['compared']} of {t['count']} printed cells" in section
+    for c in t["claims"]:
+        assert f"**{c['verdict']}** | {c['numbers']}" in section
+    assert "thesis_cells" in results["figures"]
