@@ -49,7 +49,8 @@ __all__ = ["BUMP_WINDOW", "loops", "random_road_rms", "random_road_psd_max", "bu
            "hypotheses", "passive_travel_bound", "bump_peak_bound", "judge_claims",
            "table_4_15_reading", "mu_margins", "compare", "summary", "output_psd", "mu_claim",
            "psd_units", "vertex_margins", "mu_from_run", "table_summary",
-           "hypotheses_by_table", "reproduce_fragment", "ratio_figure", "report_lines"]
+           "hypotheses_by_table", "reproduce_fragment", "ratio_figure", "report_lines",
+           "claim_measures"]
 
 #: Window [s] of the bump simulation for the side by side (the bump starts at t = 0; the thesis
 #: states no window).  symsusp's study uses its record length; this is our stated choice.
@@ -947,12 +948,31 @@ def _wk_rms(loop, road: str) -> float:
                           noise=_noise(loop), model=loop.model)["wk"]
 
 
-def judge_claims(lps: Mapping | None = None, values: Mapping | None = None) -> list[dict]:
+_POWER_KEYS = ("force_rms", "power_mean_positive", "power_mean_abs")
+
+
+def claim_measures(loop) -> dict:
+    """What :func:`judge_claims` needs of one loop besides :func:`symsusp_values`: the
+    ISO 2631-1 Wk heave RMS per random road and, per actuator and road, the force RMS and
+    the mean positive and mean absolute mechanical power (exact, stationary)."""
+    roads = ("smooth", "rough")
+    return {"wk": {r: _wk_rms(loop, r) for r in roads},
+            "power": {r: {a.name: {k: v for k, v in _power(loop, r, a.name).items()
+                                   if k in _POWER_KEYS}
+                          for a in loop.model.actuators} for r in roads}}
+
+
+def judge_claims(lps: Mapping | None = None, values: Mapping | None = None, *,
+                 measures: Mapping | None = None) -> list[dict]:
     """The thesis' claims (:data:`symsusp.study.thesis_tables.CLAIMS`) judged by symsusp's
     numbers: ``[{claim, measure, verdict, numbers}]`` with verdict ``holds``, ``fails`` or
-    ``not comparable``."""
-    lps = loops() if lps is None else lps
+    ``not comparable``.  ``measures`` (``{system: claim_measures(loop)}``) and ``values``
+    given, no loop is needed (the verdicts are then pure arithmetic)."""
+    if measures is None or values is None:
+        lps = loops() if lps is None else lps
     values = symsusp_values(lps) if values is None else values
+    measures = {sy: claim_measures(lp) for sy, lp in lps.items()} if measures is None \
+        else measures
     out = []
     roads = ("smooth", "rough", "bump")
 
@@ -971,7 +991,7 @@ def judge_claims(lps: Mapping | None = None, values: Mapping | None = None) -> l
         ok, text = order_verdict(key)
         out.append({"claim": "comfort: full-active best, slow-active second",
                     "measure": label, "verdict": "holds" if ok else "fails", "numbers": text})
-    wk = {sy: {r: _wk_rms(lp, r) for r in ("smooth", "rough")} for sy, lp in lps.items()}
+    wk = {sy: measures[sy]["wk"] for sy in tt.SYSTEMS}
     ok = all(wk["full-active"][r] < wk["slow-active"][r] < wk["passive"][r]
              for r in ("smooth", "rough"))
     out.append({"claim": "comfort: full-active best, slow-active second",
@@ -1010,7 +1030,7 @@ def judge_claims(lps: Mapping | None = None, values: Mapping | None = None) -> l
                                 "power_mean_abs", "W")):
         rows, ratios = [], []
         for road in ("smooth", "rough"):
-            v = {sy: np.mean([_power(lps[sy], road, a.name)[key]
+            v = {sy: np.mean([measures[sy]["power"][road][a.name][key]
                               for a in as_model(sy).actuators])
                  for sy in ("slow-active", "full-active")}
             ratio = v["full-active"] / v["slow-active"] if v["slow-active"] > 0 else math.inf

@@ -7,9 +7,10 @@
 * :mod:`.runner` -- the sweep on dask.distributed (or serially), results as Parquet,
   resumable by point id.
 * :mod:`.pareto` -- the non-dominated set, its figures, its HTML page, design export.
+* :mod:`.thesis` -- the thesis' per-cent tables and claims across a sweep's Pareto set.
 
 Dask and pyarrow come with the ``[sweep]`` extra (``pip install -e ".[sweep]"``); without
 them the commands say so.
 """
 
-__all__ = ["spec", "point", "runner", "pareto"]
+__all__ = ["spec", "point", "runner", "pareto", "thesis"]
