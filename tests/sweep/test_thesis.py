@@ -153,6 +153,7 @@ def test_a_small_sweep_pair_against_an_independent_computation(tmp_path, capsys)
     from symsusp.design.genplant import WeightSpec, closed_loop, generalized_plant
     from symsusp.hinf import synthesize
     from symsusp.models.model import as_model
+    from symsusp.sim import SAMPLE_TIME
     from symsusp.sim.stationary import stationary_rms
     from symsusp.study.designs import stored_spec
     from symsusp.study.fidelity import _noise
@@ -167,7 +168,7 @@ def test_a_small_sweep_pair_against_an_independent_computation(tmp_path, capsys)
     assert cli.main(["-q", "thesis", "--pareto", str(paths[0]), "--pareto", str(paths[1]),
                      "--json"]) == 0
     result = json.loads(capsys.readouterr().out)
-    passive = stationary_rms(closed_loop("passive", None), "smooth")["heave_acc"]
+    passive = stationary_rms(closed_loop("passive", None), "smooth", dt=SAMPLE_TIME)["heave_acc"]
     for sy in ("slow-active", "full-active"):
         src = result["sources"][sy]
         assert 1 <= src["front"] <= src["feasible"] <= 2
@@ -181,7 +182,7 @@ def test_a_small_sweep_pair_against_an_independent_computation(tmp_path, capsys)
             plant = generalized_plant(model, WeightSpec.from_dict(w), model.default_params())
             K = synthesize(plant, gamma_tol=from_mapping({**SMALL, "models": [sy]}).gamma_tol).K
             loop = closed_loop(model, K, model.default_params())
-            rms = stationary_rms(loop, "smooth", noise=_noise(loop))["heave_acc"]
+            rms = stationary_rms(loop, "smooth", dt=SAMPLE_TIME, noise=_noise(loop))["heave_acc"]
             # the same exact value by two paths (JSON rounded to 6 digits)
             assert value == pytest.approx(100 * (passive - rms) / passive, abs=1e-3)
     assert all(c["n"] >= 1 and 0 <= c["holds"] <= c["n"] for c in result["claims"])
