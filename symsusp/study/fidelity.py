@@ -1452,6 +1452,19 @@ def report_lines(fragment: Mapping) -> list[str]:
                   + " windows); best per table: " + ", ".join(
                       f"{t} {b['best']['reading']} ({b['best']['raw']:.3g})"
                       for t, b in bump.items()) + ". No one window fits every table."]
+    bounds = f.get("hypotheses", {}).get("bounds", {})
+    impossible = [f"passive travel {a}, {road}: printed {b['printed_m']:.4g} m, at most "
+                  f"{b['travel_bound_m']:.3g} m"
+                  for road, axles in bounds.get("passive_travel_from_printed_accelerations",
+                                                {}).items()
+                  for a, b in axles.items() if b["printed_m"] > b["travel_bound_m"]]
+    impossible += [f"{k}, bump: printed RMS {b['printed_rms']:.4g}, largest peak "
+                   f"{b['bound']:.4g}" for k, b in bounds.get("bump_peak", {}).items()
+                   if not b["possible"]]
+    if impossible:
+        lines += ["", "**Printed numbers the stated model cannot give** (bounds from the "
+                  "printed body accelerations, eqs. 2.6-2.7, and from the largest peak any "
+                  "road with |h| ≤ 0.03 m gives): " + "; ".join(impossible) + "."]
     ic = f["internal_consistency"]
     bad = [r for r in ic["percent_recomputed"] if abs(r["difference"]) > 0.06]
     lines += ["", f"The thesis' own rough/smooth RMS ratios: {ic['rms_ratio_range'][0]:.3f} to "

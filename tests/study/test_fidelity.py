@@ -380,7 +380,16 @@ def test_table_summary_and_report_lines_copy_the_records():
     frag = {"count": 10, "compared": 10, "bump_window_s": 10.0, "tables": s,
             "hypotheses_by_table": {"4.1": h},
             "internal_consistency": fidelity.internal_consistency(),
-            "claims": [{"claim": "c", "measure": "m", "verdict": "holds", "numbers": "1 < 2"}]}
+            "claims": [{"claim": "c", "measure": "m", "verdict": "holds", "numbers": "1 < 2"}],
+            "hypotheses": {"bounds": {
+                "passive_travel_from_printed_accelerations": {"smooth": {
+                    "f": {"printed_m": 0.0036, "travel_bound_m": 0.00055, "force_bound_N": 9.0},
+                    "r": {"printed_m": 0.0001, "travel_bound_m": 0.00077, "force_bound_N": 9.0}}},
+                "bump_peak": {"slow-active/travel_f": {"bound": 0.099, "printed_rms": 0.164,
+                                                       "possible": False}}}}}
     text = "\n".join(fidelity.report_lines(frag))
+    assert "passive travel f, smooth: printed 0.0036 m, at most 0.00055 m" in text
+    assert "passive travel r" not in text  # a possible printed value is not listed
+    assert "slow-active/travel_f, bump: printed RMS 0.164, largest peak 0.099" in text
     assert "10 of 10 printed cells" in text and "| c | m | **holds** | 1 < 2 |" in text
     assert "+6.0 .. +9.0 points" in text and "| 4.1 | rms | 2 | a | 0.5 |" in text
