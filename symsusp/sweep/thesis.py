@@ -17,6 +17,8 @@ Bookkeeping
 * A claim about one system (the handling claims) is counted over that system's Pareto
   designs; a claim comparing the two (comfort order, effort, mu) over every pair (slow-active
   design, full-active design): ``holds`` of ``n``.
+* ``each`` lists the verdicts in the order of the designs in ``sources`` (pairs: slow-active
+  design ``i``, full-active design ``j``, ``j`` running fastest).
 * The mu claim uses each point's ``mu_margin`` column (parametric blocks, the sweep's
   frequency grid); without that column it is not counted.
 * A system without a sweep is represented by its default design alone (``n = 1``).
@@ -202,19 +204,21 @@ def tally(designs: dict, passive: dict, mu: dict | None = None) -> dict:
         one = _ONE_SYSTEM.get(key[0])
         counts = count_holds([vs])
         claims.append({"claim": key[0], "measure": key[1], "holds": counts.get("holds", 0),
-                       "n": len(vs), "verdicts": counts,
+                       "n": len(vs), "verdicts": counts, "each": vs,
                        "over": f"{one} Pareto designs" if one else
                        "pairs of Pareto designs (slow-active x full-active)",
                        "default_verdict": default_claims[key]["verdict"],
                        "default_numbers": default_claims[key]["numbers"]})
     if mu and all(mu.get(sy) for sy in SYSTEMS):
         ms, mf = mu["slow-active"], mu["full-active"]
-        holds = sum(1 for s in ms for f in mf if f > s)
+        each = ["holds" if f > s else "fails" for s in ms for f in mf]
+        holds = each.count("holds")
         claims.append({"claim": _MU_CLAIM,
                        "measure": "mu robust-stability margin, bilinear normalization, no "
                                   "unmodelled block (the sweep's frequency grid)",
                        "holds": holds, "n": len(ms) * len(mf),
                        "verdicts": {"holds": holds, "fails": len(ms) * len(mf) - holds},
+                       "each": each,
                        "over": "pairs of Pareto designs (slow-active x full-active)",
                        "range": {"slow-active": [min(ms), max(ms)],
                                  "full-active": [min(mf), max(mf)]}})

@@ -56,6 +56,9 @@ def test_bookkeeping_matches_an_independent_count():
                 < P[("passive", "heave_acc", r, "rms")] for r in ROADS) for s in S for f in F)
     c = claims[("comfort: full-active best, slow-active second", "heave acceleration RMS")]
     assert (c["holds"], c["n"]) == (k, 6)
+    assert c["each"] == ["holds" if all(
+        v(f, "full-active", "heave_acc", r) < v(s, "slow-active", "heave_acc", r)
+        < P[("passive", "heave_acc", r, "rms")] for r in ROADS) else "fails" for s in S for f in F]
 
     def reduction(d, sy, road):
         p = P[("passive", "tyre_mean", road, "rms")]
