@@ -393,3 +393,22 @@ def test_table_summary_and_report_lines_copy_the_records():
     assert "slow-active/travel_f, bump: printed RMS 0.164, largest peak 0.099" in text
     assert "10 of 10 printed cells" in text and "| c | m | **holds** | 1 < 2 |" in text
     assert "+6.0 .. +9.0 points" in text and "| 4.1 | rms | 2 | a | 0.5 |" in text
+
+
+def test_closed_loop_state_matrix_equals_the_lft_with_a_feedthrough():
+    """The vertex check's state matrix against python-control's LFT, with D22 and DK != 0."""
+    import control
+
+    from symsusp.study.fidelity import _closed_loop_A
+
+    rng = np.random.default_rng(5)
+    n, nk, ny, nu = 4, 3, 2, 2
+    A, B2, C2 = rng.normal(size=(n, n)), rng.normal(size=(n, nu)), rng.normal(size=(ny, n))
+    D22 = 0.3 * rng.normal(size=(ny, nu))
+    K = control.ss(rng.normal(size=(nk, nk)), rng.normal(size=(nk, ny)),
+                   rng.normal(size=(nu, nk)), 0.2 * rng.normal(size=(nu, ny)))
+    # python-control needs exogenous channels: one input and one output, not coupled
+    P = control.ss(A, np.hstack([np.zeros((n, 1)), B2]), np.vstack([np.zeros((1, n)), C2]),
+                   np.block([[np.zeros((1, 1)), np.zeros((1, nu))], [np.zeros((ny, 1)), D22]]))
+    reference = np.asarray(P.lft(K, nu, ny).A)
+    assert np.allclose(_closed_loop_A(A, B2, C2, D22, K), reference, rtol=1e-12, atol=1e-12)
