@@ -577,7 +577,9 @@ def kinematics_discrepancies() -> list[Discrepancy]:
 
 
 def _numeric(matrices: dict[str, sp.Matrix], values: dict) -> dict[str, np.ndarray]:
-    return {k: np.array(m.subs(values).evalf(), dtype=float) for k, m in matrices.items()}
+    # xreplace: the values are plain symbols -> floats (subs is 10-20x slower here; the two
+    # round differently, by up to 7e-15 relative at the thesis defaults)
+    return {k: np.array(m.xreplace(values).evalf(), dtype=float) for k, m in matrices.items()}
 
 
 def numeric_printed(model: str, params: VehicleParams | None = None) -> dict[str, np.ndarray]:
