@@ -66,8 +66,9 @@ def _bounds_one(struct, M, polish, lower, warm: _Warm):
     beta = _certified_beta(Mp, D, G)
     if math.isfinite(beta):
         warm.D, warm.G = D, G
+    dual2 = 0.0
     if polish:
-        beta_l, D_l, G_l = _upper_lmi(struct, Mp, D, G)
+        beta_l, D_l, G_l, dual2 = _upper_lmi(struct, Mp, D, G)
         if beta_l < beta:
             beta, D, G = beta_l, D_l, G_l
             method = "lmi"
@@ -87,7 +88,8 @@ def _bounds_one(struct, M, polish, lower, warm: _Warm):
             raise SymsuspError(f"mu bounds: lower bound {lo:.12g} exceeds upper bound {beta:.12g}; "
                                "internal check failed, report this matrix")
         lo = min(lo, beta)
-    return MuBounds(float(beta), float(lo), Dc, Dr, Gc, delta, method)
+    return MuBounds(float(beta), float(lo), Dc, Dr, Gc, delta, method,
+                    float(math.sqrt(dual2)))
 
 
 def _upper_vectors(Mp, beta, D, G, struct):
@@ -151,6 +153,7 @@ def _stack(results):
         lower=np.array([r.lower for r in results]),
         D=tuple(r.D for r in results), D_out=tuple(r.D_out for r in results),
         G=tuple(r.G for r in results), delta=tuple(r.delta for r in results),
-        method=tuple(r.method for r in results))
+        method=tuple(r.method for r in results),
+        dual_lower=np.array([r.dual_lower for r in results]))
 
 

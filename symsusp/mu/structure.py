@@ -137,6 +137,12 @@ class MuBounds:
     method : str or tuple of str
         Which algorithm produced the upper bound ("ab13md", "ab13md-relaxed", "continuation",
         "osborne", "lmi", "zero").
+    dual_lower : float or ndarray
+        Certified lower bound on the D,G-scaling optimum (weak duality,
+        :func:`symsusp.mu.dual.dual_lower_bound`): no D,G scaling -- SLICOT AB13MD's
+        included -- certifies a bound below it, so ``upper / dual_lower - 1`` is how far
+        ``upper`` can be from the best D,G bound.  0 where it was not computed (no LMI
+        polish, or repeated-scalar structures).
     """
 
     upper: float | np.ndarray
@@ -146,6 +152,7 @@ class MuBounds:
     G: object
     delta: object
     method: object = field(default="")
+    dual_lower: object = field(default=0.0)
 
 
 @dataclass(frozen=True)

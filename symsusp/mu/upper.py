@@ -12,6 +12,7 @@ import scipy.optimize
 import scipy.sparse
 
 from ..errors import SymsuspError
+from .dual import _Diag, _dual_bound, repaired_dual
 
 __all__ = ["lmi_max_eig"]
 
@@ -183,14 +184,29 @@ def _svec(S):
     return S[i, j] * np.where(i == j, 1.0, math.sqrt(2.0))
 
 
+def _smat(v, m):
+    """Inverse of :func:`_svec` (symmetric m x m)."""
+    i, j = np.triu_indices(m)
+    order = np.lexsort((i, j))
+    i, j = i[order], j[order]
+    S = np.zeros((m, m))
+    S[i, j] = v / np.where(i == j, 1.0, math.sqrt(2.0))
+    S[j, i] = S[i, j]
+    return S
+
+
 #: Bound on each G variable in the LMI steps, times n, for ``M`` scaled to norm 1 (there
 #: ``M^H D M`` is at most n with tr D = n, and a G much larger than that only matters
 #: where the optimum is at infinity, approached within ~1/G_BOUND).
 G_BOUND = 1e4
 
 
-def _lmi_step(basis, Mp, beta2, eps):
-    """One Dinkelbach step: min t s.t. A(D,G) - beta2 D <= t I, tr D = n, D >= eps I."""
+def _lmi_step(basis, Mp, beta2, eps, dual=False):
+    """One Dinkelbach step: min t s.t. A(D,G) - beta2 D <= t I, tr D = n, D >= eps I.
+
+    With ``dual=True`` also return the solver's dual variable of the LMI as a complex
+    Hermitian ``Z >= 0`` (a candidate for :func:`symsusp.mu.dual.repaired_dual`).
+    """
     import clarabel
 
     n, nd, ng = basis.n, basis.nd, basis.ng
@@ -238,7 +254,13 @@ def _lmi_step(basis, Mp, beta2, eps):
     x = np.asarray(sol.x, dtype=float)
     # Any finite iterate is only a proposal: _certified_beta checks it independently,
     # so a NumericalError near the optimum still yields a usable (certified) scaling.
-    return x if x.size == nz and np.all(np.isfinite(x)) else None
+    x = x if x.size == nz and np.all(np.isfinite(x)) else None
+    if not dual:
+        return x
+    z = np.asarray(sol.z, dtype=float)[: len(cols[0])]
+    Y = _smat(z, 2 * n)
+    Z = (Y[:n, :n] + Y[n:, n:]) + 1j * (Y[n:, :n] - Y[:n, n:])
+    return x, 0.5 * (Z + Z.conj().T)
 
 
 #: Floor of the D scalings in the LMI steps, relative to the normalisation tr D = n.  With
@@ -259,7 +281,14 @@ def _upper_lmi(struct, Mp, D0, G0, max_steps=40, rtol=1e-8):
     after a success and quartered after a failure, until ``delta < rtol``.  This does
     not stall where the optimal D is singular (rank-one M), where Dinkelbach steps
     alone creep.
+
+    Returns ``(beta, D, G, dual2)``: ``dual2`` is the best certified lower bound on the
+    squared D,G optimum found from the solver's dual variables
+    (:func:`symsusp.mu.dual.repaired_dual`, :func:`symsusp.mu.dual.dual_lower_bound`),
+    0 where the structure has non-diagonal scalings (repeated scalars) or none was found.
     """
+    dual_info = _Diag(struct) if struct.diagonal_d else None
+    dual2 = 0.0
     basis = _LmiBasis(struct)
     n = struct.n_pad
     best = (_certified_beta(Mp, D0, G0), D0, G0)
@@ -283,7 +312,13 @@ def _upper_lmi(struct, Mp, D0, G0, max_steps=40, rtol=1e-8):
     Mn = Mt / scale  # steps on M~ / ||M~|| (bound / ||M~||, same D~, G~ / ||M~||)
     eps, delta, target = LMI_EPS, None, best[0]
     for _ in range(max_steps):
-        x = _lmi_step(basis, Mn, (target / scale) ** 2, eps)
+        x, Zt = _lmi_step(basis, Mn, (target / scale) ** 2, eps, dual=True)
+        if dual_info is not None and np.all(np.isfinite(Zt)):
+            # the step's dual variable, for M~ = S M S^-1; on M it is S^-1 Z S^-H
+            Zr = repaired_dual(struct, Mt, Zt)
+            if Zr is not None:
+                Zp = Si @ Zr @ Si.conj().T
+                dual2 = max(dual2, _dual_bound(dual_info, Mp, Zp / np.trace(Zp).real))
         beta = math.inf
         if x is not None:
             Dt, Gt = basis.assemble(x)
@@ -306,7 +341,18 @@ def _upper_lmi(struct, Mp, D0, G0, max_steps=40, rtol=1e-8):
         if delta < rtol:
             break
         target = best[0] * (1.0 - delta)
-    return best
+    if dual_info is not None and dual2 < best[0] ** 2 * (1 - 1e-8):
+        # one more step at the best bound, without the D floor, on M itself (its dual is
+        # what certifies; the floor and the balancing serve the primal)
+        sc = float(np.linalg.norm(Mp, 2))
+        _, Zt = _lmi_step(basis, Mp / sc, (best[0] / sc) ** 2, 0.0, dual=True)
+        Zr = repaired_dual(struct, Mp, Zt) if np.all(np.isfinite(Zt)) else None
+        if Zr is not None:
+            dual2 = max(dual2, _dual_bound(dual_info, Mp, Zr))
+    if dual2 > best[0] ** 2 * (1 + 1e-8):  # weak duality: cannot happen
+        raise SymsuspError(f"mu upper bound: dual lower bound {math.sqrt(dual2):.12g} exceeds "
+                           f"the certified upper bound {best[0]:.12g}; report this matrix")
+    return best + (min(dual2, best[0] ** 2),)
 
 
 def _upper_ab13md_relaxed(struct, Mp):
