@@ -36,7 +36,7 @@ class _Warm:
     G: object = None
 
 
-def _bounds_one(struct, M, polish, lower, warm: _Warm):
+def _bounds_one(struct, M, polish, lower, warm: _Warm, dual=False):
     Mp = struct.pad(np.asarray(M, dtype=complex))
     n = struct.n_pad
     if not np.all(np.isfinite(Mp)):
@@ -68,7 +68,7 @@ def _bounds_one(struct, M, polish, lower, warm: _Warm):
         warm.D, warm.G = D, G
     dual2 = 0.0
     if polish:
-        beta_l, D_l, G_l, dual2 = _upper_lmi(struct, Mp, D, G)
+        beta_l, D_l, G_l, dual2 = _upper_lmi(struct, Mp, D, G, dual=dual)
         if beta_l < beta:
             beta, D, G = beta_l, D_l, G_l
             method = "lmi"
@@ -99,7 +99,7 @@ def _upper_vectors(Mp, beta, D, G, struct):
     return [V[struct.col_index, -k] for k in range(1, min(3, V.shape[1]) + 1)]
 
 
-def bounds(M, blocks, *, polish=None, lower=True) -> MuBounds:
+def bounds(M, blocks, *, polish=None, lower=True, dual=False) -> MuBounds:
     """Upper and lower bounds on the structured singular value.
 
     Parameters
@@ -116,6 +116,10 @@ def bounds(M, blocks, *, polish=None, lower=True) -> MuBounds:
         the fast paths cannot handle (repeated scalars) always use the LMI.
     lower : bool
         Compute the lower bound (local search for a destabilizing Delta).
+    dual : bool
+        With the polish, also certify how far the upper bound can be from the best D,G
+        bound (``MuBounds.dual_lower``, weak duality from the LMI solver's dual
+        variables; structures with diagonal scalings only).
 
     Returns
     -------
@@ -142,8 +146,9 @@ def bounds(M, blocks, *, polish=None, lower=True) -> MuBounds:
     warm = _Warm()
     with blas.single_threaded():
         if arr.ndim == 2:
-            return _bounds_one(struct, arr, True if polish is None else polish, lower, warm)
-        results = [_bounds_one(struct, Mk, bool(polish), lower, warm) for Mk in arr]
+            return _bounds_one(struct, arr, True if polish is None else polish, lower, warm,
+                               dual)
+        results = [_bounds_one(struct, Mk, bool(polish), lower, warm, dual) for Mk in arr]
     return _stack(results)
 
 

@@ -36,7 +36,7 @@ def _freqresp(sys, omega):
 
 
 def sweep(sys_or_freqresp, blocks, omega, *, refine=True, polish_peak=True, lower=True,
-          refine_points=8) -> MuSweep:
+          refine_points=8, dual=False) -> MuSweep:
     """mu bounds over a frequency grid, with the peak located more precisely.
 
     Parameters
@@ -60,6 +60,11 @@ def sweep(sys_or_freqresp, blocks, omega, *, refine=True, polish_peak=True, lowe
         the peak and its two neighbours (``'peak'``, needs ``polish_peak``): the
         certificate that matters for a stability margin, at the cost of the upper bound
         alone elsewhere (the lower-bound search dominates a full sweep's time).
+    refine_points : int
+        Extra frequencies of the golden-section search.
+    dual : bool
+        In the peak polish, also certify how far the upper bound can be from the best
+        D,G bound there (``bounds.dual_lower``, see :func:`symsusp.mu.bounds`).
 
     Returns
     -------
@@ -76,10 +81,11 @@ def sweep(sys_or_freqresp, blocks, omega, *, refine=True, polish_peak=True, lowe
     """
     with blas.single_threaded():
         return _sweep(sys_or_freqresp, blocks, omega, refine=refine, polish_peak=polish_peak,
-                      lower=lower, refine_points=refine_points)
+                      lower=lower, refine_points=refine_points, dual=dual)
 
 
-def _sweep(sys_or_freqresp, blocks, omega, *, refine, polish_peak, lower, refine_points):
+def _sweep(sys_or_freqresp, blocks, omega, *, refine, polish_peak, lower, refine_points,
+           dual=False):
     """Body of :func:`sweep` (BLAS already limited to one thread)."""
     omega = np.asarray(omega, dtype=float).ravel()
     if omega.size == 0 or not np.all(np.isfinite(omega)) or np.any(omega < 0):
@@ -117,7 +123,7 @@ def _sweep(sys_or_freqresp, blocks, omega, *, refine, polish_peak, lower, refine
         for j in range(max(k - 1, 0), min(k + 2, len(grid))):
             w = grid[j]
             Fk = F[np.searchsorted(omega, w)] if is_array else _freqresp(sys_or_freqresp, [w])[0]
-            points[w] = _bounds_one(struct, Fk, True, peak_lower, _Warm())
+            points[w] = _bounds_one(struct, Fk, True, peak_lower, _Warm(), dual)
     grid = sorted(points)
     res = _stack([points[w] for w in grid])
     k = int(np.argmax(res.upper))

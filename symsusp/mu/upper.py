@@ -271,7 +271,7 @@ def _lmi_step(basis, Mp, beta2, eps, dual=False):
 LMI_EPS = 1e-7
 
 
-def _upper_lmi(struct, Mp, D0, G0, max_steps=40, rtol=1e-8):
+def _upper_lmi(struct, Mp, D0, G0, max_steps=40, rtol=1e-8, dual=False):
     """Best certified beta from Dinkelbach steps, then a bracketing search of the target.
 
     Each step solves the LMI (:func:`_lmi_step`) at a target beta and certifies the
@@ -282,13 +282,15 @@ def _upper_lmi(struct, Mp, D0, G0, max_steps=40, rtol=1e-8):
     not stall where the optimal D is singular (rank-one M), where Dinkelbach steps
     alone creep.
 
-    Returns ``(beta, D, G, dual2)``: ``dual2`` is the best certified lower bound on the
-    squared D,G optimum found from the solver's dual variables
-    (:func:`symsusp.mu.dual.repaired_dual`, :func:`symsusp.mu.dual.dual_lower_bound`),
-    0 where the structure has non-diagonal scalings (repeated scalars) or none was found.
+    Returns ``(beta, D, G, dual2)``: with ``dual=True``, ``dual2`` is the best certified
+    lower bound on the squared D,G optimum found from the solver's dual variables of every
+    step (:func:`symsusp.mu.dual.repaired_dual`, :func:`symsusp.mu.dual.dual_lower_bound`),
+    plus one step at the best bound without the D floor where those leave a gap > 1e-6;
+    0 when not asked, where the structure has non-diagonal scalings (repeated scalars), or
+    where none was found.  (It costs ~10-40 % of the polish on the project's loops.)
     """
-    dual_info = _Diag(struct) if struct.diagonal_d else None
-    dual2 = 0.0
+    dual_info = _Diag(struct) if (dual and struct.diagonal_d) else None
+    dual2, duals = 0.0, []
     basis = _LmiBasis(struct)
     n = struct.n_pad
     best = (_certified_beta(Mp, D0, G0), D0, G0)
@@ -314,11 +316,7 @@ def _upper_lmi(struct, Mp, D0, G0, max_steps=40, rtol=1e-8):
     for _ in range(max_steps):
         x, Zt = _lmi_step(basis, Mn, (target / scale) ** 2, eps, dual=True)
         if dual_info is not None and np.all(np.isfinite(Zt)):
-            # the step's dual variable, for M~ = S M S^-1; on M it is S^-1 Z S^-H
-            Zr = repaired_dual(struct, Mt, Zt)
-            if Zr is not None:
-                Zp = Si @ Zr @ Si.conj().T
-                dual2 = max(dual2, _dual_bound(dual_info, Mp, Zp / np.trace(Zp).real))
+            duals.append(Zt)
         beta = math.inf
         if x is not None:
             Dt, Gt = basis.assemble(x)
@@ -341,7 +339,12 @@ def _upper_lmi(struct, Mp, D0, G0, max_steps=40, rtol=1e-8):
         if delta < rtol:
             break
         target = best[0] * (1.0 - delta)
-    if dual_info is not None and dual2 < best[0] ** 2 * (1 - 1e-8):
+    for Zt in duals:  # dual variables for M~ = S M S^-1; on M they are S^-1 Z S^-H
+        Zr = repaired_dual(struct, Mt, Zt)
+        if Zr is not None:
+            Zp = Si @ Zr @ Si.conj().T
+            dual2 = max(dual2, _dual_bound(dual_info, Mp, Zp / np.trace(Zp).real))
+    if dual_info is not None and dual2 < best[0] ** 2 * (1 - 1e-6):
         # one more step at the best bound, without the D floor, on M itself (its dual is
         # what certifies; the floor and the balancing serve the primal)
         sc = float(np.linalg.norm(Mp, 2))

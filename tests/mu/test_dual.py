@@ -87,7 +87,7 @@ def test_dual_bound_on_rank_one_problems_reaches_young(blocks, seed):
     b = rng.standard_normal(s.n_cols) + 1j * rng.standard_normal(s.n_cols)
     M = np.outer(a, b.conj())
     exact = young_rank_one_mu(a, b, blocks)
-    r = mu.bounds(M, blocks, lower=False)
+    r = mu.bounds(M, blocks, lower=False, dual=True)
     s, Mp, Z = clarabel_dual(M, blocks, r.upper)
     low = math.sqrt(dual_lower_bound(s, Mp, Z))
     # The LMI steps bound G (G_BOUND) while the optimum is at G -> infinity, so the duals
@@ -106,7 +106,7 @@ def test_dual_bound_with_nearly_zero_rows_and_columns():
     M[[1, 2], :] *= 1e-5
     M[:, [5, 6]] *= 1e-5
     blocks = [(-1, 0)] * 5 + [(1, 0), (1, 0)]
-    r = mu.bounds(M, blocks, lower=False)
+    r = mu.bounds(M, blocks, lower=False, dual=True)
     assert 0 < r.dual_lower <= r.upper
     assert r.upper <= r.dual_lower * (1 + 1e-5)  # certified: within 1e-5 of the optimum
     assert r.dual_lower <= ab13md(M, blocks) * (1 + 2e-7)  # AB13MD cannot beat beta*
@@ -118,12 +118,13 @@ def test_polished_bounds_carry_their_certified_gap():
     rng = np.random.default_rng(5)
     M = rng.standard_normal((5, 5)) + 1j * rng.standard_normal((5, 5))
     blocks = [(-1, 0), (-1, 0), (-1, 0), (2, 2)]
-    r = mu.bounds(M, blocks, lower=False)
+    r = mu.bounds(M, blocks, lower=False, dual=True)
     assert r.dual_lower <= r.upper <= r.dual_lower * (1 + TIGHT)
     # repeated scalars: the dual is not built (block-PSD projections); 0 says so
-    assert mu.bounds(M, [(-2, 0), (-1, 0), (2, 2)], lower=False).dual_lower == 0.0
-    # the unpolished fast path of a frequency response does not compute it either
-    assert np.all(mu.bounds(np.array([M, M.T]), blocks, lower=False).dual_lower == 0.0)
+    assert mu.bounds(M, [(-2, 0), (-1, 0), (2, 2)], lower=False, dual=True).dual_lower == 0.0
+    # not asked for, or the unpolished fast path of a frequency response: not computed
+    assert mu.bounds(M, blocks, lower=False).dual_lower == 0.0
+    assert np.all(mu.bounds(np.array([M, M.T]), blocks, lower=False, dual=True).dual_lower == 0.0)
 
 
 @pytest.mark.parametrize("seed", range(3))
@@ -139,3 +140,15 @@ def test_local_newton_certifies_interior_optima(seed):
     beta = _certified_beta(M, D, G)
     assert L > 0 and beta <= math.sqrt(L) * (1 + 5e-8)
     assert math.sqrt(L) <= lmi_optimum_by_bisection(M, blocks, rtol=1e-9) * (1 + 1e-9)
+
+
+def test_sweep_certifies_its_peak_on_request():
+    import control
+
+    sys = control.ss([[-1.0, 2.0], [-2.0, -1.0]], [[1.0, 0.0], [0.0, 1.0]],
+                     [[1.0, 0.5], [0.0, 1.0]], [[0.0, 0.0], [0.0, 0.0]])
+    blocks = [(-1, 0), (-1, 0)]
+    r = mu.sweep(sys, blocks, np.logspace(-1, 1, 15), lower=False, dual=True)
+    k = int(np.argmax(r.upper))
+    assert 0 < r.bounds.dual_lower[k] <= r.peak_upper <= r.bounds.dual_lower[k] * (1 + TIGHT)
+    assert np.count_nonzero(r.bounds.dual_lower) <= 3  # only the polished peak points
