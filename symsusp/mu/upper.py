@@ -258,6 +258,8 @@ def _lmi_step(basis, Mp, beta2, eps, dual=False):
     if not dual:
         return x
     z = np.asarray(sol.z, dtype=float)[: len(cols[0])]
+    if z.size != len(cols[0]) or not np.all(np.isfinite(z)):
+        return x, None
     Y = _smat(z, 2 * n)
     Z = (Y[:n, :n] + Y[n:, n:]) + 1j * (Y[n:, :n] - Y[:n, n:])
     return x, 0.5 * (Z + Z.conj().T)
@@ -314,9 +316,12 @@ def _upper_lmi(struct, Mp, D0, G0, max_steps=40, rtol=1e-8, dual=False):
     Mn = Mt / scale  # steps on M~ / ||M~|| (bound / ||M~||, same D~, G~ / ||M~||)
     eps, delta, target = LMI_EPS, None, best[0]
     for _ in range(max_steps):
-        x, Zt = _lmi_step(basis, Mn, (target / scale) ** 2, eps, dual=True)
-        if dual_info is not None and np.all(np.isfinite(Zt)):
-            duals.append(Zt)
+        if dual_info is None:
+            x = _lmi_step(basis, Mn, (target / scale) ** 2, eps)
+        else:
+            x, Zt = _lmi_step(basis, Mn, (target / scale) ** 2, eps, dual=True)
+            if Zt is not None:
+                duals.append(Zt)
         beta = math.inf
         if x is not None:
             Dt, Gt = basis.assemble(x)
@@ -349,7 +354,7 @@ def _upper_lmi(struct, Mp, D0, G0, max_steps=40, rtol=1e-8, dual=False):
         # what certifies; the floor and the balancing serve the primal)
         sc = float(np.linalg.norm(Mp, 2))
         _, Zt = _lmi_step(basis, Mp / sc, (best[0] / sc) ** 2, 0.0, dual=True)
-        Zr = repaired_dual(struct, Mp, Zt) if np.all(np.isfinite(Zt)) else None
+        Zr = repaired_dual(struct, Mp, Zt) if Zt is not None else None
         if Zr is not None:
             dual2 = max(dual2, _dual_bound(dual_info, Mp, Zr))
     if dual2 > best[0] ** 2 * (1 + 1e-8):  # weak duality: cannot happen
