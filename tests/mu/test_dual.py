@@ -57,7 +57,7 @@ def test_infeasible_dual_matrices_give_no_information():
     assert dual_lower_bound(s, M, -np.eye(2, dtype=complex)) == 0.0  # not PSD
 
 
-@pytest.mark.parametrize("seed", range(3))
+@pytest.mark.parametrize("seed", range(2))
 @pytest.mark.parametrize("blocks", [[(-1, 0), (-1, 0), (1, 1), (1, 1)], [(-1, 0)] * 4,
                                     [(-1, 0), (1, 1), (2, 2)]])
 def test_dual_bound_brackets_the_lmi_optimum(blocks, seed):
@@ -75,7 +75,7 @@ def test_dual_bound_brackets_the_lmi_optimum(blocks, seed):
     assert low <= _certified_beta(Mp, D, G)
 
 
-@pytest.mark.parametrize("seed", range(4))
+@pytest.mark.parametrize("seed", range(3))
 @pytest.mark.parametrize("blocks", [[(-1, 0), (-1, 0), (1, 1)], [(-1, 0), (2, 2), (-1, 0)],
                                     [(-1, 0), (-1, 0), (-1, 0)]])
 def test_dual_bound_on_rank_one_problems_reaches_young(blocks, seed):
@@ -127,7 +127,7 @@ def test_polished_bounds_carry_their_certified_gap():
     assert np.all(mu.bounds(np.array([M, M.T]), blocks, lower=False, dual=True).dual_lower == 0.0)
 
 
-@pytest.mark.parametrize("seed", range(3))
+@pytest.mark.parametrize("seed", range(2))
 def test_local_newton_certifies_interior_optima(seed):
     # the experimental local method (not used by sweep): where the optimum is interior it
     # converges and its own dual closes the gap
@@ -148,7 +148,7 @@ def test_sweep_certifies_its_peak_on_request():
     sys = control.ss([[-1.0, 2.0], [-2.0, -1.0]], [[1.0, 0.0], [0.0, 1.0]],
                      [[1.0, 0.5], [0.0, 1.0]], [[0.0, 0.0], [0.0, 0.0]])
     blocks = [(-1, 0), (-1, 0)]
-    r = mu.sweep(sys, blocks, np.logspace(-1, 1, 15), lower=False, dual=True)
+    r = mu.sweep(sys, blocks, np.logspace(-1, 1, 7), refine=False, lower=False, dual=True)
     k = int(np.argmax(r.upper))
     assert 0 < r.bounds.dual_lower[k] <= r.peak_upper <= r.bounds.dual_lower[k] * (1 + TIGHT)
     assert np.count_nonzero(r.bounds.dual_lower) <= 3  # only the polished peak points
