@@ -474,12 +474,37 @@ APPENDIX = ":appendix"
 
 
 def _worker(args):
-    name, models_dir = args
-    if name == APPENDIX:
-        from . import appendix_export
+    group, models_dir = args
+    out = []
+    for name in group:
+        if name == APPENDIX:
+            from . import appendix_export
 
-        return appendix_export.artefacts(), None
-    return model_artefacts(name, models_dir)
+            out.append((name, (appendix_export.artefacts(), None)))
+        else:
+            out.append((name, model_artefacts(name, models_dir)))
+    return out
+
+
+def _work_groups(names, models_dir) -> list[tuple[str, ...]]:
+    """The work items of :func:`derive_all`, largest first.
+
+    The errata of the thesis appendix (built-in models only) derive the two printed half
+    cars again; they go to the worker that derives those models, whose caches (derivation,
+    Jacobians) they then share.
+    """
+    def states(name):
+        return len(registry.declaration(name, models_dir).state_names)
+
+    groups = [(n,) for n in sorted(names, key=lambda n: -states(n))]
+    if models_dir is None:
+        from .appendix import MODELS as printed
+
+        shared = tuple(m for m in dict.fromkeys(printed.values()) if m in names)
+        groups = [g for g in groups if g[0] not in shared]
+        # second: the two largest models and this group take about the same time
+        groups.insert(1, (*shared, APPENDIX))
+    return groups
 
 
 def derive_all(jobs: int | None = None, models_dir: str | Path | None = None
@@ -488,8 +513,8 @@ def derive_all(jobs: int | None = None, models_dir: str | Path | None = None
 
     The models are independent, so they are derived in ``jobs`` worker processes (default:
     up to 2, this project's reference machine; ``SYMSUSP_JOBS`` overrides, 1 means in this
-    process).  Results are collected in listing order, so the output does not depend on
-    which worker finishes first.
+    process).  Results are collected by name, so the output does not depend on which
+    worker finishes first.
     """
     import multiprocessing
     from concurrent.futures import ProcessPoolExecutor
@@ -499,23 +524,21 @@ def derive_all(jobs: int | None = None, models_dir: str | Path | None = None
     if jobs is None:
         jobs = _jobs_from_env()
     names = registry.names(models_dir)
-    # the largest models first, so two workers finish at about the same time
-    work = sorted(names, key=lambda n: -len(registry.declaration(n, models_dir).state_names))
-    if models_dir is None:  # the errata of the thesis appendix are about the built-in half car
-        work.insert(1, APPENDIX)
+    work = _work_groups(names, models_dir)
     jobs = max(1, min(jobs, len(work)))
     results = None
     if jobs > 1 and "fork" in multiprocessing.get_all_start_methods():
         # fork: the workers inherit the imported sympy/CasADi (no second import cost)
         try:
             with ProcessPoolExecutor(jobs, mp_context=multiprocessing.get_context("fork")) as pool:
-                results = dict(zip(work, pool.map(_worker, [(n, models_dir) for n in work])))
+                results = dict(item for done in pool.map(_worker, [(g, models_dir) for g in work])
+                               for item in done)
         except (OSError, BrokenProcessPool) as exc:  # e.g. no /dev/shm in a sandbox
             logger.info(f"worker processes unavailable ({exc}); deriving in this process")
     if results is None:
-        results = {n: _worker((n, models_dir)) for n in work}
+        results = dict(item for g in work for item in _worker((g, models_dir)))
     items: dict[str, bytes] = {"__init__.py": PACKAGE_MARKER.encode()}
-    for n in work:
+    for n in [n for g in work for n in g]:
         items.update(results[n][0])
     hashes = {n: results[n][1] for n in names}
     return dict(sorted(items.items())), hashes
