@@ -118,6 +118,13 @@ def families(generated_dir: str | Path | None = None) -> tuple[str, ...]:
     return tuple(out)
 
 
+def _restore(name: str, folder: str, values: dict, uncertainty: dict, noise: dict,
+             gain: float) -> Parameters:
+    """The :class:`Parameters` that :meth:`Parameters.__reduce__` pickled."""
+    return Parameters(family(name, folder), values, uncertainty=uncertainty, noise=noise,
+                      unmodelled_gain=gain)
+
+
 @functools.lru_cache(maxsize=16)
 def _defaults(fam: Family) -> Parameters:
     return Parameters(fam)
@@ -178,6 +185,12 @@ class Parameters:
 
     def __setattr__(self, name, value):
         raise AttributeError("Parameters are immutable; use replace()")
+
+    def __reduce__(self):
+        # pickled by value (for worker processes): the family by name and folder, the
+        # values, ranges, noise levels and gain as plain dicts (validated again on load)
+        return (_restore, (self.family.name, str(self.family.folder), dict(self.values),
+                           dict(self.uncertainty), dict(self.noise), self.unmodelled_gain))
 
     def __getattr__(self, name: str) -> float:
         values = object.__getattribute__(self, "values")

@@ -9,54 +9,127 @@ check, the worst-case RMS over the Table 3.1 vertices and the robust-performance
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+from types import SimpleNamespace
+
 from .. import robustness as rob
 from ..design.genplant import closed_loop
-from ..errors import ModelError
+from ..errors import ModelError, SymsuspError
 from ..log import stage
 from ..models.model import as_model
 from ..models.params import Parameters
 from .designs import default_design
 
-__all__ = ["analyze"]
+__all__ = ["DEFAULT", "analyze", "setup", "parts", "run_part", "assemble", "run_part_packed"]
+
+#: ``design=DEFAULT``: synthesize the model's default design (the passive car has none).
+DEFAULT = object()
 
 
-def analyze(model, params: Parameters | None = None, *, omega=None, samples: int = 2000,
-            seed: int = 0, refine: bool = True, performance: bool = True, lower="peak") -> dict:
-    """Every robustness result of the report for one model's default loop, JSON-ready.
-
-    The loop is the default H-infinity design of ``model`` if it has actuators with linear
-    authority, else its open-loop plant (the passive car; a semi-active car at its nominal
-    damping).  With actuators the analysis is repeated with the unmodelled blocks of (3.8).
-    """
+def setup(model, params=None, design=DEFAULT):
+    """``(model, params, design, loop)`` of the analysis of ``model``: the default design
+    (or the ``design`` given; ``None`` for an open loop) and the loop it closes."""
     model = as_model(model)
     params = model.default_params() if params is None else params
     if not rob.analysable(model):
         raise ModelError(f"model {model.name!r} declares no uncertain parameter; there is "
                          "nothing to analyse")
-    design = default_design(model, params)
+    if design is DEFAULT:
+        design = default_design(model, params)
     loop = closed_loop(model, None, params) if design is None else design.closed_loop
+    return model, params, design, loop
+
+
+def parts(design, performance: bool = True) -> tuple[str, ...]:
+    """The independent parts of :func:`analyze` for a loop with ``design`` (``None``: an
+    open loop), in the order of its result: the robust stability without and (with
+    actuators) with the unmodelled blocks, the worst-case RMS, the robust performance."""
+    names = ["parametric"] + ([] if design is None else ["parametric_unmodelled"])
+    names.append("worst_case_rms")
+    if performance and design is not None:
+        names.append("robust_performance")
+    return tuple(names)
+
+
+def run_part(name: str, model, loop, design, *, omega=None, samples: int = 2000,
+             seed: int = 0, refine: bool = True, lower="peak") -> dict:
+    """One part (:func:`parts`) of :func:`analyze`, JSON-ready except for numpy scalars."""
+    if name in ("parametric", "parametric_unmodelled"):
+        unm = name == "parametric_unmodelled"
+        with stage(f"mu robust stability, {model.name}, {name.replace('_', ' + ')}"):
+            rs = rob.stability(loop, omega=omega, unmodelled=unm, refine=refine, lower=lower)
+            check = rob.verify_worst_case(rs)
+        out = rob.stability_summary(rs, check)
+        if not unm:
+            with stage(f"Monte-Carlo ({samples} samples + vertices) inside the margin"):
+                out["monte_carlo"] = rob.monte_carlo(rs, samples, seed)
+        return out
+    if name == "worst_case_rms":
+        with stage("worst-case RMS over the vertices of the uncertainty box"):
+            return rob.worst_case_rms(loop)
+    if name == "robust_performance":
+        with stage(f"mu robust performance, {model.name}"):
+            rp = rob.robust_performance(design, omega=omega, refine=refine, lower=lower)
+        return {"blocks": [list(b) for b in rp.blocks], "gamma": rp.gamma,
+                "nominal_peak": rp.nominal_peak, **rob.sweep_summary(rp.sweep)}
+    raise SymsuspError(f"part {name!r} is not a part of the robustness analysis; parts: "
+                       "parametric, parametric_unmodelled, worst_case_rms, robust_performance")
+
+
+def assemble(model, params, design, results: dict) -> dict:
+    """The result of :func:`analyze` from its parts ``{part: run_part(...)}``."""
+    out = {"model": as_model(model).name,
+           "gamma": None if design is None else float(design.result.gamma)}
+    if design is not None:
+        out["unmodelled_gain"] = params.unmodelled_gain
+    out.update(results)
+    return out
+
+
+@dataclass(frozen=True)
+class _Shipped:
+    """What the analyses read of a design, rebuilt in a worker process."""
+
+    spec: object
+    closed_loop: object
+    gamma: float
+
+    @property
+    def K(self):
+        return self.closed_loop.K
+
+    @property
+    def result(self):
+        return SimpleNamespace(gamma=self.gamma)
+
+
+def run_part_packed(name: str, packed_loop: tuple, spec, gamma, **options) -> dict:
+    """:func:`run_part` on a loop packed by :func:`symsusp.study.parallel.pack_loop` (and the
+    design's weights and ``gamma``; ``None`` for an open loop): the task of a worker."""
+    from .parallel import unpack_loop
+
+    loop = unpack_loop(packed_loop)
+    design = None if spec is None else _Shipped(spec, loop, gamma)
+    return run_part(name, loop.model, loop, design, **options)
+
+
+def analyze(model, params: Parameters | None = None, *, omega=None, samples: int = 2000,
+            seed: int = 0, refine: bool = True, performance: bool = True, lower="peak",
+            design=DEFAULT) -> dict:
+    """Every robustness result of the report for one model's default loop, JSON-ready.
+
+    The loop is the default H-infinity design of ``model`` if it has actuators with linear
+    authority, else its open-loop plant (the passive car; a semi-active car at its nominal
+    damping).  With actuators the analysis is repeated with the unmodelled blocks of (3.8).
+    ``design`` is that design if it is at hand already (else it is synthesized; ``None``:
+    the open loop).
+    """
+    model, params, design, loop = setup(model, params, design)
     # before any analysis: a sample count that cannot fit is refused now, not after the mu
     # sweep (one uncertain block per uncertain parameter, at least)
     rob.check_samples(samples, loop.nstates, max(len(params.uncertainty), 1))
-    out = {"model": model.name, "gamma": None if design is None else float(design.result.gamma)}
-    variants = (False,) if design is None else (False, True)
-    if design is not None:
-        out["unmodelled_gain"] = params.unmodelled_gain
-    for unm in variants:
-        key = "parametric_unmodelled" if unm else "parametric"
-        with stage(f"mu robust stability, {model.name}, {key.replace('_', ' + ')}"):
-            rs = rob.stability(loop, omega=omega, unmodelled=unm, refine=refine, lower=lower)
-            check = rob.verify_worst_case(rs)
-        out[key] = rob.stability_summary(rs, check)
-        if not unm:
-            with stage(f"Monte-Carlo ({samples} samples + vertices) inside the margin"):
-                out[key]["monte_carlo"] = rob.monte_carlo(rs, samples, seed)
-    with stage("worst-case RMS over the vertices of the uncertainty box"):
-        out["worst_case_rms"] = rob.worst_case_rms(loop)
-    if performance and design is not None:
-        with stage(f"mu robust performance, {model.name}"):
-            rp = rob.robust_performance(design, omega=omega, refine=refine, lower=lower)
-        out["robust_performance"] = {"blocks": [list(b) for b in rp.blocks],
-                                     "gamma": rp.gamma, "nominal_peak": rp.nominal_peak,
-                                     **rob.sweep_summary(rp.sweep)}
-    return out
+    options = {"omega": omega, "samples": samples, "seed": seed, "refine": refine,
+               "lower": lower}
+    return assemble(model, params, design,
+                    {name: run_part(name, model, loop, design, **options)
+                     for name in parts(design, performance)})

@@ -62,6 +62,7 @@ class Run:
     figures: list = field(default_factory=list)  # (key, relative path without suffix, caption)
     timings: dict = field(default_factory=dict)
     cache: dict = field(default_factory=dict)  # objects shared between stages (not saved)
+    pool: object = None  # symsusp.study.parallel.Pool of the run (None: in this process)
 
     @property
     def duration(self) -> float:
@@ -305,10 +306,12 @@ def run(out: str | Path, *, params: VehicleParams, seed: int = 0, quick: bool = 
     naming the stage that failed (``out`` then is as it was before the run).  Returns
     the finished :class:`Run` (its ``out`` is ``out``, absolute).
     """
+    from .parallel import Pool
+
     target = check_out(out)
     functions = _stage_functions()
-    with _building(target) as built:
-        state = Run(out=built, params=params, seed=seed, quick=quick)
+    with _building(target) as built, Pool() as pool:
+        state = Run(out=built, params=params, seed=seed, quick=quick, pool=pool)
         _run_stages(state, functions, out)
         finish(state)
         _replace(built, target)
@@ -341,6 +344,8 @@ def _run_stages(state: Run, functions: dict, out) -> None:
 
 def finish(state: Run) -> None:
     """Write results.json (with provenance) and timings.json into ``state.out``."""
+    if state.pool is not None:
+        state.pool.collect()  # every figure drawn in a worker is written
     doc = {"provenance": rounded(provenance(state)), **state.results,
            "figures": {key: {"png": f"{rel}.png", "svg": f"{rel}.svg", "caption": caption}
                        for key, rel, caption in state.figures}}

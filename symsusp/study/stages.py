@@ -260,24 +260,64 @@ def _case(item: dict) -> dict:
     return case
 
 
+#: Order in which the robustness parts are handed to the workers: the longest first, so
+#: that two workers finish at about the same time (the results keep the report's order).
+_PART_COST = {"robust_performance": 0, "parametric_unmodelled": 1, "parametric": 2,
+              "worst_case_rms": 3}
+
+
+def _pool(run):
+    from .parallel import Pool
+
+    return run.pool if getattr(run, "pool", None) is not None else Pool(1)
+
+
 def robustness(run) -> dict:
     """mu-analysis of the three closed loops (robust stability, worst case, performance)."""
     import numpy as np
 
     from .. import files
+    from .. import robustness as rob
+    from ..log import Progress, logger
     from . import margins, plots
+    from .parallel import pack_loop
 
     # quick: a coarse grid that stops at 1e3 rad/s; the full run's critical frequencies all
     # lie below 100 rad/s, and above ~1e3 rad/s SLICOT AB13MD needs up to seconds per
     # point on the slow-active loop with the unmodelled blocks (mu there is < 1/4 of the peak)
     omega = np.logspace(-1, 3, 40) if run.quick else np.logspace(-1, 4, 600)
     samples = 300 if run.quick else 2000
+    options = {"omega": omega, "samples": samples, "seed": run.seed}
+    pool = _pool(run)
+    # every part of every loop is independent: the designs of stage 'designs', each part in
+    # a worker (margins.analyze does the same parts one after the other)
+    setups, work = {}, []
+    for model in MODELS:
+        design = run.cache.get(f"design:{model}", margins.DEFAULT)
+        setups[model] = margins.setup(model, run.params, design)
+        _, params, design, loop = setups[model]
+        rob.check_samples(samples, loop.nstates, max(len(params.uncertainty), 1))
+        work += [(model, part) for part in margins.parts(design)]
+    tasks = {}
+    for model, part in sorted(work, key=lambda w: (_PART_COST[w[1]], MODELS.index(w[0]))):
+        _, _, design, loop = setups[model]
+        spec, gamma = (None, None) if design is None else (design.spec, float(design.result.gamma))
+        tasks[model, part] = pool.submit(f"robustness, {model}, {part.replace('_', ' ')}",
+                                         margins.run_part_packed, part, pack_loop(loop), spec,
+                                         gamma, **options)
+    progress = Progress(len(work), "robustness parts", every=5.0)
     loops = {}
     for model in MODELS:
-        result = files.jsonable(margins.analyze(model, run.params, omega=omega,
-                                                samples=samples, seed=run.seed))
-        path = plots.mu_plot(result, run.out / "figures" / f"mu_{model}")[0]
-        run.register(f"mu_{model}", path, f"mu bounds over frequency: {model}")
+        m, params, design, _ = setups[model]
+        parts = {}
+        for part in margins.parts(design):
+            parts[part] = tasks[model, part].result()
+            progress.advance(detail=f"{model}, {part.replace('_', ' ')}")
+        result = files.jsonable(margins.assemble(m, params, design, parts))
+        logger.info(f"robustness of {model}: margin {result['parametric']['margin']:.4g}")
+        path = run.out / "figures" / f"mu_{model}"
+        pool.later(pool.submit(f"figure mu_{model}", plots.mu_plot, result, path))
+        run.register(f"mu_{model}", path.with_suffix(".png"), f"mu bounds over frequency: {model}")
         cases = {"parametric": _case(result["parametric"])}
         if "parametric_unmodelled" in result:
             cases["parametric + unmodelled"] = _case(result["parametric_unmodelled"])
@@ -303,4 +343,6 @@ def report(run) -> dict:
     chosen from the fragments above, each with the JSON pointer it comes from)."""
     from . import report as report_mod
 
+    if getattr(run, "pool", None) is not None:
+        run.pool.collect()  # the figures drawn in workers are written before they are embedded
     return {"summary": report_mod.write(run)}
