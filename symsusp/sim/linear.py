@@ -48,6 +48,39 @@ LYAP_SUBCHUNK = 64
 
 
 # ----------------------------------------------------------------------------- discretization
+#: Matrix exponentials computed so far, by the bytes of the argument (see :func:`expm`).
+_EXPM: dict = {}
+#: At most this many are kept (the study needs a few hundred, each at most ~50 x 50).
+EXPM_CACHE = 512
+
+
+def expm(M) -> np.ndarray:
+    """``scipy.linalg.expm(M)`` of a square matrix, computed once per distinct ``M``.
+
+    The same loops and road filters are discretized over and over (every simulation, every
+    stationary statistic, each Monte-Carlo seed): the result for a matrix seen before is a
+    copy of the first one, bit for bit what ``scipy.linalg.expm`` returns.
+
+    Examples
+    --------
+    >>> import numpy as np, scipy.linalg
+    >>> M = np.array([[0.0, 1.0], [-2.0, -0.3]])
+    >>> bool(np.array_equal(expm(M), scipy.linalg.expm(M)))
+    True
+    """
+    M = np.ascontiguousarray(M, dtype=float)
+    if M.ndim != 2:
+        return scipy.linalg.expm(M)
+    key = (M.shape, M.tobytes())
+    E = _EXPM.get(key)
+    if E is None:
+        E = scipy.linalg.expm(M)
+        if len(_EXPM) >= EXPM_CACHE:
+            _EXPM.pop(next(iter(_EXPM)))
+        _EXPM[key] = E
+    return E.copy()
+
+
 def zoh_matrices(A, B, dt: float):
     """Exact ZOH ``Ad = e^{A dt}``, ``Bd = int_0^dt e^{A s} ds B``; ``A`` may be stacked (K, n, n).
 
@@ -59,7 +92,7 @@ def zoh_matrices(A, B, dt: float):
     M = np.zeros(A.shape[:-2] + (n + m, n + m))
     M[..., :n, :n] = A * dt
     M[..., :n, n:] = B * dt
-    E = scipy.linalg.expm(M)
+    E = expm(M)
     return E[..., :n, :n], E[..., :n, n:]
 
 

@@ -287,13 +287,13 @@ class Source:
 
     def sampled(self, tau: float) -> tuple[np.ndarray, np.ndarray]:
         """``(Phi, Gamma)`` with ``x(t + tau) = Phi x(t) + Gamma v`` for a held drive ``v``."""
-        import scipy.linalg
+        from .linear import expm
 
         n = self.A.shape[0]
         M = np.zeros((n + 1, n + 1))
         M[:n, :n] = self.A * tau
         M[:n, n:] = self.B * tau
-        E = scipy.linalg.expm(M)
+        E = expm(M)
         return E[:n, :n], E[:n, n:]
 
 

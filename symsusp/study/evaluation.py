@@ -33,6 +33,7 @@ Examples
 
 from __future__ import annotations
 
+import copy
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 
@@ -50,7 +51,8 @@ __all__ = ["DURATION", "THESIS_ROADS", "Quantity", "quantities", "quantity", "ch
            "default_loop", "noise_seed", "run_road", "run_all", "evaluate", "ROLE_ORDER",
            "STATS", "COMFORT_STATS", "PERCENT_STATS", "EFFORT_MEASURES", "STAT_LABELS",
            "MC_SEEDS", "CONFIDENCE", "RANDOM_ROADS", "mc_seeds", "interval", "exact_metrics",
-           "evaluate_random", "evaluate_study", "STATISTICS_NOTE", "BUMP_WINDOW",
+           "random_road_values", "submit_random", "evaluate_random", "evaluate_study",
+           "STATISTICS_NOTE", "BUMP_WINDOW",
            "SETTLING_BAND", "TRANSIENT_STATS", "bump_event", "record_duration",
            "BATCH_LENGTH", "batch_interval"]
 
@@ -722,10 +724,101 @@ _KIND = {"rms": "square", "wk_rms": "square", "vdv": "fourth", "peak": "mean",
          "psd_max": "mean"}
 
 
+class _Done:
+    """A value computed here, read like a :class:`symsusp.study.parallel.Task`."""
+
+    def __init__(self, value):
+        self._value = value
+
+    def result(self):
+        return self._value
+
+
+def _work_key(loop: ClosedLoop, road: str, duration, dt, seeds, record) -> str:
+    """What :func:`random_road_values` depends on: the loop (matrices, labels, parameters),
+    the road, the record length, the step, the seeds and the first seed's record."""
+    import hashlib
+
+    h = hashlib.sha256()
+    for m in (loop.A, loop.B, loop.C, loop.D):
+        a = np.ascontiguousarray(m, dtype=float)
+        h.update(repr(a.shape).encode())
+        h.update(a.tobytes())
+    h.update(repr((loop.model.name, list(loop.input_labels), list(loop.output_labels),
+                   hash(loop.parameters), road, float(duration), float(dt), list(seeds),
+                   None if record is None else id(record))).encode())
+    return h.hexdigest()
+
+
+def random_road_values(loop: ClosedLoop, road: str, *, duration: float = DURATION,
+                       dt: float = SAMPLE_TIME, seeds=None, record=None) -> dict:
+    """The work of :func:`evaluate_random` for one loop and road: the exact statistics and
+    the per-seed values of the Monte-Carlo check (``record``: the first seed's record, if
+    simulated already).  ``{"exact", "raw", "efforts"}``."""
+    seeds = mc_seeds(0) if seeds is None else list(seeds)
+    model = loop.model
+    exact = exact_metrics(loop, road, duration=duration, dt=dt)
+    freqs = {q: v["psd_max_freq"] for q, v in exact["quantities"].items()}
+    raw, efforts = [], []
+    for s in seeds:
+        res = record if s == seeds[0] else None
+        if res is None:
+            res = run_road(loop, road, duration=duration, dt=dt, seed=s)
+        raw.append(_mc_values(res, model, dt, freqs))
+        if model.actuators:
+            efforts.append(metrics.effort_metrics(res, model, loop.parameters, dt))
+    return {"exact": exact, "raw": raw, "efforts": efforts}
+
+
+def _random_road_values_packed(packed_loop, road: str, **options) -> dict:
+    """:func:`random_road_values` of a loop packed by :func:`symsusp.study.parallel.pack_loop`
+    (the task of a worker process)."""
+    from .parallel import unpack_loop
+
+    return random_road_values(unpack_loop(packed_loop), road, **options)
+
+
+def submit_random(loops: Mapping[str, ClosedLoop], roads: Sequence[str], *,
+                  duration: float = DURATION, dt: float = SAMPLE_TIME, seeds=None,
+                  records: Mapping | None = None, on_run=None, pool=None,
+                  memo: dict | None = None) -> dict:
+    """Start the work of :func:`evaluate_random` (arguments as there): ``{(name, road):
+    task}``, each task's ``result()`` the :func:`random_road_values`.  With a ``pool`` the
+    work runs in its workers while this process goes on; with a ``memo`` a later call for
+    the same loops (:func:`evaluate_random`) finds it there.
+    """
+    seeds = mc_seeds(0) if seeds is None else [_check_seed(s) for s in seeds]
+    records = records or {}
+    work = {}
+    for name, loop in loops.items():
+        for road in roads:
+            record = records.get(name, {}).get(road)
+            key = _work_key(loop, road, duration, dt, seeds, record)
+            if memo is not None and key in memo:
+                work[name, road] = memo[key]
+                continue
+            if on_run is not None:
+                for s in seeds[0 if record is None else 1:]:
+                    on_run(name, road, s)
+            options = {"duration": duration, "dt": dt, "seeds": seeds, "record": record}
+            if pool is None:
+                task = _Done(random_road_values(loop, road, **options))
+            else:
+                from .parallel import pack_loop
+
+                task = pool.submit(f"statistics of {name} on the {road} road",
+                                   _random_road_values_packed, pack_loop(loop), road, **options)
+            work[name, road] = task
+            if memo is not None:
+                memo[key] = task
+    return work
+
+
 def evaluate_random(loops: Mapping[str, ClosedLoop], roads: Sequence[str], *,
                     duration: float = DURATION, dt: float = SAMPLE_TIME, seeds=None,
                     records: Mapping | None = None, reference: str = "passive",
-                    confidence: float = CONFIDENCE, on_run=None) -> dict:
+                    confidence: float = CONFIDENCE, on_run=None, pool=None,
+                    memo: dict | None = None) -> dict:
     """Exact statistics on random roads with the Monte-Carlo estimate and interval beside.
 
     Parameters
@@ -744,6 +837,13 @@ def evaluate_random(loops: Mapping[str, ClosedLoop], roads: Sequence[str], *,
         The entry the per-cent changes are taken against.
     confidence : float
         Level of the t intervals.
+    on_run : callable, optional
+        ``on_run(name, road, seed)`` before each Monte-Carlo record is simulated.
+    pool : symsusp.study.parallel.Pool, optional
+        Work out each loop and road in its workers (the same numbers as in this process).
+    memo : dict, optional
+        Work already done (filled here): a loop and road evaluated before with the same
+        record length, step, seeds and first record is not worked out again.
 
     Returns
     -------
@@ -763,23 +863,15 @@ def evaluate_random(loops: Mapping[str, ClosedLoop], roads: Sequence[str], *,
     records = records or {}
     names = list(loops)
     out = {"models": names, "roads": list(roads), "metrics": {}, "model_of": {}}
+    work = submit_random(loops, roads, duration=duration, dt=dt, seeds=seeds, records=records,
+                         on_run=on_run, pool=pool, memo=memo)
     for name, loop in loops.items():
         model = loop.model
         out["model_of"][name] = model
         out["metrics"][name] = {}
         for road in roads:
-            exact = exact_metrics(loop, road, duration=duration, dt=dt)
-            freqs = {q: v["psd_max_freq"] for q, v in exact["quantities"].items()}
-            raw, efforts = [], []
-            for s in seeds:
-                res = records.get(name, {}).get(road) if s == seeds[0] else None
-                if res is None:
-                    if on_run is not None:
-                        on_run(name, road, s)
-                    res = run_road(loop, road, duration=duration, dt=dt, seed=s)
-                raw.append(_mc_values(res, model, dt, freqs))
-                if model.actuators:
-                    efforts.append(metrics.effort_metrics(res, model, loop.parameters, dt))
+            values = copy.deepcopy(work[name, road].result())
+            exact, raw, efforts = values["exact"], values["raw"], values["efforts"]
             quantities_ = {}
             for q, row in exact["quantities"].items():
                 entry = dict(row)
@@ -816,10 +908,11 @@ def evaluate_random(loops: Mapping[str, ClosedLoop], roads: Sequence[str], *,
 def evaluate_study(loops: Mapping[str, ClosedLoop], records: Mapping[str, Mapping], *,
                    duration: float = DURATION, dt: float = SAMPLE_TIME, seeds=None,
                    reference: str = "passive", confidence: float = CONFIDENCE,
-                   on_run=None) -> dict:
+                   on_run=None, pool=None, memo: dict | None = None) -> dict:
     """Evaluate simulated ``records`` ``{name: {road: SimulationResult}}`` of ``loops``:
     random roads by :func:`evaluate_random` (exact, with the Monte-Carlo check over
-    ``seeds``, whose first seed is the records' own), other roads (the bump) by
+    ``seeds``, whose first seed is the records' own; ``pool`` and ``memo`` as there), other
+    roads (the bump) by
     :func:`evaluate` (the records themselves); the result has the layout of both, roads in
     the records' order, and each road's ``statistics`` says which.
     """
@@ -832,7 +925,8 @@ def evaluate_study(loops: Mapping[str, ClosedLoop], records: Mapping[str, Mappin
              for m in names}
     exact = evaluate_random({m: loops[m] for m in names}, random_roads, duration=duration,
                             dt=dt, seeds=seeds, records=records, reference=reference,
-                            confidence=confidence, on_run=on_run) if random_roads else None
+                            confidence=confidence, on_run=on_run, pool=pool,
+                            memo=memo) if random_roads else None
     sampled = evaluate(other, reference=reference) if any(other.values()) else None
     out = {"models": names, "roads": roads, "metrics": {}, "model_of": {}}
     for m in names:

@@ -126,9 +126,10 @@ def _timed(function, args, kwargs):
 class Task:
     """One piece of work: :meth:`result` returns its value or raises its error, named."""
 
-    def __init__(self, label: str, future=None, value=None, error=None):
+    def __init__(self, label: str, future=None, value=None, error=None, on_done=None):
         self.label = label
         self._future, self._value, self._error = future, value, error
+        self._on_done = on_done
         self.cpu = None  # CPU seconds of the work, once it has finished
 
     def result(self):
@@ -139,6 +140,8 @@ class Task:
             if self._future is not None:
                 self._value, self.cpu = self._future.result()
                 self._future = None
+                if self._on_done is not None:
+                    self._on_done(self)
             elif self._error is not None:
                 raise self._error
         except SymsuspError as exc:
@@ -170,6 +173,10 @@ class Pool:
         self.workers = workers
         self._executor = None
         self.pending: list[Task] = []  # tasks whose result nobody has asked for yet
+        #: The stage that submits tasks now; ``cpu[stage]``: CPU seconds its tasks took in
+        #: the workers (tasks run in this process count in this process's own time).
+        self.stage = None
+        self.cpu: dict = {}
 
     def __enter__(self):
         return self
@@ -204,11 +211,21 @@ class Pool:
             task.cpu = time.process_time() - start
             return task
         self.start()
-        return Task(label, future=self._executor.submit(_timed, function, args, kwargs))
+        stage = self.stage
+
+        def account(task):
+            self.cpu[stage] = self.cpu.get(stage, 0.0) + task.cpu
+
+        return Task(label, future=self._executor.submit(_timed, function, args, kwargs),
+                    on_done=account)
 
     def later(self, task: Task) -> Task:
         """Keep ``task`` for :meth:`collect` (work whose result only has to exist, e.g. a
-        figure, before the run finishes)."""
+        figure, before the run finishes); in this process (1 worker) its error is raised
+        at once."""
+        if self.workers == 1:
+            task.result()
+            return task
         self.pending.append(task)
         return task
 

@@ -38,7 +38,7 @@ from contextlib import contextmanager
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from .. import files
+from .. import blas, files
 from ..errors import OutputError, SymsuspError
 from ..log import logger, stage
 from ..models.params import VehicleParams
@@ -61,6 +61,7 @@ class Run:
     results: dict = field(default_factory=dict)
     figures: list = field(default_factory=list)  # (key, relative path without suffix, caption)
     timings: dict = field(default_factory=dict)
+    cpu: dict = field(default_factory=dict)  # CPU seconds of each stage in this process
     cache: dict = field(default_factory=dict)  # objects shared between stages (not saved)
     pool: object = None  # symsusp.study.parallel.Pool of the run (None: in this process)
 
@@ -310,7 +311,9 @@ def run(out: str | Path, *, params: VehicleParams, seed: int = 0, quick: bool = 
 
     target = check_out(out)
     functions = _stage_functions()
-    with _building(target) as built, Pool() as pool:
+    # BLAS on one thread here too: the workers run so, and the same work gives the same
+    # bits whichever process does it (two processes already fill the two cores)
+    with _building(target) as built, Pool() as pool, blas.single_threaded():
         state = Run(out=built, params=params, seed=seed, quick=quick, pool=pool)
         _run_stages(state, functions, out)
         finish(state)
@@ -324,7 +327,9 @@ def _run_stages(state: Run, functions: dict, out) -> None:
                  else f"{out} was not created")
     for index, name in enumerate(STAGES, 1):
         label = f"stage {index}/{len(STAGES)}: {name}"
-        start = time.perf_counter()
+        if state.pool is not None:
+            state.pool.stage = name  # the CPU time of its workers' tasks counts for it
+        start, cpu = time.perf_counter(), time.process_time()
         try:
             with stage(label):
                 fragment = functions[name](state)
@@ -336,6 +341,7 @@ def _run_stages(state: Run, functions: dict, out) -> None:
                                f"{type(exc).__name__}: {exc}. Nothing was written: {untouched}"
                                ) from exc
         state.timings[name] = time.perf_counter() - start
+        state.cpu[name] = time.process_time() - cpu
         if fragment is not None:
             state.results[name] = rounded(fragment)
             files.write_json(state.out / "stages" / f"{name}.json",
@@ -351,9 +357,15 @@ def finish(state: Run) -> None:
                        for key, rel, caption in state.figures}}
     files.write_json(state.out / "results.json", doc)
     total = sum(state.timings.values())
+    workers = state.pool.cpu if state.pool is not None else {}
+    cpu = {k: v + workers.get(k, 0.0) for k, v in state.cpu.items()}
     files.write_json(state.out / "timings.json", {
         "total_s": total, "stages_s": state.timings,
-        "share": {k: v / total for k, v in state.timings.items()} if total else {}})
+        "share": {k: v / total for k, v in state.timings.items()} if total else {},
+        # CPU seconds per stage, this process and the workers' tasks it submitted (figures
+        # drawn in a worker finish later and are counted where they were submitted)
+        "cpu_s": cpu, "cpu_total_s": sum(cpu.values()),
+        "workers": state.pool.workers if state.pool is not None else 1})
 
 
 def embed_png(path: Path) -> str:

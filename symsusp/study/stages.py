@@ -113,9 +113,24 @@ def _evaluate(run, loops: dict, results: dict) -> dict:
     from ..log import logger
     from . import evaluation as ev
 
+    # each loop and road in a worker; a loop evaluated by an earlier stage (the passive car)
+    # is not evaluated again
     return ev.evaluate_study(
         loops, results, duration=run.duration, seeds=mc_seeds(run),
-        on_run=lambda m, r, s: logger.info(f"Monte-Carlo check: {m} on the {r} road, seed {s}"))
+        on_run=lambda m, r, s: logger.info(f"Monte-Carlo check: {m} on the {r} road, seed {s}"),
+        pool=getattr(run, "pool", None), memo=run.cache.setdefault("evaluations", {}))
+
+
+def _start_evaluation(run, loops: dict, results: dict) -> None:
+    """Start the random-road work of :func:`_evaluate` in the workers (it finds it there)."""
+    from ..log import logger
+    from . import evaluation as ev
+
+    ev.submit_random(
+        loops, [r for r in ROADS if r in ev.RANDOM_ROADS], duration=run.duration,
+        seeds=mc_seeds(run), records=results,
+        on_run=lambda m, r, s: logger.info(f"Monte-Carlo check: {m} on the {r} road, seed {s}"),
+        pool=getattr(run, "pool", None), memo=run.cache.setdefault("evaluations", {}))
 
 
 def _road_parameters(run) -> dict:
@@ -136,22 +151,41 @@ def _road_parameters(run) -> dict:
     return out
 
 
+def _figure(run, function, *args, **kwargs):
+    """Draw a figure of :mod:`symsusp.study.plots` in a worker (``args[1]`` is its path
+    without suffix, as every plot function takes it); its PNG path, for the report."""
+    base = args[1]
+    pool = _pool(run)
+    pool.later(pool.submit(f"figure {base.name}", function, *args, **kwargs))
+    return base.with_suffix(".png")
+
+
+def _road_figures(run, results: dict, road: str, prefix: str) -> tuple:
+    """:func:`symsusp.study.plots.road_figures` in a worker: the PNG paths of the time
+    series and the PSD."""
+    from . import plots
+
+    out_dir = run.out / "figures"
+    pool = _pool(run)
+    pool.later(pool.submit(f"figures {prefix}{road}", plots.road_figures, results, road,
+                           out_dir, prefix=prefix, seed=run.seed, params=run.params))
+    return out_dir / f"{prefix}timeseries_{road}.png", out_dir / f"{prefix}psd_{road}.png"
+
+
 def passive(run) -> dict:
     """The passive car on the three thesis roads (thesis' passive results)."""
     from . import evaluation as ev
-    from . import plots
 
     loops = {"passive": ev.default_loop("passive", run.params)}
     results = _simulate(run, loops)
     run.cache["results"] = results
-    data = _evaluate(run, loops, results)
+    _start_evaluation(run, loops, results)
     for road in ROADS:
-        paths = plots.road_figures({"passive": results["passive"][road]}, road,
-                                   run.out / "figures", prefix="passive_", seed=run.seed,
-                                   params=run.params)
+        paths = _road_figures(run, {"passive": results["passive"][road]}, road, "passive_")
         run.register(f"passive_timeseries_{road}", paths[0],
                      f"Passive car on the {road} road: time series")
-        run.register(f"passive_psd_{road}", paths[2], f"Passive car on the {road} road: PSD")
+        run.register(f"passive_psd_{road}", paths[1], f"Passive car on the {road} road: PSD")
+    data = _evaluate(run, loops, results)
     return {"roads": _road_parameters(run), "durations_s": _durations(run),
             "statistics": {"note": ev.STATISTICS_NOTE, "seeds": mc_seeds(run),
                            "confidence": ev.CONFIDENCE},
@@ -167,18 +201,15 @@ def closed_loop(run) -> dict:
     loops = {m: run.cache[f"design:{m}"].closed_loop for m in ACTIVE}
     results = run.cache["results"] | _simulate(run, loops)
     all_loops = {"passive": ev.default_loop("passive", run.params), **loops}
-    data = _evaluate(run, all_loops, results)
-    run.cache["metrics"] = data
+    _start_evaluation(run, all_loops, results)
     for road in ROADS:
-        paths = plots.road_figures({m: results[m][road] for m in MODELS}, road,
-                                   run.out / "figures", prefix="compare_", seed=run.seed,
-                                   params=run.params)
+        paths = _road_figures(run, {m: results[m][road] for m in MODELS}, road, "compare_")
         run.register(f"compare_timeseries_{road}", paths[0],
                      f"Passive, slow-active and full-active on the {road} road: time series")
-        run.register(f"compare_psd_{road}", paths[2],
+        run.register(f"compare_psd_{road}", paths[1],
                      f"Passive, slow-active and full-active on the {road} road: PSD")
     sigmas = {m: singular_values(loop) for m, loop in all_loops.items()}
-    run.register("sigma", plots.sigma_plot(sigmas, run.out / "figures" / "sigma")[0],
+    run.register("sigma", _figure(run, plots.sigma_plot, sigmas, run.out / "figures" / "sigma"),
                  "Largest singular value from the road inputs to each performance output")
     spectra = {}
     for road in ("smooth", "rough"):
@@ -190,10 +221,13 @@ def closed_loop(run) -> dict:
                          "cutoff_hz": spec["cutoff_hz"],
                          "fraction_above_cutoff_estimate": spec["fraction_above_cutoff"],
                          "fraction_passed_by_lpf_estimate": spec["fraction_passed"]}
-        path = plots.command_spectrum(spec, run.out / "figures" / f"command_spectrum_{road}",
-                                      road, seed=run.seed, record=_durations(run)[road])[0]
+        path = _figure(run, plots.command_spectrum, spec,
+                       run.out / "figures" / f"command_spectrum_{road}", road, seed=run.seed,
+                       record=_durations(run)[road])
         run.register(f"command_spectrum_{road}", path,
                      f"Slow-active command spectrum vs the actuator low-pass ({road} road)")
+    data = _evaluate(run, all_loops, results)
+    run.cache["metrics"] = data
     return {"metrics": {m: data["metrics"][m] for m in ACTIVE},
             "slow_active_command": spectra,
             "beyond_thesis": _variants(run, results, data["metrics"], spectra)}
@@ -315,9 +349,8 @@ def robustness(run) -> dict:
             progress.advance(detail=f"{model}, {part.replace('_', ' ')}")
         result = files.jsonable(margins.assemble(m, params, design, parts))
         logger.info(f"robustness of {model}: margin {result['parametric']['margin']:.4g}")
-        path = run.out / "figures" / f"mu_{model}"
-        pool.later(pool.submit(f"figure mu_{model}", plots.mu_plot, result, path))
-        run.register(f"mu_{model}", path.with_suffix(".png"), f"mu bounds over frequency: {model}")
+        path = _figure(run, plots.mu_plot, result, run.out / "figures" / f"mu_{model}")
+        run.register(f"mu_{model}", path, f"mu bounds over frequency: {model}")
         cases = {"parametric": _case(result["parametric"])}
         if "parametric_unmodelled" in result:
             cases["parametric + unmodelled"] = _case(result["parametric_unmodelled"])
