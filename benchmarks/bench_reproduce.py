@@ -72,7 +72,10 @@ def show(name: str, r: dict) -> None:
     print(f"{name}: wall {r['wall']:.1f} s, CPU {r['cpu']:.1f} s (all processes), "
           f"load {r['load'][0]} -> {r['load'][1]}")
     cpu = t.get("cpu_s", {})
-    for stage, seconds in t["stages_s"].items():
+    order = ("generated", "appendix", "passive", "designs", "closed-loop", "robustness")
+    stages = sorted(t["stages_s"], key=lambda k: order.index(k) if k in order else len(order))
+    for stage in stages:
+        seconds = t["stages_s"][stage]
         extra = f"   CPU {cpu[stage]:7.2f} s" if stage in cpu else ""
         print(f"  {stage:12s} wall {seconds:7.2f} s{extra}")
 

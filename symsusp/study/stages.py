@@ -345,7 +345,9 @@ def robustness(run) -> dict:
         m, params, design, _ = setups[model]
         parts = {}
         for part in margins.parts(design):
-            parts[part] = tasks[model, part].result()
+            task = tasks[model, part]
+            parts[part] = task.result()
+            logger.info(f"{task.label}: done ({task.cpu:.1f} s CPU)")
             progress.advance(detail=f"{model}, {part.replace('_', ' ')}")
         result = files.jsonable(margins.assemble(m, params, design, parts))
         logger.info(f"robustness of {model}: margin {result['parametric']['margin']:.4g}")
