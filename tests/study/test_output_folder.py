@@ -71,6 +71,10 @@ def test_a_run_replaces_the_previous_one_completely(tmp_path, stubbed, capsys):
     assert_one_complete_run(out, 7)  # the seed-0-only figure is gone too
     assert siblings(out) == []
     assert "wrote" in capsys.readouterr().out
+    timings = json.loads((out / "timings.json").read_text())
+    assert list(timings["stages_s"]) == sorted(reproduce.STAGES)  # JSON keys are sorted
+    assert set(timings["cpu_s"]) == set(reproduce.STAGES)
+    assert all(v >= 0 for v in timings["cpu_s"].values()) and timings["workers"] >= 1
 
 
 def test_without_rename_exchange_the_fallback_replaces_too(tmp_path, stubbed, monkeypatch):

@@ -71,3 +71,57 @@ def test_a_bad_job_count_is_refused(monkeypatch, value):
         parallel.jobs()
     monkeypatch.setenv("SYMSUSP_JOBS", "3")
     assert parallel.jobs() == 3
+
+
+def test_the_memo_reuses_a_loop_and_road_and_tells_loops_apart(monkeypatch):
+    """A loop and road evaluated once are not evaluated again (the passive car of three
+    stages), and a different loop under the same name (a variant design) is."""
+    passive = evaluation.default_loop("passive")
+    # another loop of the same model: the passive car with a heavier body (cheap to evaluate)
+    active = evaluation.default_loop("passive", VehicleParams(M_b=900.0))
+    calls = []
+    original = evaluation.random_road_values
+
+    def counted(loop, road, **kwargs):
+        calls.append((loop.model.name, road))
+        return original(loop, road, **kwargs)
+
+    monkeypatch.setattr(evaluation, "random_road_values", counted)
+    options = {"duration": 2.0, "seeds": [0, 1]}
+    plain = evaluation.evaluate_random({"passive": passive}, ["smooth"], **options)
+    memo = {}
+    first = evaluation.evaluate_random({"passive": passive}, ["smooth"], memo=memo, **options)
+    again = evaluation.evaluate_random({"passive": evaluation.default_loop("passive"),
+                                        "x": active}, ["smooth"], memo=memo, **options)
+    assert calls == [("passive", "smooth")] * 3
+    assert first["metrics"] == plain["metrics"]
+    assert again["metrics"]["passive"] == plain["metrics"]["passive"]  # reused, not mutated
+    # the memo knows loops, not names: the heavier car under the name 'passive' is the
+    # heavier car's work (done above as 'x'), not the default car's
+    other = evaluation.evaluate_random({"passive": active}, ["smooth"], memo=memo, **options)
+    assert len(calls) == 3
+    assert other["metrics"]["passive"]["smooth"]["quantities"] == \
+        again["metrics"]["x"]["smooth"]["quantities"]
+    assert other["metrics"]["passive"]["smooth"]["quantities"] != \
+        plain["metrics"]["passive"]["smooth"]["quantities"]
+
+
+def test_expm_is_computed_once_per_matrix_and_handed_out_as_a_copy():
+    import scipy.linalg
+
+    from symsusp.sim import linear
+
+    M = np.array([[0.0, 1.0], [-4.0, -0.2]]) * 0.0025
+    first = linear.expm(M)
+    assert np.array_equal(first, scipy.linalg.expm(M))
+    first[0, 0] = 99.0  # the caller's copy: the cache keeps the exponential
+    assert np.array_equal(linear.expm(M), scipy.linalg.expm(M))
+    stacked = np.stack([M, 2 * M])
+    assert np.array_equal(linear.expm(stacked), scipy.linalg.expm(stacked))
+
+
+def test_later_in_this_process_raises_at_once():
+    pool = parallel.Pool(1)
+    with pytest.raises(SymsuspError, match=r"^figure x failed with ValueError"):
+        pool.later(pool.submit("figure x", math.sqrt, -1.0))
+    assert pool.collect() == []
