@@ -34,8 +34,8 @@ import numpy as np
 from ..errors import SymsuspError
 from ..log import logger
 
-__all__ = ["DEFAULT_JOBS", "jobs", "Pool", "Task", "pack_ss", "unpack_ss", "pack_loop",
-           "unpack_loop"]
+__all__ = ["DEFAULT_JOBS", "jobs", "Pool", "Task", "as_completed", "pack_ss", "unpack_ss",
+           "pack_loop", "unpack_loop"]
 
 #: Worker processes by default: the reference machine has two cores.
 DEFAULT_JOBS = 2
@@ -156,6 +156,19 @@ class Task:
 
     def done(self) -> bool:
         return self._future is None or self._future.done()
+
+
+def as_completed(tasks):
+    """The ``tasks`` in the order they finish (for progress; their results in any order
+    are the same)."""
+    from concurrent.futures import as_completed as futures_completed
+
+    running = {t._future: t for t in tasks if t._future is not None}
+    for t in tasks:
+        if t._future is None:
+            yield t
+    for future in futures_completed(running):
+        yield running[future]
 
 
 class Pool:

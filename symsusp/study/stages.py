@@ -314,7 +314,7 @@ def robustness(run) -> dict:
     from .. import robustness as rob
     from ..log import Progress, logger
     from . import margins, plots
-    from .parallel import pack_loop
+    from .parallel import as_completed, pack_loop
 
     # quick: a coarse grid that stops at 1e3 rad/s; the full run's critical frequencies all
     # lie below 100 rad/s, and above ~1e3 rad/s SLICOT AB13MD needs up to seconds per
@@ -340,15 +340,15 @@ def robustness(run) -> dict:
                                          margins.run_part_packed, part, pack_loop(loop), spec,
                                          gamma, **options)
     progress = Progress(len(work), "robustness parts", every=5.0)
+    for task in as_completed(list(tasks.values())):
+        task.result()
+        logger.info(f"{task.label}: done" + ("" if task.cpu is None else
+                                              f" ({task.cpu:.1f} s CPU)"))
+        progress.advance()
     loops = {}
     for model in MODELS:
         m, params, design, _ = setups[model]
-        parts = {}
-        for part in margins.parts(design):
-            task = tasks[model, part]
-            parts[part] = task.result()
-            logger.info(f"{task.label}: done ({task.cpu:.1f} s CPU)")
-            progress.advance(detail=f"{model}, {part.replace('_', ' ')}")
+        parts = {part: tasks[model, part].result() for part in margins.parts(design)}
         result = files.jsonable(margins.assemble(m, params, design, parts))
         logger.info(f"robustness of {model}: margin {result['parametric']['margin']:.4g}")
         path = _figure(run, plots.mu_plot, result, run.out / "figures" / f"mu_{model}")
