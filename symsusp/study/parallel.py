@@ -12,9 +12,8 @@ the output does not depend on which worker finishes first; an error in a worker 
 here as a :class:`~symsusp.errors.SymsuspError` naming the task (its stage and model).
 
 python-control's ``StateSpace`` does not pickle (it holds a lambda): loops travel as
-:func:`pack_loop` (the model, the controller's matrices and labels, the parameters) and
-are rebuilt in the worker by :func:`unpack_loop` with
-:func:`symsusp.design.genplant.closed_loop`, which builds them the same way here.
+:func:`pack_loop` (the model, the matrices and labels of the loop and its controller, the
+parameters) and :func:`unpack_loop` puts the same loop together in the worker.
 
 Examples
 --------
@@ -84,18 +83,18 @@ def unpack_ss(packed: dict | None):
 
 
 def pack_loop(loop) -> tuple:
-    """A picklable form of a :class:`~symsusp.design.genplant.ClosedLoop`: its model, the
-    controller (:func:`pack_ss`, ``None`` for an open loop) and its parameters."""
-    return (loop.model, pack_ss(loop.K), loop.parameters)
+    """A picklable form of a :class:`~symsusp.design.genplant.ClosedLoop`: its model, its
+    system and controller (:func:`pack_ss`; ``None`` for an open loop) and its parameters."""
+    return (loop.model, pack_ss(loop), pack_ss(loop.K), loop.parameters)
 
 
 def unpack_loop(packed: tuple):
-    """The closed loop of :func:`pack_loop`, rebuilt by
-    :func:`symsusp.design.genplant.closed_loop` (as the designs build it)."""
-    from ..design.genplant import closed_loop
+    """The closed loop of :func:`pack_loop`: the same matrices, labels, model, controller
+    and parameters (not built again: ``control.interconnect`` costs ~0.2 s a loop)."""
+    from ..design.genplant import ClosedLoop
 
-    model, K, params = packed
-    return closed_loop(model, unpack_ss(K), params)
+    model, system, K, params = packed
+    return ClosedLoop(unpack_ss(system), model=model, K=unpack_ss(K), params=params)
 
 
 # --------------------------------------------------------------------------- pool
