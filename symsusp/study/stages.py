@@ -296,7 +296,9 @@ def _case(item: dict) -> dict:
 
 #: Order in which the robustness parts are handed to the workers: the longest first, so
 #: that two workers finish at about the same time (the results keep the report's order).
-_PART_COST = {"robust_performance": 0, "parametric_unmodelled": 1, "parametric": 2,
+#: Measured in a full run (CPU s): slow-active parametric + unmodelled 418, robust
+#: performance 63 / 54, the other sweeps 19-28, the worst-case RMS 0.2-2.4.
+_PART_COST = {"parametric_unmodelled": 0, "robust_performance": 1, "parametric": 2,
               "worst_case_rms": 3}
 
 
