@@ -10,7 +10,7 @@ and after, and the ratio new / baseline.  With a baseline, the two ``results.jso
 compared leaf by leaf (``compare_results.py``; ``provenance`` skipped).
 
 Run: ``python benchmarks/bench_reproduce.py [--quick] [--full] [--baseline COMMIT]
-[--jobs N]`` (``--quick`` alone when neither is given).  A full run takes minutes of both
+[--jobs N] [--keep DIR]`` (``--quick`` alone when neither is given).  A full run takes minutes of both
 cores: do not start it on a machine others are measuring on.
 """
 
@@ -20,6 +20,7 @@ import argparse
 import json
 import os
 import resource
+import shutil
 import subprocess
 import sys
 import tempfile
@@ -86,6 +87,8 @@ def main(argv=None) -> int:
     ap.add_argument("--full", action="store_true")
     ap.add_argument("--baseline", help="commit to run first, in the same invocation")
     ap.add_argument("--jobs", type=int, help="SYMSUSP_JOBS of the new run (default: its own)")
+    ap.add_argument("--keep", type=Path,
+                    help="copy each run's results.json and timings.json into this folder")
     args = ap.parse_args(argv)
     modes = [m for m, on in (("quick", args.quick), ("full", args.full)) if on] or ["quick"]
     status = 0
@@ -104,6 +107,10 @@ def main(argv=None) -> int:
                 got[name] = run(tree, folder / "out", mode == "quick",
                                 args.jobs if name == "new" else None)
                 show(f"{mode}, {name}", got[name])
+                if args.keep:
+                    args.keep.mkdir(parents=True, exist_ok=True)
+                    for file in ("results.json", "timings.json"):
+                        shutil.copy(folder / "out" / file, args.keep / f"{name}-{mode}-{file}")
             if "baseline" in got:
                 b, n = got["baseline"], got["new"]
                 print(f"{mode}: new / baseline wall {n['wall'] / b['wall']:.3f}, "
