@@ -342,19 +342,30 @@ def robustness(run) -> dict:
                                          margins.run_part_packed, part, pack_loop(loop), spec,
                                          gamma, **options)
     progress = Progress(len(work), "robustness parts", every=5.0)
+    left = {model: len(margins.parts(setups[model][2])) for model in MODELS}
+    results, figures = {}, {}
+    owner = {task: model for (model, _), task in tasks.items()}
     for task in as_completed(list(tasks.values())):
         task.result()
         logger.info(f"{task.label}: done" + ("" if task.cpu is None else
                                               f" ({task.cpu:.1f} s CPU)"))
         progress.advance()
-    loops = {}
-    for model in MODELS:
+        model = owner[task]
+        left[model] -= 1
+        if left[model]:
+            continue
+        # a loop with every part done: its result, and its figure drawn while the rest runs
         m, params, design, _ = setups[model]
         parts = {part: tasks[model, part].result() for part in margins.parts(design)}
-        result = files.jsonable(margins.assemble(m, params, design, parts))
-        logger.info(f"robustness of {model}: margin {result['parametric']['margin']:.4g}")
-        path = _figure(run, plots.mu_plot, result, run.out / "figures" / f"mu_{model}")
-        run.register(f"mu_{model}", path, f"mu bounds over frequency: {model}")
+        results[model] = files.jsonable(margins.assemble(m, params, design, parts))
+        logger.info(f"robustness of {model}: margin "
+                    f"{results[model]['parametric']['margin']:.4g}")
+        figures[model] = _figure(run, plots.mu_plot, results[model],
+                                 run.out / "figures" / f"mu_{model}")
+    loops = {}
+    for model in MODELS:
+        result = results[model]
+        run.register(f"mu_{model}", figures[model], f"mu bounds over frequency: {model}")
         cases = {"parametric": _case(result["parametric"])}
         if "parametric_unmodelled" in result:
             cases["parametric + unmodelled"] = _case(result["parametric_unmodelled"])
