@@ -113,9 +113,24 @@ def _evaluate(run, loops: dict, results: dict) -> dict:
     from ..log import logger
     from . import evaluation as ev
 
+    # each loop and road in a worker; a loop evaluated by an earlier stage (the passive car)
+    # is not evaluated again
     return ev.evaluate_study(
         loops, results, duration=run.duration, seeds=mc_seeds(run),
-        on_run=lambda m, r, s: logger.info(f"Monte-Carlo check: {m} on the {r} road, seed {s}"))
+        on_run=lambda m, r, s: logger.info(f"Monte-Carlo check: {m} on the {r} road, seed {s}"),
+        pool=getattr(run, "pool", None), memo=run.cache.setdefault("evaluations", {}))
+
+
+def _start_evaluation(run, loops: dict, results: dict) -> None:
+    """Start the random-road work of :func:`_evaluate` in the workers (it finds it there)."""
+    from ..log import logger
+    from . import evaluation as ev
+
+    ev.submit_random(
+        loops, [r for r in ROADS if r in ev.RANDOM_ROADS], duration=run.duration,
+        seeds=mc_seeds(run), records=results,
+        on_run=lambda m, r, s: logger.info(f"Monte-Carlo check: {m} on the {r} road, seed {s}"),
+        pool=getattr(run, "pool", None), memo=run.cache.setdefault("evaluations", {}))
 
 
 def _road_parameters(run) -> dict:
@@ -136,22 +151,41 @@ def _road_parameters(run) -> dict:
     return out
 
 
+def _figure(run, function, *args, **kwargs):
+    """Draw a figure of :mod:`symsusp.study.plots` in a worker (``args[1]`` is its path
+    without suffix, as every plot function takes it); its PNG path, for the report."""
+    base = args[1]
+    pool = _pool(run)
+    pool.later(pool.submit(f"figure {base.name}", function, *args, **kwargs))
+    return base.with_suffix(".png")
+
+
+def _road_figures(run, results: dict, road: str, prefix: str) -> tuple:
+    """:func:`symsusp.study.plots.road_figures` in a worker: the PNG paths of the time
+    series and the PSD."""
+    from . import plots
+
+    out_dir = run.out / "figures"
+    pool = _pool(run)
+    pool.later(pool.submit(f"figures {prefix}{road}", plots.road_figures, results, road,
+                           out_dir, prefix=prefix, seed=run.seed, params=run.params))
+    return out_dir / f"{prefix}timeseries_{road}.png", out_dir / f"{prefix}psd_{road}.png"
+
+
 def passive(run) -> dict:
     """The passive car on the three thesis roads (thesis' passive results)."""
     from . import evaluation as ev
-    from . import plots
 
     loops = {"passive": ev.default_loop("passive", run.params)}
     results = _simulate(run, loops)
     run.cache["results"] = results
-    data = _evaluate(run, loops, results)
+    _start_evaluation(run, loops, results)
     for road in ROADS:
-        paths = plots.road_figures({"passive": results["passive"][road]}, road,
-                                   run.out / "figures", prefix="passive_", seed=run.seed,
-                                   params=run.params)
+        paths = _road_figures(run, {"passive": results["passive"][road]}, road, "passive_")
         run.register(f"passive_timeseries_{road}", paths[0],
                      f"Passive car on the {road} road: time series")
-        run.register(f"passive_psd_{road}", paths[2], f"Passive car on the {road} road: PSD")
+        run.register(f"passive_psd_{road}", paths[1], f"Passive car on the {road} road: PSD")
+    data = _evaluate(run, loops, results)
     return {"roads": _road_parameters(run), "durations_s": _durations(run),
             "statistics": {"note": ev.STATISTICS_NOTE, "seeds": mc_seeds(run),
                            "confidence": ev.CONFIDENCE},
@@ -167,18 +201,15 @@ def closed_loop(run) -> dict:
     loops = {m: run.cache[f"design:{m}"].closed_loop for m in ACTIVE}
     results = run.cache["results"] | _simulate(run, loops)
     all_loops = {"passive": ev.default_loop("passive", run.params), **loops}
-    data = _evaluate(run, all_loops, results)
-    run.cache["metrics"] = data
+    _start_evaluation(run, all_loops, results)
     for road in ROADS:
-        paths = plots.road_figures({m: results[m][road] for m in MODELS}, road,
-                                   run.out / "figures", prefix="compare_", seed=run.seed,
-                                   params=run.params)
+        paths = _road_figures(run, {m: results[m][road] for m in MODELS}, road, "compare_")
         run.register(f"compare_timeseries_{road}", paths[0],
                      f"Passive, slow-active and full-active on the {road} road: time series")
-        run.register(f"compare_psd_{road}", paths[2],
+        run.register(f"compare_psd_{road}", paths[1],
                      f"Passive, slow-active and full-active on the {road} road: PSD")
     sigmas = {m: singular_values(loop) for m, loop in all_loops.items()}
-    run.register("sigma", plots.sigma_plot(sigmas, run.out / "figures" / "sigma")[0],
+    run.register("sigma", _figure(run, plots.sigma_plot, sigmas, run.out / "figures" / "sigma"),
                  "Largest singular value from the road inputs to each performance output")
     spectra = {}
     for road in ("smooth", "rough"):
@@ -190,10 +221,13 @@ def closed_loop(run) -> dict:
                          "cutoff_hz": spec["cutoff_hz"],
                          "fraction_above_cutoff_estimate": spec["fraction_above_cutoff"],
                          "fraction_passed_by_lpf_estimate": spec["fraction_passed"]}
-        path = plots.command_spectrum(spec, run.out / "figures" / f"command_spectrum_{road}",
-                                      road, seed=run.seed, record=_durations(run)[road])[0]
+        path = _figure(run, plots.command_spectrum, spec,
+                       run.out / "figures" / f"command_spectrum_{road}", road, seed=run.seed,
+                       record=_durations(run)[road])
         run.register(f"command_spectrum_{road}", path,
                      f"Slow-active command spectrum vs the actuator low-pass ({road} road)")
+    data = _evaluate(run, all_loops, results)
+    run.cache["metrics"] = data
     return {"metrics": {m: data["metrics"][m] for m in ACTIVE},
             "slow_active_command": spectra,
             "beyond_thesis": _variants(run, results, data["metrics"], spectra)}
@@ -260,24 +294,78 @@ def _case(item: dict) -> dict:
     return case
 
 
+#: Order in which the robustness parts are handed to the workers: the longest first, so
+#: that two workers finish at about the same time (the results keep the report's order).
+#: Measured in a full run (CPU s): slow-active parametric + unmodelled 418, robust
+#: performance 63 / 54, the other sweeps 19-28, the worst-case RMS 0.2-2.4.
+_PART_COST = {"parametric_unmodelled": 0, "robust_performance": 1, "parametric": 2,
+              "worst_case_rms": 3}
+
+
+def _pool(run):
+    from .parallel import Pool
+
+    return run.pool if getattr(run, "pool", None) is not None else Pool(1)
+
+
 def robustness(run) -> dict:
     """mu-analysis of the three closed loops (robust stability, worst case, performance)."""
     import numpy as np
 
     from .. import files
+    from .. import robustness as rob
+    from ..log import Progress, logger
     from . import margins, plots
+    from .parallel import as_completed, pack_loop
 
     # quick: a coarse grid that stops at 1e3 rad/s; the full run's critical frequencies all
     # lie below 100 rad/s, and above ~1e3 rad/s SLICOT AB13MD needs up to seconds per
     # point on the slow-active loop with the unmodelled blocks (mu there is < 1/4 of the peak)
     omega = np.logspace(-1, 3, 40) if run.quick else np.logspace(-1, 4, 600)
     samples = 300 if run.quick else 2000
+    options = {"omega": omega, "samples": samples, "seed": run.seed}
+    pool = _pool(run)
+    # every part of every loop is independent: the designs of stage 'designs', each part in
+    # a worker (margins.analyze does the same parts one after the other)
+    setups, work = {}, []
+    for model in MODELS:
+        design = run.cache.get(f"design:{model}", margins.DEFAULT)
+        setups[model] = margins.setup(model, run.params, design)
+        _, params, design, loop = setups[model]
+        rob.check_samples(samples, loop.nstates, max(len(params.uncertainty), 1))
+        work += [(model, part) for part in margins.parts(design)]
+    tasks = {}
+    for model, part in sorted(work, key=lambda w: (_PART_COST[w[1]], MODELS.index(w[0]))):
+        _, _, design, loop = setups[model]
+        spec, gamma = (None, None) if design is None else (design.spec, float(design.result.gamma))
+        tasks[model, part] = pool.submit(f"robustness, {model}, {part.replace('_', ' ')}",
+                                         margins.run_part_packed, part, pack_loop(loop), spec,
+                                         gamma, **options)
+    progress = Progress(len(work), "robustness parts", every=5.0)
+    left = {model: len(margins.parts(setups[model][2])) for model in MODELS}
+    results, figures = {}, {}
+    owner = {task: model for (model, _), task in tasks.items()}
+    for task in as_completed(list(tasks.values())):
+        task.result()
+        logger.info(f"{task.label}: done" + ("" if task.cpu is None else
+                                              f" ({task.cpu:.1f} s CPU)"))
+        progress.advance()
+        model = owner[task]
+        left[model] -= 1
+        if left[model]:
+            continue
+        # a loop with every part done: its result, and its figure drawn while the rest runs
+        m, params, design, _ = setups[model]
+        parts = {part: tasks[model, part].result() for part in margins.parts(design)}
+        results[model] = files.jsonable(margins.assemble(m, params, design, parts))
+        logger.info(f"robustness of {model}: margin "
+                    f"{results[model]['parametric']['margin']:.4g}")
+        figures[model] = _figure(run, plots.mu_plot, results[model],
+                                 run.out / "figures" / f"mu_{model}")
     loops = {}
     for model in MODELS:
-        result = files.jsonable(margins.analyze(model, run.params, omega=omega,
-                                                samples=samples, seed=run.seed))
-        path = plots.mu_plot(result, run.out / "figures" / f"mu_{model}")[0]
-        run.register(f"mu_{model}", path, f"mu bounds over frequency: {model}")
+        result = results[model]
+        run.register(f"mu_{model}", figures[model], f"mu bounds over frequency: {model}")
         cases = {"parametric": _case(result["parametric"])}
         if "parametric_unmodelled" in result:
             cases["parametric + unmodelled"] = _case(result["parametric_unmodelled"])
@@ -319,4 +407,6 @@ def report(run) -> dict:
     chosen from the fragments above, each with the JSON pointer it comes from)."""
     from . import report as report_mod
 
+    if getattr(run, "pool", None) is not None:
+        run.pool.collect()  # the figures drawn in workers are written before they are embedded
     return {"summary": report_mod.write(run)}
