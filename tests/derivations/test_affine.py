@@ -17,17 +17,17 @@ def test_second_order_term_decides_by_the_terms_and_leaves_factors_to_the_deriva
 
 
 def test_a_model_with_a_cross_term_is_refused_by_name():
-    J_of = uncertainty.implicit_form  # the half car's implicit form, perturbed below
-    J, _, _ = J_of("passive")
-    P = uncertainty._symbols("passive")
-    names = uncertainty.uncertain_names("passive")
+    J_of = uncertainty.implicit_form  # the quarter car's implicit form, perturbed below
+    J, _, _ = J_of("quarter-car")
+    P = uncertainty._symbols("quarter-car")
+    names = uncertainty.uncertain_names("quarter-car")
     first, second = P[names[0]], P[names[1]]
     bad = J.copy()
     bad[0, 0] += first * second            # a visible cross term
     with pytest.raises(AssertionError, match=f"not affine in {names[0]} .term with {names[1]}"):
-        uncertainty.affine_derivatives("passive", bad)
+        uncertainty.affine_derivatives("quarter-car", bad)
     squared = J.copy()
     squared[0, 0] += first ** 2 / (1 + second)   # decided by the second derivatives
     with pytest.raises(AssertionError, match=f"not affine in {names[0]}"):
-        uncertainty.affine_derivatives("passive", squared)
-    assert set(uncertainty.affine_derivatives("passive", J)) == set(names)
+        uncertainty.affine_derivatives("quarter-car", squared)
+    assert set(uncertainty.affine_derivatives("quarter-car", J)) == set(names)

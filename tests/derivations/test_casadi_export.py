@@ -41,9 +41,9 @@ def test_undeclared_symbol_is_an_error():
 
 
 def test_dynamics_equal_the_symbolic_right_hand_side():
-    """The exported ``dynamics`` of a half car against sympy's own evaluation of ``f``
+    """The exported ``dynamics`` of the active quarter car against sympy's own evaluation of ``f``
     at a random state, inputs and the default parameters."""
-    d = lagrange.derive(registry.declaration("slow-active"))
+    d = lagrange.derive(registry.declaration("quarter-car-active"))
     f = export.casadi_functions(d)["dynamics"]
     rng = np.random.default_rng(3)
     x, w, u = (rng.normal(scale=0.05, size=len(v)) for v in (d.x, d.w, d.u))
