@@ -112,7 +112,9 @@ def test_rank_bound_detects_a_parameter_that_is_not_rank_one():
     assert uncertainty._rank_of_column(J, passive, "M_b", 1e-9) == 1
 
 
-@pytest.mark.parametrize("model", by_cost())
+# the exact rational closure re-derives the LFT in sympy (1.5-3.5 s per half car): only the
+# quarter cars in the fast part, every other model in the slow part (CI runs both)
+@pytest.mark.parametrize("model", by_cost(above=SMALL_STATES))
 def test_symbolic_closure_is_exact_in_rational_arithmetic(model):
     # exact arithmetic: a zero residual is an identity at this point, not a round-off match
     car = symsusp.model(model)
