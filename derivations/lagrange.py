@@ -293,11 +293,11 @@ def jacobian_at(expr: sp.Matrix, wrt, at: dict) -> sp.Matrix:
     takes, and it is much faster.
     """
     out = sp.zeros(expr.shape[0], len(wrt))
+    others = {v: {s: value for s, value in at.items() if s != v} for v in wrt}
     for i in range(expr.shape[0]):
         entry = sp.sympify(expr[i])
         present = entry.free_symbols
         for j, v in enumerate(wrt):
             if v in present:
-                others = {s: value for s, value in at.items() if s != v}
-                out[i, j] = entry.xreplace(others).diff(v).xreplace({v: at[v]})
+                out[i, j] = entry.xreplace(others[v]).diff(v).xreplace({v: at[v]})
     return out

@@ -387,14 +387,18 @@ def _transient_metrics(result, model: Model, dt: float) -> dict:
     out = {}
     for q in quantities(model):
         x = np.asarray(result[q.name], dtype=float)
-        row = {"peak": metrics.peak(x), "rms": metrics.rms(x),
-               "settling_time": metrics.settling_time(x, dt, SETTLING_BAND)}
-        if q.weighting == "Wk":
-            a_w = metrics.weighted(x, dt, "wk")
-            row["wk_rms"] = metrics.rms(a_w)
-            row["vdv"] = metrics.vdv(a_w, dt)
-        out[q.name] = row
+        out[q.name] = {"peak": metrics.peak(x), "rms": metrics.rms(x),
+                       "settling_time": metrics.settling_time(x, dt, SETTLING_BAND),
+                       **_comfort_metrics(q, x, dt)}
     return out
+
+
+def _comfort_metrics(q: Quantity, x: np.ndarray, dt: float) -> dict:
+    """ISO 2631 measures of a Wk-weighted quantity (``wk_rms``, ``vdv``); none otherwise."""
+    if q.weighting != "Wk":
+        return {}
+    a_w = metrics.weighted(x, dt, "wk")
+    return {"wk_rms": metrics.rms(a_w), "vdv": metrics.vdv(a_w, dt)}
 
 
 def _quantity_metrics(result, model: Model, dt: float) -> dict:
@@ -402,13 +406,8 @@ def _quantity_metrics(result, model: Model, dt: float) -> dict:
     for q in quantities(model):
         x = np.asarray(result[q.name], dtype=float)
         pmax, fmax = metrics.psd_peak(x, dt)
-        row = {"rms": metrics.rms(x), "peak": metrics.peak(x), "psd_max": pmax,
-               "psd_max_freq": fmax}
-        if q.weighting == "Wk":
-            a_w = metrics.weighted(x, dt, "wk")
-            row["wk_rms"] = metrics.rms(a_w)
-            row["vdv"] = metrics.vdv(a_w, dt)
-        out[q.name] = row
+        out[q.name] = {"rms": metrics.rms(x), "peak": metrics.peak(x), "psd_max": pmax,
+                       "psd_max_freq": fmax, **_comfort_metrics(q, x, dt)}
     return out
 
 
@@ -724,16 +723,6 @@ _KIND = {"rms": "square", "wk_rms": "square", "vdv": "fourth", "peak": "mean",
          "psd_max": "mean"}
 
 
-class _Done:
-    """A value computed here, read like a :class:`symsusp.study.parallel.Task`."""
-
-    def __init__(self, value):
-        self._value = value
-
-    def result(self):
-        return self._value
-
-
 def _work_key(loop: ClosedLoop, road: str, duration, dt, seeds, record) -> str:
     """What :func:`random_road_values` depends on: the loop (matrices, labels, parameters),
     the road, the record length, the step, the seeds and the first seed's record."""
@@ -801,13 +790,16 @@ def submit_random(loops: Mapping[str, ClosedLoop], roads: Sequence[str], *,
                 for s in seeds[0 if record is None else 1:]:
                     on_run(name, road, s)
             options = {"duration": duration, "dt": dt, "seeds": seeds, "record": record}
-            if pool is None:
-                task = _Done(random_road_values(loop, road, **options))
+            label = f"statistics of {name} on the {road} road"
+            if pool is None:  # worked out here and now (an error is raised as it is)
+                from .parallel import Task
+
+                task = Task(label, value=random_road_values(loop, road, **options))
             else:
                 from .parallel import pack_loop
 
-                task = pool.submit(f"statistics of {name} on the {road} road",
-                                   _random_road_values_packed, pack_loop(loop), road, **options)
+                task = pool.submit(label, _random_road_values_packed, pack_loop(loop), road,
+                                   **options)
             work[name, road] = task
             if memo is not None:
                 memo[key] = task

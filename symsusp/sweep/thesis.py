@@ -31,7 +31,9 @@ Examples
 
 from __future__ import annotations
 
+import itertools
 import math
+from collections import Counter
 from collections.abc import Sequence
 from pathlib import Path
 
@@ -56,11 +58,7 @@ _MU_CLAIM = ("mu: full-active tolerates more uncertainty than slow-active (print
 
 def count_holds(verdicts: Sequence[Sequence[str]]) -> dict:
     """How many of the verdicts (a list of rows) are each verdict, in order of appearance."""
-    out: dict = {}
-    for row in verdicts:
-        for v in row:
-            out[v] = out.get(v, 0) + 1
-    return out
+    return dict(Counter(itertools.chain.from_iterable(verdicts)))
 
 
 def load(paths: Sequence[str | Path]) -> dict:
