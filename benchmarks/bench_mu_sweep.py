@@ -11,9 +11,10 @@ same range) it times
 * AB13MD alone: ``slycot.ab13md`` at every point, cold start (slycot 0.7.1's warm start
   looped forever on one of these loops, pitfalls.md / symsusp.mu.upper);
 * ours: ``symsusp.mu.sweep(..., refine=False, polish_peak=False, lower=False)``, the grid
-  pass (certified upper bound at every point: AB13MD, or where rows/columns of M are
-  nearly zero the continued scalings polished by the LMI, and the previous frequency's
-  scalings wherever they certify a tighter bound);
+  pass (certified upper bound at every point), with ``grid_upper='batch'`` (the default
+  for these structures: :func:`symsusp.mu.batch.upper_batch`, all frequencies at once) and
+  with ``grid_upper='pointwise'`` (AB13MD per point plus the previous frequency's scalings
+  where they are tighter, the grid pass before issue 12's batch solver);
 * the robustness study's sweep (``refine=True, lower='peak'``) for reference,
 * with ``--local``, the experimental certified continuation (issue 12 item 5's route):
   at each frequency :func:`symsusp.mu.dual._local_dg` (Newton-type steps from the previous
@@ -23,8 +24,10 @@ same range) it times
   of the two certified bounds is kept,
 
 and prints per loop the time ratio AB13MD / ours and the tightness: max and min of
-``ours / AB13MD - 1`` over the grid (> 0: ours looser; AB13MD's printed number is not
-certified by its own scalings, which can miss it by ~1e-7 .. 2e-5 relative).
+``ours / AB13MD - 1`` over the grid against AB13MD's printed number (> 0: ours looser; that
+number is not certified by its own scalings, which can miss it by ~1e-7 .. 2e-5 relative)
+and against the bound AB13MD's own scalings certify (``_certified_beta``), and how many
+points are looser than the certified one by more than our certificate's 1e-9 inflation.
 
 Run: ``python benchmarks/bench_mu_sweep.py [--points 600] [--loops NAME ...]``.
 """
@@ -103,26 +106,36 @@ def main() -> None:
     print(f"grid: {args.points} points, {omega[0]:g} .. {omega[-1]:g} rad/s")
     print("times are CPU seconds of this process (time.process_time; the machine is shared),"
           " ratio = AB13MD / ours")
-    print(f"{'loop':28s} {'AB13MD':>8s} {'ours':>8s} {'ratio':>7s} {'study':>8s} "
-          f"{'max looser':>11s} {'max tighter':>12s} {'peak ours':>10s} {'peak AB13MD':>12s}")
+    print(f"{'loop':24s} {'AB13MD':>8s} {'batch':>8s} {'ratio':>6s} {'pointw.':>8s} "
+          f"{'study':>8s} {'looser(printed)':>15s} {'looser(cert.)':>13s} {'n>1e-9':>6s} "
+          f"{'tightest':>9s} {'peak ours':>10s} {'peak AB13MD':>11s}")
     for name, unm in LOOPS:
         label = f"{name}{'+unmodelled' if unm else ''}"
         if args.loops and label not in args.loops:
             continue
         M, blocks = build(name, unm)
         F = _freqresp(M, omega)
+        st = parse_blocks(blocks, F.shape[-2:])
         with single_threaded():
             t0 = time.process_time()
             ref = ab13md_sweep(F, blocks)
             t1 = time.process_time()
-        ours = mu.sweep(M, blocks, omega, refine=False, polish_peak=False, lower=False)
+        ours = mu.sweep(M, blocks, omega, refine=False, polish_peak=False, lower=False,
+                        grid_upper="batch")
         t2 = time.process_time()
-        mu.sweep(M, blocks, omega, refine=True, lower="peak")
+        mu.sweep(M, blocks, omega, refine=False, polish_peak=False, lower=False,
+                 grid_upper="pointwise")
         t3 = time.process_time()
+        mu.sweep(M, blocks, omega, refine=True, lower="peak")
+        t4 = time.process_time()
+        ref_cert = np.array([_certified_beta(st.pad(Fk), *_upper_ab13md(st, st.pad(Fk)))
+                             for Fk in F])
         rel = ours.upper / np.where(ref > 0, ref, 1.0) - 1.0
-        print(f"{label:28s} {t1 - t0:7.2f}s {t2 - t1:7.2f}s {(t1 - t0) / (t2 - t1):7.2f} "
-              f"{t3 - t2:7.2f}s {rel.max():11.2e} {rel.min():12.2e} {ours.upper.max():10.6g} "
-              f"{ref.max():12.6g}", flush=True)
+        relc = ours.upper / np.where(ref_cert > 0, ref_cert, 1.0) - 1.0
+        print(f"{label:24s} {t1 - t0:7.2f}s {t2 - t1:7.2f}s {(t1 - t0) / (t2 - t1):6.2f} "
+              f"{t3 - t2:7.2f}s {t4 - t3:7.2f}s {rel.max():15.2e} {relc.max():13.2e} "
+              f"{int(np.sum(relc > 1e-9)):6d} {rel.min():9.2e} {ours.upper.max():10.6g} "
+              f"{ref.max():11.6g}", flush=True)
         if args.local:
             with single_threaded():
                 t4 = time.process_time()

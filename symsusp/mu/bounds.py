@@ -10,6 +10,7 @@ import numpy as np
 
 from .. import blas
 from ..errors import SymsuspError
+from .batch import _balanced
 from .lower import _lower_bound
 from .structure import MuBounds, parse_blocks
 from .upper import (
@@ -36,7 +37,10 @@ class _Warm:
     G: object = None
 
 
-def _bounds_one(struct, M, polish, lower, warm: _Warm, dual=False):
+def _bounds_one(struct, M, polish, lower, warm: _Warm, dual=False, first=None):
+    """Bounds of one matrix; ``first`` = ``(D, G, method, beta)`` of a first pass computed
+    elsewhere (:func:`symsusp.mu.batch.upper_batch`, beta certified there), used instead of
+    this one's."""
     Mp = struct.pad(np.asarray(M, dtype=complex))
     n = struct.n_pad
     if not np.all(np.isfinite(Mp)):
@@ -47,7 +51,9 @@ def _bounds_one(struct, M, polish, lower, warm: _Warm, dual=False):
         Dc, Dr, Gc = _crop_certificate(struct, D, G)
         return MuBounds(0.0, 0.0, Dc, Dr, Gc, None, "zero")
     # fast first pass
-    if not struct.has_real and struct.diagonal_d:
+    if first is not None:
+        D, G, method, beta = first
+    elif not struct.has_real and struct.diagonal_d:
         D, G, warm.logd = _upper_osborne(struct, Mp, warm.logd)
         method = "osborne"
     elif struct.ab13md_ok:
@@ -63,7 +69,8 @@ def _bounds_one(struct, M, polish, lower, warm: _Warm, dual=False):
         D, G = _upper_ab13md_relaxed(struct, Mp)
         method = "ab13md-relaxed"
         polish = True
-    beta = _certified_beta(Mp, D, G)
+    if first is None:
+        beta = _certified_beta(Mp, D, G)
     if math.isfinite(beta):
         warm.D, warm.G = D, G
     dual2 = 0.0
@@ -74,8 +81,8 @@ def _bounds_one(struct, M, polish, lower, warm: _Warm, dual=False):
             method = "lmi"
     # independent re-check of the certificate at the reported bound
     res = lmi_max_eig(Mp, beta, D, G)
-    if not (np.isfinite(beta) and res <= 1e-12 * max(np.linalg.norm(D, 2), 1.0)
-            * max(beta ** 2, np.linalg.norm(Mp, 2) ** 2)):
+    if not (np.isfinite(beta) and (_recheck(Mp, D, G, res, beta)
+                                   or _recheck(*_balanced(Mp, D, G), beta=beta))):
         raise SymsuspError(f"mu upper bound: certificate check failed (LMI max eigenvalue {res:g} "
                            f"at beta={beta:g}); report this matrix")
     Dc, Dr, Gc = _crop_certificate(struct, D, G)
@@ -90,6 +97,13 @@ def _bounds_one(struct, M, polish, lower, warm: _Warm, dual=False):
         lo = min(lo, beta)
     return MuBounds(float(beta), float(lo), Dc, Dr, Gc, delta, method,
                     float(math.sqrt(dual2)))
+
+
+def _recheck(Mp, D, G, res=None, beta=None):
+    """The LMI holds at ``beta`` to rounding (its max eigenvalue relative to its scale)."""
+    res = lmi_max_eig(Mp, beta, D, G) if res is None else res
+    return res <= 1e-12 * max(np.linalg.norm(D, 2), 1.0) * max(beta ** 2,
+                                                              np.linalg.norm(Mp, 2) ** 2)
 
 
 def _upper_vectors(Mp, beta, D, G, struct):

@@ -10,6 +10,7 @@ import numpy as np
 from .. import blas
 from ..errors import SymsuspError
 from ..log import Progress
+from .batch import osborne_range, upper_batch
 from .bounds import _bounds_one, _stack, _Warm
 from .structure import MuSweep, parse_blocks
 
@@ -36,7 +37,7 @@ def _freqresp(sys, omega):
 
 
 def sweep(sys_or_freqresp, blocks, omega, *, refine=True, polish_peak=True, lower=True,
-          refine_points=8, dual=False) -> MuSweep:
+          refine_points=8, dual=False, grid_upper="auto") -> MuSweep:
     """mu bounds over a frequency grid, with the peak located more precisely.
 
     Parameters
@@ -65,6 +66,15 @@ def sweep(sys_or_freqresp, blocks, omega, *, refine=True, polish_peak=True, lowe
     dual : bool
         In the peak polish, also certify how far the upper bound can be from the best
         D,G bound there (``bounds.dual_lower``, see :func:`symsusp.mu.bounds`).
+    grid_upper : {'auto', 'batch', 'pointwise'}
+        Upper bound on the grid: ``'batch'`` solves the D,G problem at all frequencies at
+        once (:func:`symsusp.mu.batch.upper_batch`; structures with diagonal scalings),
+        ``'pointwise'`` runs SLICOT AB13MD (or Osborne balancing for complex structures)
+        point by point.  ``'auto'``: with real blocks and diagonal scalings, the batch at
+        the points where the Osborne-balanced scalings span more than :data:`AUTO_RANGE`
+        (nearly-zero rows and columns of M, where AB13MD takes seconds per point), AB13MD
+        elsewhere (where it is faster); else pointwise.  Every bound is certified; the
+        batch's is as tight as AB13MD's or tighter, see ``benchmarks/bench_mu_sweep.py``.
 
     Returns
     -------
@@ -81,11 +91,35 @@ def sweep(sys_or_freqresp, blocks, omega, *, refine=True, polish_peak=True, lowe
     """
     with blas.single_threaded():
         return _sweep(sys_or_freqresp, blocks, omega, refine=refine, polish_peak=polish_peak,
-                      lower=lower, refine_points=refine_points, dual=dual)
+                      lower=lower, refine_points=refine_points, dual=dual,
+                      grid_upper=grid_upper)
+
+
+#: ``grid_upper='auto'`` solves a point in the batch where the Osborne-balanced D of M spans
+#: more than this: there AB13MD's cost explodes (measured 0.3 .. 25 s per point on the
+#: slow-active loop with unmodelled blocks above ~900 rad/s, where the range is 2.5e8 ..
+#: 3e10; 10 .. 50 ms per point elsewhere, range <= 8e7), the batch's does not (~35 ms).
+AUTO_RANGE = 1e8
+
+
+def _batch_points(struct, padded, grid_upper):
+    """Which grid points the batched solver takes (see ``grid_upper`` of :func:`sweep`)."""
+    if grid_upper == "pointwise" or not struct.diagonal_d:
+        return np.zeros(len(padded), bool)
+    if grid_upper == "batch":
+        return np.ones(len(padded), bool)
+    if not struct.has_real:  # complex structures: Osborne + BFGS is fast and exact enough
+        return np.zeros(len(padded), bool)
+    return osborne_range(struct, padded) > AUTO_RANGE
+
+
+#: Frequencies per call of the batched grid solver (progress granularity; the per-point
+#: cost is flat above ~100).
+BATCH_POINTS = 150
 
 
 def _sweep(sys_or_freqresp, blocks, omega, *, refine, polish_peak, lower, refine_points,
-           dual=False):
+           dual=False, grid_upper="auto"):
     """Body of :func:`sweep` (BLAS already limited to one thread)."""
     omega = np.asarray(omega, dtype=float).ravel()
     if omega.size == 0 or not np.all(np.isfinite(omega)) or np.any(omega < 0):
@@ -107,14 +141,32 @@ def _sweep(sys_or_freqresp, blocks, omega, *, refine, polish_peak, lower, refine
     if lower == "peak" and not polish_peak:
         raise SymsuspError("lower='peak' computes the lower bound in the peak polish; "
                            "it needs polish_peak=True")
+    if grid_upper not in ("auto", "batch", "pointwise"):
+        raise SymsuspError(f"grid_upper = {grid_upper!r} is not allowed; use 'auto', 'batch' "
+                           "or 'pointwise'")
+    if grid_upper == "batch" and not struct.diagonal_d:
+        raise SymsuspError("grid_upper='batch' needs diagonal scalings (no repeated scalar "
+                           "blocks larger than 1x1); use 'pointwise'")
+    padded = np.array([struct.pad(np.asarray(Fk, dtype=complex)) for Fk in F])
+    in_batch = _batch_points(struct, padded, grid_upper)
     grid_lower = lower is True
     peak_lower = lower is not False
     warm = _Warm()
     points = {}
     progress = Progress(omega.size, "mu sweep", every=PROGRESS_SECONDS)  # long sweeps report
-    for w, Fk in zip(omega, F):
-        points[float(w)] = _bounds_one(struct, Fk, False, grid_lower, warm)
-        progress.advance(detail=f"now at {w:.4g} rad/s")
+    first = [None] * omega.size
+    chosen = np.flatnonzero(in_batch)
+    for start in range(0, omega.size, BATCH_POINTS):  # in frequency order, chunk by chunk
+        stop = min(start + BATCH_POINTS, omega.size)
+        here = chosen[(chosen >= start) & (chosen < stop)]
+        if here.size:
+            beta, D, G, _ = upper_batch(struct, padded[here])
+            for k, b, Dk, Gk in zip(here, beta, D, G):
+                first[k] = (Dk, Gk, "batch", b) if np.isfinite(b) else None
+        for k in range(start, stop):
+            points[float(omega[k])] = _bounds_one(struct, F[k], False, grid_lower, warm,
+                                                  first=first[k])
+        progress.advance(stop - start, detail=f"now at {omega[stop - 1]:.4g} rad/s")
     if refine and not is_array and omega.size >= 2:
         _refine_peak(sys_or_freqresp, struct, points, refine_points, grid_lower, warm)
     if polish_peak:

@@ -135,7 +135,7 @@ class MuBounds:
         Structured perturbation with ``det(I - M delta) = 0`` and
         ``||delta|| = 1 / lower``.
     method : str or tuple of str
-        Which algorithm produced the upper bound ("ab13md", "ab13md-relaxed", "continuation",
+        Which algorithm produced the upper bound ("batch", "ab13md", "ab13md-relaxed", "continuation",
         "osborne", "lmi", "zero").
     dual_lower : float or ndarray
         Certified lower bound on the D,G-scaling optimum (weak duality,

@@ -1,0 +1,158 @@
+"""The batched D,G upper bound (issue 12, item 5): certified, never looser than AB13MD,
+at the D,G optimum, exact on rank-one problems up to its G bound, and the sweep's grid
+pass built on it keeps the peak of the pointwise sweep."""
+
+import control
+import numpy as np
+import pytest
+
+from symsusp import mu
+from symsusp.errors import SymsuspError
+from symsusp.mu import batch
+from symsusp.mu.structure import parse_blocks
+from symsusp.mu.upper import lmi_max_eig
+
+from .test_upper import AB13MD_SLACK, ab13md, lmi_optimum_by_bisection, young_rank_one_mu
+
+STRUCTURES = [[(-1, 0), (-1, 0), (1, 1)], [(-1, 0), (1, 1), (2, 2)], [(-1, 0)] * 4,
+              [(-1, 0)] * 3 + [(1, 0), (1, 0)]]
+
+
+def random_stack(blocks, seed, count=4):
+    rng = np.random.default_rng(seed)
+    n = sum(abs(r) for r, _ in blocks)
+    return np.array([rng.standard_normal((n, n)) + 1j * rng.standard_normal((n, n))
+                     for _ in range(count)])
+
+
+@pytest.mark.parametrize("blocks", STRUCTURES)
+def test_never_looser_than_ab13md_and_certified(blocks):
+    stack = random_stack(blocks, 300)
+    s = parse_blocks(blocks, stack.shape[1:])
+    beta, D, G, _ = batch.upper_batch(s, stack)
+    refs = np.array([ab13md(M, blocks) for M in stack])
+    assert np.all(beta <= refs * (1 + AB13MD_SLACK))  # AB13MD_SLACK: see test_upper
+    for M, b, Dk, Gk in zip(stack, beta, D, G):
+        # independent check of the certificate, on the exactly balanced matrix: the LMI's
+        # largest eigenvalue at beta is <= 0 up to rounding of its entries
+        Mt, Dt, Gt = batch._balanced(M, Dk, Gk)
+        assert lmi_max_eig(Mt, b, Dt, Gt) <= 1e-12 * b ** 2
+        # and no upper bound can be below a destabilizing perturbation's 1 / ||Delta||
+        assert b >= mu.bounds(M, blocks, polish=False).lower * (1 - 1e-9)
+
+
+@pytest.mark.parametrize("blocks", STRUCTURES[:2])
+def test_reaches_the_lmi_optimum(blocks):
+    stack = random_stack(blocks, 310, count=2)
+    beta = batch.upper_batch(parse_blocks(blocks, stack.shape[1:]), stack)[0]
+    opt = np.array([lmi_optimum_by_bisection(M, blocks) for M in stack])
+    # bisection to 1e-7; the Dinkelbach steps converge linearly and stop when a step gains
+    # < 1e-9 twice: measured 1.7e-5 above the optimum at worst on 12 seeded problems
+    # (AB13MD was 4.6e-4 above on the same one): 5e-5
+    assert np.all(beta >= opt * (1 - 1e-6))
+    assert np.all(beta <= opt * (1 + 5e-5))
+
+
+@pytest.mark.parametrize("blocks", [[(-1, 0), (-1, 0), (1, 1)], [(-1, 0), (1, 1), (2, 2)]])
+def test_rank_one_is_exact_up_to_the_g_bound(blocks):
+    rng = np.random.default_rng(320)
+    n = sum(abs(r) for r, _ in blocks)
+    vecs = [(rng.standard_normal(n) + 1j * rng.standard_normal(n),
+             rng.standard_normal(n) + 1j * rng.standard_normal(n)) for _ in range(3)]
+    stack = np.array([np.outer(a, b.conj()) for a, b in vecs])
+    beta = batch.upper_batch(parse_blocks(blocks, (n, n)), stack)[0]
+    exact = np.array([young_rank_one_mu(a, b, blocks) for a, b in vecs])
+    assert np.all(beta >= exact * (1 - 1e-9))  # an upper bound of mu
+    # with real blocks the optimal G is at infinity; |g| <= G_BOUND d reaches it within
+    # ~1 / G_BOUND relative (measured 8.4e-5 at worst on 8 seeded problems)
+    assert np.all(beta <= exact * (1 + 2.0 / batch.G_BOUND))
+
+
+def test_zero_and_nearly_zero_rows():
+    # rows 1, 2 and columns 5, 6 at 1e-5 of ||M||, as on the slow-active loop with
+    # unmodelled blocks above 1e3 rad/s, where AB13MD takes seconds per point; and a zero
+    # matrix, whose bound is 0
+    rng = np.random.default_rng(11)
+    A0 = rng.standard_normal((7, 7)) + 1j * rng.standard_normal((7, 7))
+    scale = np.ones(7)
+    scale[[1, 2]] = 1e-5
+    M = A0 * scale[:, None] * np.where(np.arange(7) >= 5, 1e-5, 1.0)
+    blocks = [(-1, 0)] * 5 + [(1, 0), (1, 0)]
+    beta = batch.upper_batch(parse_blocks(blocks, (7, 7)), np.array([M, 0 * M]))[0]
+    assert beta[0] <= ab13md(M, blocks) * (1 + AB13MD_SLACK)
+    assert beta[1] == 0.0
+
+
+def small_loop():
+    rng = np.random.default_rng(5)
+    A = rng.standard_normal((6, 6)) - 4 * np.eye(6)
+    return control.ss(A, rng.standard_normal((6, 4)), rng.standard_normal((4, 6)),
+                      0.1 * rng.standard_normal((4, 4)))
+
+
+def test_sweep_grid_pass_batch_vs_pointwise():
+    sys = small_loop()
+    blocks = [(-1, 0), (-1, 0), (-1, 0), (1, 0)]
+    omega = np.logspace(-1, 2, 25)
+    b = mu.sweep(sys, blocks, omega, lower="peak", grid_upper="batch")
+    p = mu.sweep(sys, blocks, omega, lower="peak", grid_upper="pointwise")
+    grid = np.isin(b.omega, omega)
+    methods = [b.bounds.method[i] for i in np.flatnonzero(grid)]
+    assert methods.count("batch") >= omega.size - 3  # all but the polished peak points
+    assert np.all(b.upper[grid] <= p.upper[np.isin(p.omega, omega)] * (1 + AB13MD_SLACK))
+    # the peak is polished by the same LMI from either start: equal to its tolerance (1e-8)
+    assert b.peak_upper == pytest.approx(p.peak_upper, rel=1e-7)
+    assert b.peak_lower <= b.peak_upper
+
+
+def test_grid_upper_is_checked_before_any_work():
+    sys = small_loop()
+    with pytest.raises(SymsuspError, match="grid_upper = 'fast'"):
+        mu.sweep(sys, [(-1, 0)] * 3 + [(1, 0)], [1.0], grid_upper="fast")
+    with pytest.raises(SymsuspError, match="diagonal scalings"):
+        mu.sweep(sys, [(-2, 0), (-1, 0), (1, 0)], [1.0], grid_upper="batch")
+
+
+def test_auto_takes_the_batch_where_the_scalings_span_a_wide_range():
+    # rows 1, 2 and columns 5, 6 scaled by s: the balanced D spans ~1/s^2, AB13MD's hard case
+    rng = np.random.default_rng(12)
+    A0 = rng.standard_normal((7, 7)) + 1j * rng.standard_normal((7, 7))
+    blocks = [(-1, 0)] * 5 + [(1, 0), (1, 0)]
+    F = []
+    for s in (1.0, 1e-2, 1e-6, 1e-7):
+        rows = np.where(np.isin(np.arange(7), [1, 2]), s, 1.0)
+        F.append(A0 * rows[:, None] * np.where(np.arange(7) >= 5, s, 1.0))
+    F = np.array(F)
+    st = parse_blocks(blocks, (7, 7))
+    wide = batch.osborne_range(st, F) > mu.grid.AUTO_RANGE
+    assert wide.tolist() == [False, False, True, True]
+    r = mu.sweep(F, blocks, np.arange(1.0, 5.0), refine=False, polish_peak=False, lower=False)
+    assert [m == "batch" for m in r.bounds.method] == wide.tolist()
+    refs = np.array([ab13md(Fk, blocks) for Fk in F])
+    assert np.all(r.upper <= refs * (1 + AB13MD_SLACK))  # AB13MD_SLACK: see test_upper
+
+
+def test_newton_terms_equal_the_dense_contraction():
+    # gradient -tr(W F_i) and Hessian tr(W F_i W F_j) of -log det S(x), S = sum x_i F_i,
+    # contracted directly from the terms F_i, against the O(n^3) assembly of the solver
+    rng = np.random.default_rng(0)
+    lay = batch._Layout(parse_blocks([(-1, 0), (1, 1), (-1, 0), (2, 2), (1, 0)]))
+    n, N = lay.n, 3
+    M = rng.standard_normal((N, n, n)) + 1j * rng.standard_normal((N, n, n))
+    lam = rng.uniform(1.0, 2.0, N)
+    x = np.concatenate([np.full((N, 1), 50.0), rng.uniform(0.5, 1.5, (N, lay.nb)),
+                        0.1 * rng.standard_normal((N, lay.mg))], axis=1)
+    P, Q = lay.bases(M)
+    E = np.array([np.diag(c) for c in lay.chi])
+    F = np.concatenate([np.broadcast_to(np.eye(n), (N, 1, n, n)),
+                        lam[:, None, None, None] * E[None] - P, -Q], axis=1)
+    S = np.einsum("fk,fkab->fab", x, F)
+    assert np.abs(batch._slack(lay, M, lam, x) - S).max() < 1e-12 * np.abs(S).max()
+    assert np.linalg.eigvalsh(S)[:, 0].min() > 0
+    W = np.linalg.inv(S)
+    WF = W[:, None] @ F
+    grad = -np.real(np.trace(WF, axis1=2, axis2=3))
+    hess = np.real(np.einsum("fiab,fjba->fij", WF, WF))
+    g, H = batch._newton_terms(lay, M, W, lam)
+    assert np.abs(g - grad).max() < 1e-12 * np.abs(grad).max()
+    assert np.abs(H - hess).max() < 1e-12 * np.abs(hess).max()
