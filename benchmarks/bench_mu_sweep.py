@@ -23,11 +23,12 @@ same range) it times
   the D,G optimum AB13MD is skipped, elsewhere AB13MD runs (the fallback) and the lower
   of the two certified bounds is kept,
 
-and prints per loop the time ratio AB13MD / ours and the tightness: max and min of
-``ours / AB13MD - 1`` over the grid against AB13MD's printed number (> 0: ours looser; that
-number is not certified by its own scalings, which can miss it by ~1e-7 .. 2e-5 relative)
-and against the bound AB13MD's own scalings certify (``_certified_beta``), and how many
-points are looser than the certified one by more than our certificate's 1e-9 inflation.
+and prints per loop, for the batch and for ``grid_upper='auto'`` (the default: the batch
+only where the Osborne-balanced D spans > 1e8), the time ratio AB13MD / ours and the
+tightness: the max of ``ours / AB13MD - 1`` against the bound AB13MD's own scalings
+certify (``_certified_beta``; > 0: ours looser), how many points are looser than that by
+more than our certificate's 1e-9 inflation, and the min against AB13MD's printed number
+(that number is not certified by its own scalings, which can miss it by ~1e-7 .. 2e-5).
 
 Run: ``python benchmarks/bench_mu_sweep.py [--points 600] [--loops NAME ...]``.
 """
@@ -65,11 +66,19 @@ def build(name, unmodelled):
     return M, uncertainty.blocks(model, params, unmodelled=unmodelled)
 
 
-def ab13md_sweep(F, blocks):
+def ab13md_sweep(F, blocks, certified=False):
+    """AB13MD's printed bound per point (and, with ``certified``, the bound its own scalings
+    certify, from the same call)."""
     st = parse_blocks(blocks, F.shape[-2:])
     nblock = np.array([b.size for b in st.blocks], dtype=int)
     itype = np.array([1 if b.kind == "real" else 2 for b in st.blocks], dtype=int)
-    return np.array([slycot.ab13md(st.pad(Fk), nblock, itype)[0] for Fk in F])
+    out = [slycot.ab13md(st.pad(Fk), nblock, itype) for Fk in F]
+    printed = np.array([o[0] for o in out])
+    if not certified:
+        return printed
+    cert = np.array([_certified_beta(st.pad(Fk), np.diag(o[1].astype(float) ** 2).astype(complex),
+                                     np.diag(o[2]).astype(complex)) for Fk, o in zip(F, out)])
+    return printed, cert
 
 
 def certified_continuation(F, blocks, tol=5e-8, max_iter=10):
@@ -98,6 +107,8 @@ def main() -> None:
     parser.add_argument("--points", type=int, default=rob.DEFAULT_OMEGA.size)
     parser.add_argument("--loops", nargs="*", default=None,
                         help="e.g. slow-active+unmodelled passive")
+    parser.add_argument("--pointwise", action="store_true",
+                        help="also time the pointwise grid pass (AB13MD + continuation)")
     parser.add_argument("--local", action="store_true",
                         help="also time the experimental certified continuation")
     args = parser.parse_args()
@@ -106,35 +117,41 @@ def main() -> None:
     print(f"grid: {args.points} points, {omega[0]:g} .. {omega[-1]:g} rad/s")
     print("times are CPU seconds of this process (time.process_time; the machine is shared),"
           " ratio = AB13MD / ours")
-    print(f"{'loop':24s} {'AB13MD':>8s} {'batch':>8s} {'ratio':>6s} {'pointw.':>8s} "
-          f"{'study':>8s} {'looser(printed)':>15s} {'looser(cert.)':>13s} {'n>1e-9':>6s} "
-          f"{'tightest':>9s} {'peak ours':>10s} {'peak AB13MD':>11s}")
+    print(f"{'loop':24s} {'AB13MD':>8s} | {'batch':>7s} {'ratio':>6s} {'looser':>9s} {'n':>3s} "
+          f"{'tightest':>9s} | {'auto':>7s} {'ratio':>6s} {'looser':>9s} {'n':>3s} | "
+          f"{'pointw.':>7s} {'study':>7s} {'peak study':>10s} {'peak AB13MD':>11s}")
     for name, unm in LOOPS:
         label = f"{name}{'+unmodelled' if unm else ''}"
         if args.loops and label not in args.loops:
             continue
         M, blocks = build(name, unm)
         F = _freqresp(M, omega)
-        st = parse_blocks(blocks, F.shape[-2:])
         with single_threaded():
             t0 = time.process_time()
-            ref = ab13md_sweep(F, blocks)
-            t1 = time.process_time()
-        ours = mu.sweep(M, blocks, omega, refine=False, polish_peak=False, lower=False,
-                        grid_upper="batch")
+            ref, ref_cert = ab13md_sweep(F, blocks, certified=True)
+            t_ab = time.process_time() - t0  # includes certifying its scalings (~1 %)
+        row = f"{label:24s} {t_ab:7.2f}s |"
+        for grid_upper in ("batch", "auto"):
+            t0 = time.process_time()
+            ours = mu.sweep(M, blocks, omega, refine=False, polish_peak=False, lower=False,
+                            grid_upper=grid_upper)
+            t = time.process_time() - t0
+            # looser: against the bound AB13MD's own scalings certify; n: points looser than
+            # that by more than our certificate's 1e-9 inflation; tightest: against its
+            # printed number
+            relc = ours.upper / np.where(ref_cert > 0, ref_cert, 1.0) - 1.0
+            rel = ours.upper / np.where(ref > 0, ref, 1.0) - 1.0
+            row += (f" {t:6.2f}s {t_ab / t:6.2f} {relc.max():9.2e} {int(np.sum(relc > 1e-9)):3d}"
+                    + (f" {rel.min():9.2e} |" if grid_upper == "batch" else " |"))
+        t0 = time.process_time()
+        if args.pointwise:
+            mu.sweep(M, blocks, omega, refine=False, polish_peak=False, lower=False,
+                     grid_upper="pointwise")
+        t1 = time.process_time()
+        study = mu.sweep(M, blocks, omega, refine=True, lower="peak")
         t2 = time.process_time()
-        mu.sweep(M, blocks, omega, refine=False, polish_peak=False, lower=False,
-                 grid_upper="pointwise")
-        t3 = time.process_time()
-        mu.sweep(M, blocks, omega, refine=True, lower="peak")
-        t4 = time.process_time()
-        ref_cert = np.array([_certified_beta(st.pad(Fk), *_upper_ab13md(st, st.pad(Fk)))
-                             for Fk in F])
-        rel = ours.upper / np.where(ref > 0, ref, 1.0) - 1.0
-        relc = ours.upper / np.where(ref_cert > 0, ref_cert, 1.0) - 1.0
-        print(f"{label:24s} {t1 - t0:7.2f}s {t2 - t1:7.2f}s {(t1 - t0) / (t2 - t1):6.2f} "
-              f"{t3 - t2:7.2f}s {t4 - t3:7.2f}s {rel.max():15.2e} {relc.max():13.2e} "
-              f"{int(np.sum(relc > 1e-9)):6d} {rel.min():9.2e} {ours.upper.max():10.6g} "
+        pointwise = f"{t1 - t0:6.2f}s" if args.pointwise else f"{'-':>7s}"
+        print(row + f" {pointwise} {t2 - t1:6.2f}s {study.peak_upper:10.6g} "
               f"{ref.max():11.6g}", flush=True)
         if args.local:
             with single_threaded():

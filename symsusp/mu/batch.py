@@ -37,7 +37,7 @@ import numpy as np
 
 from .upper import _certified_beta
 
-__all__ = ["upper_batch", "osborne_range"]
+__all__ = ["upper_batch"]
 
 #: Floor of each d_k relative to tr D / n (see the module docstring).
 D_FLOOR = 1e-12
@@ -339,27 +339,6 @@ def _osborne(lay, M, sweeps=20):
             s[ok, k] += 0.25 * np.log(col[ok] / row[ok])
     d = np.exp(2 * s)
     return d / (d @ lay.size / lay.n)[:, None]
-
-
-def osborne_range(struct, Mp):
-    """Dynamic range (max / min) of the Osborne-balanced D of each padded matrix.
-
-    Examples
-    --------
-    >>> import numpy as np
-    >>> from symsusp.mu.structure import parse_blocks
-    >>> M = np.array([[[0.0, 4.0], [1.0, 0.0]]])   # balanced by D = diag(1, 4)
-    >>> float(np.round(osborne_range(parse_blocks([(-1, 0), (-1, 0)]), M)[0], 6))
-    4.0
-    """
-    lay = _Layout(struct)
-    scale = np.linalg.norm(Mp, 2, axis=(1, 2))
-    out = np.ones(len(Mp))
-    nz = scale > 0
-    if nz.any():
-        d = _osborne(lay, Mp[nz] / scale[nz, None, None])
-        out[nz] = d.max(axis=1) / d.min(axis=1)
-    return out
 
 
 def upper_batch(struct, Mp):

@@ -10,7 +10,7 @@ import numpy as np
 from .. import blas
 from ..errors import SymsuspError
 from ..log import Progress
-from .batch import osborne_range, upper_batch
+from .batch import upper_batch
 from .bounds import _bounds_one, _stack, _Warm
 from .structure import MuSweep, parse_blocks
 
@@ -70,11 +70,12 @@ def sweep(sys_or_freqresp, blocks, omega, *, refine=True, polish_peak=True, lowe
         Upper bound on the grid: ``'batch'`` solves the D,G problem at all frequencies at
         once (:func:`symsusp.mu.batch.upper_batch`; structures with diagonal scalings),
         ``'pointwise'`` runs SLICOT AB13MD (or Osborne balancing for complex structures)
-        point by point.  ``'auto'``: with real blocks and diagonal scalings, the batch at
-        the points where the Osborne-balanced scalings span more than :data:`AUTO_RANGE`
-        (nearly-zero rows and columns of M, where AB13MD takes seconds per point), AB13MD
-        elsewhere (where it is faster); else pointwise.  Every bound is certified; the
-        batch's is as tight as AB13MD's or tighter, see ``benchmarks/bench_mu_sweep.py``.
+        point by point.  ``'auto'``: the batch where the structure has real blocks and
+        diagonal scalings, else pointwise.  Every bound is certified.  The batch costs
+        ~35-45 ms per point on the project's loops, where AB13MD's cost ranges from 10 ms to
+        27 s per point and cannot be told in advance; its bound is up to 13-27 % tighter
+        than AB13MD's at some points, and at a few others up to 1.5e-5 looser
+        (``benchmarks/bench_mu_sweep.py``, ``docs/robustness.md``).
 
     Returns
     -------
@@ -95,22 +96,11 @@ def sweep(sys_or_freqresp, blocks, omega, *, refine=True, polish_peak=True, lowe
                       grid_upper=grid_upper)
 
 
-#: ``grid_upper='auto'`` solves a point in the batch where the Osborne-balanced D of M spans
-#: more than this: there AB13MD's cost explodes (measured 0.3 .. 25 s per point on the
-#: slow-active loop with unmodelled blocks above ~900 rad/s, where the range is 2.5e8 ..
-#: 3e10; 10 .. 50 ms per point elsewhere, range <= 8e7), the batch's does not (~35 ms).
-AUTO_RANGE = 1e8
-
-
 def _batch_points(struct, padded, grid_upper):
     """Which grid points the batched solver takes (see ``grid_upper`` of :func:`sweep`)."""
-    if grid_upper == "pointwise" or not struct.diagonal_d:
-        return np.zeros(len(padded), bool)
-    if grid_upper == "batch":
-        return np.ones(len(padded), bool)
-    if not struct.has_real:  # complex structures: Osborne + BFGS is fast and exact enough
-        return np.zeros(len(padded), bool)
-    return osborne_range(struct, padded) > AUTO_RANGE
+    batch = grid_upper == "batch" or (grid_upper == "auto" and struct.has_real
+                                      and struct.diagonal_d)
+    return np.full(len(padded), batch)
 
 
 #: Frequencies per call of the batched grid solver (progress granularity; the per-point

@@ -113,7 +113,7 @@ def test_grid_upper_is_checked_before_any_work():
         mu.sweep(sys, [(-2, 0), (-1, 0), (1, 0)], [1.0], grid_upper="batch")
 
 
-def test_auto_takes_the_batch_where_the_scalings_span_a_wide_range():
+def test_auto_takes_the_batch_for_real_blocks_with_diagonal_scalings():
     # rows 1, 2 and columns 5, 6 scaled by s: the balanced D spans ~1/s^2, AB13MD's hard case
     rng = np.random.default_rng(12)
     A0 = rng.standard_normal((7, 7)) + 1j * rng.standard_normal((7, 7))
@@ -123,13 +123,14 @@ def test_auto_takes_the_batch_where_the_scalings_span_a_wide_range():
         rows = np.where(np.isin(np.arange(7), [1, 2]), s, 1.0)
         F.append(A0 * rows[:, None] * np.where(np.arange(7) >= 5, s, 1.0))
     F = np.array(F)
-    st = parse_blocks(blocks, (7, 7))
-    wide = batch.osborne_range(st, F) > mu.grid.AUTO_RANGE
-    assert wide.tolist() == [False, False, True, True]
     r = mu.sweep(F, blocks, np.arange(1.0, 5.0), refine=False, polish_peak=False, lower=False)
-    assert [m == "batch" for m in r.bounds.method] == wide.tolist()
+    assert r.bounds.method == ("batch",) * 4
     refs = np.array([ab13md(Fk, blocks) for Fk in F])
     assert np.all(r.upper <= refs * (1 + AB13MD_SLACK))  # AB13MD_SLACK: see test_upper
+    # complex structures keep Osborne + BFGS
+    c = mu.sweep(F, [(1, 0)] * 7, np.arange(1.0, 5.0), refine=False, polish_peak=False,
+                 lower=False)
+    assert set(c.bounds.method) == {"osborne"}
 
 
 def test_newton_terms_equal_the_dense_contraction():
