@@ -156,7 +156,7 @@ def _sweep(sys_or_freqresp, blocks, omega, *, refine, polish_peak, lower, refine
         for k in range(start, stop):
             points[float(omega[k])] = _bounds_one(struct, F[k], False, grid_lower, warm,
                                                   first=first[k])
-        progress.advance(stop - start, detail=f"now at {omega[stop - 1]:.4g} rad/s")
+            progress.advance(detail=f"now at {omega[k]:.4g} rad/s")
     if refine and not is_array and omega.size >= 2:
         _refine_peak(sys_or_freqresp, struct, points, refine_points, grid_lower, warm)
     if polish_peak:

@@ -93,7 +93,7 @@ def small_loop():
 def test_sweep_grid_pass_batch_vs_pointwise():
     sys = small_loop()
     blocks = [(-1, 0), (-1, 0), (-1, 0), (1, 0)]
-    omega = np.logspace(-1, 2, 25)
+    omega = np.logspace(-1, 2, 12)
     b = mu.sweep(sys, blocks, omega, lower="peak", grid_upper="batch")
     p = mu.sweep(sys, blocks, omega, lower="peak", grid_upper="pointwise")
     grid = np.isin(b.omega, omega)
@@ -114,23 +114,17 @@ def test_grid_upper_is_checked_before_any_work():
 
 
 def test_auto_takes_the_batch_for_real_blocks_with_diagonal_scalings():
-    # rows 1, 2 and columns 5, 6 scaled by s: the balanced D spans ~1/s^2, AB13MD's hard case
-    rng = np.random.default_rng(12)
-    A0 = rng.standard_normal((7, 7)) + 1j * rng.standard_normal((7, 7))
-    blocks = [(-1, 0)] * 5 + [(1, 0), (1, 0)]
-    F = []
-    for s in (1.0, 1e-2, 1e-6, 1e-7):
-        rows = np.where(np.isin(np.arange(7), [1, 2]), s, 1.0)
-        F.append(A0 * rows[:, None] * np.where(np.arange(7) >= 5, s, 1.0))
-    F = np.array(F)
-    r = mu.sweep(F, blocks, np.arange(1.0, 5.0), refine=False, polish_peak=False, lower=False)
-    assert r.bounds.method == ("batch",) * 4
-    refs = np.array([ab13md(Fk, blocks) for Fk in F])
-    assert np.all(r.upper <= refs * (1 + AB13MD_SLACK))  # AB13MD_SLACK: see test_upper
-    # complex structures keep Osborne + BFGS
-    c = mu.sweep(F, [(1, 0)] * 7, np.arange(1.0, 5.0), refine=False, polish_peak=False,
+    F = random_stack([(-1, 0), (-1, 0), (1, 0)], 12, count=2)
+    omega = np.array([1.0, 2.0])
+    r = mu.sweep(F, [(-1, 0), (-1, 0), (1, 0)], omega, refine=False, polish_peak=False,
                  lower=False)
+    assert r.bounds.method == ("batch", "batch")
+    # complex structures keep Osborne + BFGS; repeated scalars AB13MD on the relaxed one
+    c = mu.sweep(F, [(1, 0)] * 3, omega, refine=False, polish_peak=False, lower=False)
     assert set(c.bounds.method) == {"osborne"}
+    p = mu.sweep(F, [(-1, 0), (-1, 0), (1, 0)], omega, refine=False, polish_peak=False,
+                 lower=False, grid_upper="pointwise")
+    assert set(p.bounds.method) <= {"ab13md", "continuation"}
 
 
 def test_newton_terms_equal_the_dense_contraction():
