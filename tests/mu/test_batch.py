@@ -25,7 +25,8 @@ def random_stack(blocks, seed, count=4):
                      for _ in range(count)])
 
 
-@pytest.mark.parametrize("blocks", STRUCTURES)
+@pytest.mark.parametrize("blocks", [STRUCTURES[0]] + [  # the fast part keeps one structure
+    pytest.param(b, marks=pytest.mark.slow) for b in STRUCTURES[1:]])
 def test_never_looser_than_ab13md_and_certified(blocks):
     stack = random_stack(blocks, 300)
     s = parse_blocks(blocks, stack.shape[1:])
