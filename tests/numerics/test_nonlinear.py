@@ -180,6 +180,7 @@ def test_passive_end_stops_and_lift_off():
     _check_limits("passive", r, limits, BIG_BUMP)
 
 
+@pytest.mark.slow  # 2-4 s: keeps the fast part within its 90 s budget
 def test_full_active_force_saturation(controllers):
     limits = Limits.typical("full-active")
     r = simulate_nonlinear("full-active", BIG_BUMP, K=controllers["full-active"], limits=limits)
@@ -191,6 +192,7 @@ def test_full_active_force_saturation(controllers):
         assert np.abs(r.states[f"F_{a}"]).max() <= limits.u_max * (1 + 1e-8)
 
 
+@pytest.mark.slow  # 2-4 s: keeps the fast part within its 90 s budget
 def test_slow_active_displacement_saturation(controllers):
     limits = Limits.typical("slow-active")
     r = simulate_nonlinear("slow-active", BIG_BUMP, K=controllers["slow-active"], limits=limits)

@@ -59,6 +59,7 @@ def test_front_of_a_sweep_and_its_page(serial_run, tmp_path):
         pareto.analyze(rows, ["comfort"])
 
 
+@pytest.mark.slow  # 2-4 s: keeps the fast part within its 90 s budget
 def test_pareto_command_and_an_exported_design_that_synthesizes_again(serial_run, tmp_path,
                                                                       capsys):
     spec, out, _, rows, _ = serial_run
