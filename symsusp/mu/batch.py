@@ -13,7 +13,7 @@ quasi-convex, solved here without SLICOT:
   the best point of the segment from ``x_c`` towards the solution.  The new bound is
   ``lambda_max(A, D)`` there: it never increases.
 * **Barrier SDP.** ``tau t - log det(tI + lambda D - A) - sum log(d_k - floor) -
-  sum log(g_max^2 - g^2)`` minimized by damped Newton steps (step ``1/(1 + decrement)``,
+  sum log(G_BOUND^2 d_k^2 - g^2)`` minimized by damped Newton steps (step ``1/(1 + decrement)``,
   which stays feasible for these self-concordant barriers), ``tau`` raised tenfold once
   centred, until the barrier's gap is below 5 % of ``|t|`` (an inexact step is enough:
   only the next bound matters, and that is measured exactly).
@@ -35,7 +35,8 @@ import math
 
 import numpy as np
 
-from .upper import _certified_beta
+from .dual import _Diag
+from .upper import _certified_beta, _osborne_logd
 
 __all__ = ["upper_batch"]
 
@@ -58,21 +59,12 @@ TAU_FACTOR = 10.0
 CENTRED = 0.1
 
 
-class _Layout:
-    """Index bookkeeping of a structure with diagonal scalings."""
+class _Layout(_Diag):
+    """Index bookkeeping of a structure with diagonal scalings, and the LMI's terms."""
 
     def __init__(self, struct):
-        self.n = struct.n_pad
-        self.nb = len(struct.blocks)
-        self.chi = np.zeros((self.nb, self.n))
-        for k, (off, b) in enumerate(zip(struct.offsets, struct.blocks)):
-            self.chi[k, off:off + b.size] = 1.0
+        super().__init__(struct)
         self.size = self.chi.sum(axis=1)
-        self.real = np.array([off for off, b in zip(struct.offsets, struct.blocks)
-                              if b.kind == "real"], dtype=int)
-        self.real_block = np.array([k for k, b in enumerate(struct.blocks) if b.kind == "real"],
-                                   dtype=int)
-        self.mg = self.real.size
 
     def bases(self, M):
         """P_k = M^H E_k M (N, nb, n, n) and Q_j = j(e_r m_r - m_r^H e_r^T) (N, mg, n, n)."""
@@ -229,10 +221,10 @@ def _barrier_sdp(lay, M, lam, d0, g0, floor, t_scale, rel=0.05, max_newton=120):
         done = centred & (degree / tau[i] <= np.maximum(rel * np.abs(x[i, 0]), gap_floor[i]))
         live[i[done]] = False
         tau[i[centred & ~done]] *= TAU_FACTOR
-    return x, newton
+    return x
 
 
-def _dinkelbach(lay, M, d, g, max_steps=30, stall_count=2):
+def _dinkelbach(lay, M, d, g, max_steps=30):
     """Lower lambda_max(A, D) from (d, g) by Dinkelbach steps; M has norm 1 per point."""
     N, nb, n = M.shape[0], lay.nb, lay.n
     rb = lay.real_block
@@ -241,12 +233,10 @@ def _dinkelbach(lay, M, d, g, max_steps=30, stall_count=2):
     stall = np.zeros(N, int)
     active = np.isfinite(up)
     last_gain = np.full(N, 0.1)
-    newton = it_count = 0
     for _ in range(max_steps):
         ia = np.flatnonzero(active)
         if ia.size == 0:
             break
-        it_count += 1
         Ma, da, ga, ua = M[ia], d[ia], g[ia], up[ia]
         Na = ia.size
         de = da @ lay.chi
@@ -262,9 +252,8 @@ def _dinkelbach(lay, M, d, g, max_steps=30, stall_count=2):
             floors.append(np.minimum(D_FLOOR / da ** p / c, 0.5 * dp / c))
         X0 = np.concatenate(starts)
         t_scale = np.tile(np.maximum(last_gain[ia], 1e-10) * ua, len(VARIANTS))
-        x, nn = _barrier_sdp(lay, np.concatenate(Ms), np.tile(ua, len(VARIANTS)), X0[:, :nb],
-                             X0[:, nb:], np.concatenate(floors), t_scale)
-        newton += nn
+        x = _barrier_sdp(lay, np.concatenate(Ms), np.tile(ua, len(VARIANTS)), X0[:, :nb],
+                         X0[:, nb:], np.concatenate(floors), t_scale)
         x_c = np.concatenate([np.ones((Na, nb)), ga / da[:, rb]], axis=1)
         cands = [x_c + alpha * (np.concatenate(
             [x[v * Na:(v + 1) * Na, 1:1 + nb] * da ** (p - 1),
@@ -287,8 +276,8 @@ def _dinkelbach(lay, M, d, g, max_steps=30, stall_count=2):
         up[upd] = lbest[better]
         last_gain[ia] = gain
         stall[ia] = np.where(gain < STALL, stall[ia] + 1, 0)
-        active[ia[stall[ia] >= stall_count]] = False
-    return up, newton, it_count
+        active[ia[stall[ia] >= 2]] = False
+    return up
 
 
 def _neighbour_restarts(lay, M, d, g, up, passes=3):
@@ -302,9 +291,8 @@ def _neighbour_restarts(lay, M, d, g, up, passes=3):
     """
     N = M.shape[0]
     if N < 2:
-        return 0
+        return
     P, Q = lay.bases(M)
-    newton = 0
     for _ in range(passes):
         best_d, best_g, best_l = d.copy(), g.copy(), up.copy()
         for shift in (1, -1):
@@ -316,28 +304,13 @@ def _neighbour_restarts(lay, M, d, g, up, passes=3):
         if redo.size == 0:
             break
         dr, gr = best_d[redo], best_g[redo]
-        ur, nn, _ = _dinkelbach(lay, M[redo], dr, gr)
-        newton += nn
-        d[redo], g[redo], up[redo] = dr, gr, ur
-    return newton
+        up[redo] = _dinkelbach(lay, M[redo], dr, gr)
+        d[redo], g[redo] = dr, gr
 
 
-def _osborne(lay, M, sweeps=20):
-    """Osborne balancing of |M|^2 by block, vectorized: a start for d (complex bound)."""
-    B = np.abs(M) ** 2
-    s = np.zeros((M.shape[0], lay.nb))
-    inside = [np.ix_(lay.chi[k] > 0, lay.chi[k] > 0) for k in range(lay.nb)]
-    for _ in range(sweeps):
-        for k in range(1, lay.nb):
-            e = s @ lay.chi
-            Bs = B * np.exp(2 * (e[:, :, None] - e[:, None, :]))
-            ck = lay.chi[k] > 0
-            diag = Bs[:, inside[k][0], inside[k][1]].sum(axis=(1, 2))
-            row = Bs[:, ck, :].sum(axis=(1, 2)) - diag
-            col = Bs[:, :, ck].sum(axis=(1, 2)) - diag
-            ok = (row > 0) & (col > 0)
-            s[ok, k] += 0.25 * np.log(col[ok] / row[ok])
-    d = np.exp(2 * s)
+def _osborne(lay, M):
+    """Osborne-balanced d per matrix (``tr D = n``): the start of the Dinkelbach steps."""
+    d = np.exp(2 * _osborne_logd(lay.chi, M))
     return d / (d @ lay.size / lay.n)[:, None]
 
 
@@ -356,8 +329,6 @@ def upper_batch(struct, Mp):
         Certified upper bounds (``inf`` where none could be certified).
     D, G : ndarray, (N, n, n)
         The scalings that certify them.
-    newton : int
-        Batched Newton steps taken (for benchmarks).
     """
     lay = _Layout(struct)
     N, n = Mp.shape[0], lay.n
@@ -367,18 +338,18 @@ def upper_batch(struct, Mp):
     D = np.tile(np.eye(n, dtype=complex), (N, 1, 1))
     G = np.zeros((N, n, n), complex)
     if not nz.any():
-        return beta, D, G, 0
+        return beta, D, G
     M = Mp[nz] / scale[nz, None, None]
     d = _osborne(lay, M)
     g = np.zeros((M.shape[0], lay.mg))
-    up, newton, _ = _dinkelbach(lay, M, d, g)
-    newton += _neighbour_restarts(lay, M, d, g, up)
+    up = _dinkelbach(lay, M, d, g)
+    _neighbour_restarts(lay, M, d, g, up)
     for j, k in enumerate(np.flatnonzero(nz)):
         de = d[j] @ lay.chi
         gp = np.zeros(n)
         gp[lay.real] = g[j] * scale[k]
         beta[k], D[k], G[k] = _certified_balanced(Mp[k], de, gp)
-    return beta, D, G, newton
+    return beta, D, G
 
 
 def _balanced(Mp, D, G):

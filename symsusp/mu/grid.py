@@ -96,13 +96,6 @@ def sweep(sys_or_freqresp, blocks, omega, *, refine=True, polish_peak=True, lowe
                       grid_upper=grid_upper)
 
 
-def _batch_points(struct, padded, grid_upper):
-    """Which grid points the batched solver takes (see ``grid_upper`` of :func:`sweep`)."""
-    batch = grid_upper == "batch" or (grid_upper == "auto" and struct.has_real
-                                      and struct.diagonal_d)
-    return np.full(len(padded), batch)
-
-
 #: Frequencies per call of the batched grid solver (progress granularity; the per-point
 #: cost is flat above ~100).
 BATCH_POINTS = 150
@@ -137,25 +130,24 @@ def _sweep(sys_or_freqresp, blocks, omega, *, refine, polish_peak, lower, refine
     if grid_upper == "batch" and not struct.diagonal_d:
         raise SymsuspError("grid_upper='batch' needs diagonal scalings (no repeated scalar "
                            "blocks larger than 1x1); use 'pointwise'")
-    padded = np.array([struct.pad(np.asarray(Fk, dtype=complex)) for Fk in F])
-    in_batch = _batch_points(struct, padded, grid_upper)
+    use_batch = grid_upper == "batch" or (grid_upper == "auto" and struct.has_real
+                                          and struct.diagonal_d)
     grid_lower = lower is True
     peak_lower = lower is not False
     warm = _Warm()
     points = {}
     progress = Progress(omega.size, "mu sweep", every=PROGRESS_SECONDS)  # long sweeps report
-    first = [None] * omega.size
-    chosen = np.flatnonzero(in_batch)
     for start in range(0, omega.size, BATCH_POINTS):  # in frequency order, chunk by chunk
-        stop = min(start + BATCH_POINTS, omega.size)
-        here = chosen[(chosen >= start) & (chosen < stop)]
-        if here.size:
-            beta, D, G, _ = upper_batch(struct, padded[here])
-            for k, b, Dk, Gk in zip(here, beta, D, G):
-                first[k] = (Dk, Gk, "batch", b) if np.isfinite(b) else None
-        for k in range(start, stop):
+        chunk = range(start, min(start + BATCH_POINTS, omega.size))
+        first = [None] * len(chunk)
+        if use_batch:
+            beta, D, G = upper_batch(struct, np.array([struct.pad(np.asarray(F[k], complex))
+                                                       for k in chunk]))
+            first = [(Dk, Gk, "batch", b) if np.isfinite(b) else None
+                     for b, Dk, Gk in zip(beta, D, G)]
+        for k, fk in zip(chunk, first):
             points[float(omega[k])] = _bounds_one(struct, F[k], False, grid_lower, warm,
-                                                  first=first[k])
+                                                  first=fk)
             progress.advance(detail=f"now at {omega[k]:.4g} rad/s")
     if refine and not is_array and omega.size >= 2:
         _refine_peak(sys_or_freqresp, struct, points, refine_points, grid_lower, warm)

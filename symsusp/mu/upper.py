@@ -70,26 +70,29 @@ def _expand_diag(struct, values):
     return np.concatenate([np.full(b.size, v) for b, v in zip(struct.blocks, values)])
 
 
-def _osborne_logd(struct, Mp, sweeps=20):
-    """Osborne balancing of |M|^2 by block: a cheap start for D (complex blocks)."""
-    B = np.abs(Mp) ** 2
-    s = np.zeros(len(struct.blocks))
-    sl = [slice(o, o + b.size) for o, b in zip(struct.offsets, struct.blocks)]
+def _osborne_logd(chi, M, sweeps=20):
+    """Osborne balancing of |M|^2 by block, for a stack M (N, n, n) and the block indicators
+    ``chi`` (nb, n): per matrix the log of each block's D^1/2 (block 0 fixed at 0), a cheap
+    start for D (complex bound)."""
+    B = np.abs(M) ** 2
+    s = np.zeros((M.shape[0], chi.shape[0]))
     for _ in range(sweeps):
-        for k in range(1, len(sl)):
-            e = _expand_diag(struct, s)
-            Bs = B * np.exp(2 * (e[:, None] - e[None, :]))
-            row = Bs[sl[k], :].sum() - Bs[sl[k], sl[k]].sum()
-            col = Bs[:, sl[k]].sum() - Bs[sl[k], sl[k]].sum()
-            if row > 0 and col > 0:
-                s[k] += 0.25 * math.log(col / row)
-    return s - s[0]
+        for k in range(1, chi.shape[0]):
+            e = s @ chi
+            Bs = B * np.exp(2 * (e[:, :, None] - e[:, None, :]))
+            ck = chi[k] > 0
+            inside = Bs[:, ck][:, :, ck].sum(axis=(1, 2))
+            row = Bs[:, ck, :].sum(axis=(1, 2)) - inside
+            col = Bs[:, :, ck].sum(axis=(1, 2)) - inside
+            ok = (row > 0) & (col > 0)
+            s[ok, k] += 0.25 * np.log(col[ok] / row[ok])
+    return s
 
 
 def _upper_osborne(struct, Mp, s0=None):
     """min over diagonal D of sigma_max(D^1/2 M D^-1/2), complex structures only."""
     nb = len(struct.blocks)
-    s_init = _osborne_logd(struct, Mp) if s0 is None else s0
+    s_init = _osborne_logd(_Diag(struct).chi, Mp[None])[0] if s0 is None else s0
     owner = np.concatenate([np.full(b.size, k) for k, b in enumerate(struct.blocks)])
 
     def f(x):

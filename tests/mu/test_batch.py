@@ -30,7 +30,7 @@ def random_stack(blocks, seed, count=4):
 def test_never_looser_than_ab13md_and_certified(blocks):
     stack = random_stack(blocks, 300)
     s = parse_blocks(blocks, stack.shape[1:])
-    beta, D, G, _ = batch.upper_batch(s, stack)
+    beta, D, G = batch.upper_batch(s, stack)
     refs = np.array([ab13md(M, blocks) for M in stack])
     assert np.all(beta <= refs * (1 + AB13MD_SLACK))  # AB13MD_SLACK: see test_upper
     for M, b, Dk, Gk in zip(stack, beta, D, G):
