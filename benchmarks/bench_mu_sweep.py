@@ -10,7 +10,8 @@ same range) it times
 
 * AB13MD alone: ``slycot.ab13md`` at every point, cold start (slycot 0.7.1's warm start
   looped forever on one of these loops, pitfalls.md / symsusp.mu.upper);
-* ours: ``symsusp.mu.sweep(..., refine=False, polish_peak=False, lower=False)``, the grid
+* ours, BLAS on one thread as for AB13MD (and as ``symsusp reproduce`` runs):
+  ``symsusp.mu.sweep(..., refine=False, polish_peak=False, lower=False)``, the grid
   pass (certified upper bound at every point), with ``grid_upper='batch'`` (the default
   for these structures: :func:`symsusp.mu.batch.upper_batch`, all frequencies at once) and
   with ``grid_upper='pointwise'`` (AB13MD per point plus the previous frequency's scalings
@@ -24,7 +25,8 @@ same range) it times
   of the two certified bounds is kept,
 
 and prints per loop, for the batch and for ``grid_upper='auto'`` (the default: the batch
-only where the Osborne-balanced D spans > 1e8), the time ratio AB13MD / ours and the
+for every structure with real blocks and diagonal scalings, so the same work as the batch
+on all five loops), the time ratio AB13MD / ours and the
 tightness: the max of ``ours / AB13MD - 1`` against the bound AB13MD's own scalings
 certify (``_certified_beta``; > 0: ours looser), how many points are looser than that by
 more than our certificate's 1e-9 inflation, and the min against AB13MD's printed number
@@ -132,10 +134,11 @@ def main() -> None:
             t_ab = time.process_time() - t0  # includes certifying its scalings (~1 %)
         row = f"{label:24s} {t_ab:7.2f}s |"
         for grid_upper in ("batch", "auto"):
-            t0 = time.process_time()
-            ours = mu.sweep(M, blocks, omega, refine=False, polish_peak=False, lower=False,
-                            grid_upper=grid_upper)
-            t = time.process_time() - t0
+            with single_threaded():  # as AB13MD above, and as symsusp reproduce runs it
+                t0 = time.process_time()
+                ours = mu.sweep(M, blocks, omega, refine=False, polish_peak=False,
+                                lower=False, grid_upper=grid_upper)
+                t = time.process_time() - t0
             # looser: against the bound AB13MD's own scalings certify; n: points looser than
             # that by more than our certificate's 1e-9 inflation; tightest: against its
             # printed number
@@ -143,13 +146,14 @@ def main() -> None:
             rel = ours.upper / np.where(ref > 0, ref, 1.0) - 1.0
             row += (f" {t:6.2f}s {t_ab / t:6.2f} {relc.max():9.2e} {int(np.sum(relc > 1e-9)):3d}"
                     + (f" {rel.min():9.2e} |" if grid_upper == "batch" else " |"))
-        t0 = time.process_time()
-        if args.pointwise:
-            mu.sweep(M, blocks, omega, refine=False, polish_peak=False, lower=False,
-                     grid_upper="pointwise")
-        t1 = time.process_time()
-        study = mu.sweep(M, blocks, omega, refine=True, lower="peak")
-        t2 = time.process_time()
+        with single_threaded():
+            t0 = time.process_time()
+            if args.pointwise:
+                mu.sweep(M, blocks, omega, refine=False, polish_peak=False, lower=False,
+                         grid_upper="pointwise")
+            t1 = time.process_time()
+            study = mu.sweep(M, blocks, omega, refine=True, lower="peak")
+            t2 = time.process_time()
         pointwise = f"{t1 - t0:6.2f}s" if args.pointwise else f"{'-':>7s}"
         print(row + f" {pointwise} {t2 - t1:6.2f}s {study.peak_upper:10.6g} "
               f"{ref.max():11.6g}", flush=True)

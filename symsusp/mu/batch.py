@@ -1,5 +1,5 @@
-"""The D,G upper bound of mu at many frequencies at once: Dinkelbach steps, each a barrier
-SDP solved by damped Newton steps vectorized over the frequencies.
+"""The D,G upper bound of mu at many frequencies at once: Dinkelbach steps, each an SDP
+solved by primal-dual interior-point steps vectorized over the frequencies.
 
 For structures with diagonal scalings (1x1 real scalars, 1x1 complex scalars, full complex
 blocks) the bound is ``beta*^2 = inf lambda_max(A(x), D(x))`` over ``x = (d, g)``, with
@@ -8,21 +8,29 @@ quasi-convex, solved here without SLICOT:
 
 * **Dinkelbach step.** At the current bound ``lambda`` and scalings ``x_c`` solve
   ``min t  s.t.  A(x) - lambda D(x) <= t D(x_c)``, ``tr D = n`` (after the congruence
-  ``M -> S M S^-1`` that makes ``D(x_c) = I``; a second variant balances only halfway,
-  ``S = D(x_c)^1/4``, so that scalings far from the current ones stay visible), then take
-  the best point of the segment from ``x_c`` towards the solution.  The new bound is
-  ``lambda_max(A, D)`` there: it never increases.
-* **Barrier SDP.** ``tau t - log det(tI + lambda D - A) - sum log(d_k - floor) -
-  sum log(G_BOUND^2 d_k^2 - g^2)`` minimized by damped Newton steps (step ``1/(1 + decrement)``,
-  which stays feasible for these self-concordant barriers), ``tau`` raised tenfold once
-  centred, until the barrier's gap is below 5 % of ``|t|`` (an inexact step is enough:
-  only the next bound matters, and that is measured exactly).
+  ``M -> S M S^-1`` that makes ``D(x_c) = I``), then take the best point of the segment
+  from ``x_c`` towards the solution.  The new bound is ``lambda_max(A, D)`` there: it never
+  increases.  After a step that gains less than STALL a point takes one half-balanced step
+  (``S = D(x_c)^1/4``), which keeps scalings far from the current ones visible: the full
+  congruence weighs a move of ``d_k`` by ``d_k`` itself, so an optimum many orders of
+  magnitude away is approached by ever smaller gains (measured near the passive loop's
+  peak: 5 % above AB13MD's bound without it).
+* **The SDP** ``min t s.t. tI + lambda D - A >= 0, d >= floor, |g| <= G_BOUND d,
+  tr D = n`` by primal-dual path-following steps with the Nesterov-Todd scaling (its Schur
+  complement ``tr(W F_i W F_j)`` assembled in O(n^3) per point, :func:`_schur`), from a
+  feasible primal start, each step aiming at SIGMA times the current gap, until the gap is
+  below REL_GAP of ``|t|`` (an inexact step is enough: only the next bound matters, and
+  that is measured exactly).  On the project's loops a frequency takes 5-7 SDPs of 11-13
+  steps, 63-86 in all (the damped-Newton barrier method this replaced took ~900 Newton
+  steps at about the same cost per step).
 * **Floors.** ``d_k >= 1e-12 tr D / n``: the infimum can lie at ``d_k -> 0`` (nearly
   zero rows or columns of M); the floor keeps every step's congruence finite.  (At 1e-10
   the bound was 1e-6 looser than AB13MD's where the scalings span ~1e12; at 1e-14 the
   steps stalled at more points of the slow-active loop.)
-* **Restarts.** Where a neighbouring frequency's scalings give a lower bound, the steps
-  restart from them (:func:`_neighbour_restarts`).
+* **Continuation.** Every STRIDE-th frequency starts from its Osborne balancing, the others
+  from the better of theirs and their two nearest such neighbours' optima
+  (:func:`_continued`); where a neighbouring frequency's final scalings give a lower bound,
+  the steps restart from them (:func:`_neighbour_restarts`).
 
 Nothing computed here is trusted: every bound is certified afterwards by
 :func:`symsusp.mu.upper._certified_beta` on ``S M S^-1`` with ``S`` a diagonal of powers of
@@ -42,21 +50,29 @@ __all__ = ["upper_batch"]
 
 #: Floor of each d_k relative to tr D / n (see the module docstring).
 D_FLOOR = 1e-12
-#: Halfway-balanced variant of each Dinkelbach step (exponent of D(x_c) in S^2).
-VARIANTS = (1.0, 0.5)
+#: Exponent of D(x_c) in S^2 of the half-balanced Dinkelbach step (taken after a stall).
+HALF = 0.5
+#: Points solved first from their own start; the rest start from these neighbours.
+STRIDE = 8
 #: Points of the segment from the current scalings to the SDP's that are tried.
 STEPS = (1.0, 0.5, 0.2, 0.05)
-#: A point stops when a Dinkelbach step lowers lambda by less than this, twice.
+#: A Dinkelbach step that lowers lambda by less than this is a stall.
 STALL = 1e-9
 #: Bound on |g_j| / d_k (block k of g_j, M scaled to norm 1): a larger G only matters where
 #: the optimum is at infinity (rank-one M), approached within ~1/G_BOUND, and it would
 #: make the certificate's matrix too large to check in double precision.
 G_BOUND = 1e4
-#: The barrier SDP stops at a gap of 5 % of |t|, or of this times lambda.
+#: Each SDP stops at a duality gap of REL_GAP |t| with a dual residual <= DUAL_TOL (an
+#: inexact solution is enough: only the next bound matters, and that is measured exactly),
+#: or at a gap of GAP_FLOOR lambda, or after MAX_PD steps.
+REL_GAP = 0.05
+DUAL_TOL = 1e-9
 GAP_FLOOR = 1e-12
-#: Barrier weight raised this much once a point is centred (Newton decrement < CENTRED).
-TAU_FACTOR = 10.0
-CENTRED = 0.1
+MAX_PD = 50
+#: Centring of the primal-dual steps (target gap SIGMA times the current one) and their
+#: fraction of the way to the cones' boundary.
+SIGMA = 0.25
+TO_BOUNDARY = 0.95
 
 
 class _Layout(_Diag):
@@ -65,6 +81,15 @@ class _Layout(_Diag):
     def __init__(self, struct):
         super().__init__(struct)
         self.size = self.chi.sum(axis=1)
+        # rows of the linear constraints on x = (t, d, g): d_k - floor_k >= 0 and
+        # G_BOUND d_k -+ g_r >= 0 (k the block of g_r)
+        m = 1 + self.nb + self.mg
+        self.linear = np.zeros((self.nb + 2 * self.mg, m))
+        self.linear[np.arange(self.nb), 1 + np.arange(self.nb)] = 1.0
+        for r, k in enumerate(self.real_block):
+            for row, sign in ((self.nb + 2 * r, -1.0), (self.nb + 2 * r + 1, 1.0)):
+                self.linear[row, 1 + k] = G_BOUND
+                self.linear[row, 1 + self.nb + r] = sign
 
     def bases(self, M):
         """P_k = M^H E_k M (N, nb, n, n) and Q_j = j(e_r m_r - m_r^H e_r^T) (N, mg, n, n)."""
@@ -112,8 +137,10 @@ def _slack(lay, M, lam, x):
     return S
 
 
-def _newton_terms(lay, M, W, lam):
-    """Gradient and Hessian of ``-log det S`` in x = (t, d, g), from ``W = S^-1``.
+def _schur(lay, M, W, lam):
+    """``H_ij = tr(W F_i W F_j)`` for the LMI's terms in x = (t, d, g): the Hessian of
+    ``-log det S`` at ``W = S^-1``, and the Schur complement of a Nesterov-Todd step at its
+    scaling ``W``.
 
     ``S`` is linear in x with the terms ``I``, ``lam E_k - P_k`` (``P_k = M^H E_k M``) and
     ``-Q_r`` (``Q_r = j(e_r m_r - m_r^H e_r^T)``, ``m_r`` row r of M).  Every
@@ -136,11 +163,6 @@ def _newton_terms(lay, M, W, lam):
     H[:, 0, 0] = Hee.sum(axis=(1, 2))
     H[:, 0, 1:1 + nb] = lam[:, None] * (one @ Hee @ chi.T) - one @ Hep @ chi.T
     H[:, 1:1 + nb, 0] = H[:, 0, 1:1 + nb]
-    diagW = np.real(np.einsum("fii->fi", W))
-    diagX = np.real(np.einsum("fii->fi", X))
-    grad = np.empty((N, m))
-    grad[:, 0] = -diagW.sum(axis=1)
-    grad[:, 1:1 + nb] = -(lam[:, None] * (diagW @ chi.T) - diagX @ chi.T)
     if mg:
         Heq = -2 * np.imag(W[:, :, R] * Y[:, :, R].conj())  # (a, r): tr(W E_a W Q_r)
         Hpq = -2 * np.imag(Y[:, R, :].conj() * X[:, R, :]).transpose(0, 2, 1)  # tr(W P_a W Q_r)
@@ -152,119 +174,192 @@ def _newton_terms(lay, M, W, lam):
         H[:, g, 1:1 + nb] = H[:, 1:1 + nb, g].transpose(0, 2, 1)
         H[:, 0, g] = -(one @ Heq)
         H[:, g, 0] = H[:, 0, g]
-        grad[:, g] = 2 * np.imag(np.einsum("fii->fi", Y)[:, R])
-    return grad, H
+    return H
 
 
-def _barrier_sdp(lay, M, lam, d0, g0, floor, t_scale, rel=0.05, max_newton=120):
-    """Approximately ``min t s.t. tI + lam D - A >= 0, tr D = n`` per point (barrier)."""
-    N, nb, n = M.shape[0], lay.nb, lay.n
-    mg, m = lay.mg, 1 + lay.nb + lay.mg
-    degree = n + nb + 2 * mg
-    x = np.concatenate([np.zeros((N, 1)), d0, g0], axis=1)
-    x[:, 0] = -np.linalg.eigvalsh(_slack(lay, M, lam, x))[:, 0] + t_scale
+def _traces(lay, M, X, lam):
+    """``tr(F_i X)`` for the LMI's terms ``F = (I, lam E_k - P_k, -Q_r)``, X Hermitian."""
+    nb = lay.nb
+    diag = np.real(np.einsum("fii->fi", X))
+    XM = X @ M.conj().transpose(0, 2, 1)
+    diag_mxm = np.real(np.einsum("fia,fai->fi", M, XM))
+    out = np.empty((M.shape[0], 1 + nb + lay.mg))
+    out[:, 0] = diag.sum(axis=1)
+    out[:, 1:1 + nb] = lam[:, None] * (diag @ lay.chi.T) - diag_mxm @ lay.chi.T
+    if lay.mg:
+        out[:, 1 + nb:] = -2 * np.imag(np.einsum("fii->fi", XM)[:, lay.real])
+    return out
+
+
+def _adj(X):
+    return X.conj().transpose(0, 2, 1)
+
+
+def _cholesky(S):
+    """Lower Cholesky factors of a stack and which of them exist (identity where not)."""
+    ok = np.all(np.isfinite(S), axis=(1, 2))
+    L = np.tile(np.eye(S.shape[1], dtype=S.dtype), (S.shape[0], 1, 1))
+    try:
+        L[ok] = np.linalg.cholesky(S[ok])
+    except np.linalg.LinAlgError:  # rounding at the cone's boundary: find those points
+        for k in np.flatnonzero(ok):
+            try:
+                L[k] = np.linalg.cholesky(S[k])
+            except np.linalg.LinAlgError:
+                ok[k] = False
+    return L, ok
+
+
+def _to_boundary(R, dX):
+    """Largest step ``a`` with ``X + a dX >= 0``, given ``R^H X R = I``."""
+    low = np.linalg.eigvalsh(_adj(R) @ dX @ R)[:, 0]
+    return np.where(low < 0, -1.0 / np.minimum(low, -1e-300), np.inf)
+
+
+def _to_boundary_lin(s, ds):
+    with np.errstate(divide="ignore", invalid="ignore"):
+        r = np.where(ds < 0, -s / ds, np.inf)
+    return r.min(axis=1)
+
+
+def _nt_scaling(S, Z):
+    """Nesterov-Todd scaling ``V`` (``V S V = Z``) of a stack, with ``L^-1`` (``S = L L^H``),
+    ``R`` with ``R^H Z R = I``, and which points have them.
+
+    ``V = L^-H Q w^1/2 Q^H L^-1`` and ``R = L Q w^-1/2`` from ``L^H Z L = Q w Q^H``.
+    """
+    n = S.shape[1]
+    L, ok = _cholesky(S)
+    Li = np.linalg.inv(L)
+    T = _adj(L) @ Z @ L
+    ok &= np.all(np.isfinite(T), axis=(1, 2))
+    T[~ok] = np.eye(n)
+    w, Q = np.linalg.eigh(T)
+    ok &= np.all(w > 0, axis=1)
+    w = np.where(ok[:, None], w, 1.0)
+    LQ = _adj(Li) @ Q
+    return Li, L @ Q / np.sqrt(w)[:, None, :], (LQ * np.sqrt(w)[:, None, :]) @ _adj(LQ), ok
+
+
+def _pd_sdp(lay, M, lam, d0, g0, floor, t_scale):
+    """``min t s.t. tI + lam D - A >= 0, d >= floor, |g| <= G_BOUND d, tr D = n`` per point.
+
+    Primal-dual path following with the Nesterov-Todd scaling: a feasible primal start
+    ``x = (t_scale - lambda_min(S(0, d0, g0)), d0, g0)`` kept feasible (``tr D = n`` by
+    the bordered Newton system, the cones by steps TO_BOUNDARY of the way to their
+    boundary), an infeasible dual start ``Z = S^-1 / tr S^-1``.  Returns x = (t, d, g).
+    """
+    N, nb, n, mg = M.shape[0], lay.nb, lay.n, lay.mg
+    m = 1 + nb + mg
+    L = lay.linear
+    h = np.concatenate([floor, np.zeros((N, 2 * mg))], axis=1)
+    degree = n + L.shape[0]
     a = np.concatenate([[0.0], lay.size, np.zeros(mg)])
-    tau = degree / t_scale
-    gap_floor = GAP_FLOOR * lam
-    live = np.ones(N, bool)
-    newton = 0
-    di, gi = 1 + np.arange(nb), 1 + nb + np.arange(mg)
-    gd = 1 + lay.real_block  # the d of each g's block
-    while live.any() and newton < max_newton:
+    c = np.zeros(m)
+    c[0] = 1.0
+    x = np.concatenate([np.zeros((N, 1)), d0, g0], axis=1)
+    x[:, 0] = t_scale - np.linalg.eigvalsh(_slack(lay, M, lam, x))[:, 0]
+    S = _slack(lay, M, lam, x)
+    sl = x @ L.T - h
+    Lc, live = _cholesky(S)
+    Li = np.linalg.inv(Lc)
+    Sinv = _adj(Li) @ Li
+    Z = Sinv / np.real(np.einsum("fii->f", Sinv))[:, None, None]
+    zl = (np.real(np.einsum("fij,fji->f", S, Z)) / n)[:, None] / sl
+    y = np.zeros(N)
+    live &= np.all(sl > 0, axis=1)
+    for _ in range(MAX_PD):
         i = np.flatnonzero(live)
-        xi = x[i]
-        Sx = _slack(lay, M[i], lam[i], xi)
-        try:
-            W = np.linalg.inv(Sx)
-        except np.linalg.LinAlgError:
-            W = np.full_like(Sx, np.nan)
-        bad = ~np.all(np.isfinite(W), axis=(1, 2))
-        if bad.any():  # cannot happen with exact arithmetic; stop those points
-            live[i[bad]] = False
-            i, xi, W = i[~bad], xi[~bad], W[~bad]
-            if i.size == 0:
-                break
-        grad, H = _newton_terms(lay, M[i], W, lam[i])
-        dd = xi[:, di] - floor[i]
-        grad[:, di] -= 1.0 / dd
-        H[:, di, di] += 1.0 / dd ** 2
-        # |g_j| <= G_BOUND d_k of its block: -log(G_BOUND d - g) - log(G_BOUND d + g)
-        dk, gg = xi[:, gd], xi[:, gi]
-        sp, sm = G_BOUND * dk - gg, G_BOUND * dk + gg
-        grad[:, gd] -= G_BOUND * (1.0 / sp + 1.0 / sm)
-        grad[:, gi] += 1.0 / sp - 1.0 / sm
-        cross = G_BOUND * (1.0 / sm ** 2 - 1.0 / sp ** 2)
-        H[:, gd, gd] += G_BOUND ** 2 * (1.0 / sp ** 2 + 1.0 / sm ** 2)
-        H[:, gd, gi] += cross
-        H[:, gi, gd] += cross
-        H[:, gi, gi] += 1.0 / sp ** 2 + 1.0 / sm ** 2
-        grad[:, 0] += tau[i]
+        if i.size == 0:
+            break
+        Mi, lami, Si, Zi, sli, zli = M[i], lam[i], S[i], Z[i], sl[i], zl[i]
+        mu = (np.real(np.einsum("fij,fji->f", Si, Zi)) + (sli * zli).sum(axis=1)) / degree
+        rd = c - _traces(lay, Mi, Zi, lami) - zli @ L - a * y[i, None]
+        done = ((degree * mu <= REL_GAP * np.abs(x[i, 0])) & (np.abs(rd).max(axis=1) <= DUAL_TOL)
+                | (degree * mu <= GAP_FLOOR * lami))
+        live[i[done]] = False
+        keep = np.flatnonzero(~done)
+        if keep.size == 0:
+            break
+        i = i[keep]
+        Mi, lami, Si, Zi, sli, zli, mu, rd = (v[keep] for v in (Mi, lami, Si, Zi, sli, zli, mu, rd))
+        Li, RZ, V, ok = _nt_scaling(Si, Zi)
+        Sinv = _adj(Li) @ Li
+        H = _schur(lay, Mi, V, lami) + np.einsum("li,fl,lj->fij", L, zli / sli, L)
         K = np.zeros((i.size, m + 1, m + 1))
         K[:, :m, :m] = H
         K[:, :m, m] = a
         K[:, m, :m] = a
+        target = SIGMA * mu
+        Zt = target[:, None, None] * Sinv - Zi
+        zt = target[:, None] / sli - zli
         rhs = np.zeros((i.size, m + 1, 1))
-        rhs[:, :m, 0] = -grad
+        rhs[:, :m, 0] = _traces(lay, Mi, Zt, lami) + zt @ L - rd
         try:
-            dx = np.linalg.solve(K, rhs)[:, :m, 0]
+            sol = np.linalg.solve(K, rhs)[:, :, 0]
         except np.linalg.LinAlgError:
             live[i] = False
             break
-        dec = np.sqrt(np.maximum(np.einsum("fi,fij,fj->f", dx, H, dx), 0.0))
-        ok = np.all(np.isfinite(dx), axis=1)
-        dx[~ok] = 0.0
-        step = np.where(dec > 0.25, 1.0 / (1.0 + dec), 1.0)
-        x[i[ok]] = xi[ok] + step[ok, None] * dx[ok]
+        dx = sol[:, :m]
+        dS = _slack(lay, Mi, lami, dx)
+        dsl = dx @ L.T
+        dZ = Zt - V @ dS @ V
+        dZ = 0.5 * (dZ + _adj(dZ))
+        dzl = zt - zli / sli * dsl
+        ok &= np.all(np.isfinite(dx), axis=1) & np.all(np.isfinite(dZ), axis=(1, 2))
+        dx[~ok], dS[~ok], dsl[~ok], dZ[~ok], dzl[~ok] = 0.0, 0.0, 0.0, 0.0, 0.0
+        ap = np.minimum(1.0, TO_BOUNDARY * np.minimum(_to_boundary(_adj(Li), dS),
+                                                     _to_boundary_lin(sli, dsl)))
+        ad = np.minimum(1.0, TO_BOUNDARY * np.minimum(_to_boundary(RZ, dZ),
+                                                     _to_boundary_lin(zli, dzl)))
+        x[i] += ap[:, None] * dx
+        S[i] = Si + ap[:, None, None] * dS
+        sl[i] = x[i] @ L.T - h[i]
+        Z[i] = Zi + ad[:, None, None] * dZ
+        zl[i] = zli + ad[:, None] * dzl
+        y[i] += ad * -sol[:, m]
         live[i[~ok]] = False
-        newton += 1
-        centred = ok & (dec < CENTRED)
-        done = centred & (degree / tau[i] <= np.maximum(rel * np.abs(x[i, 0]), gap_floor[i]))
-        live[i[done]] = False
-        tau[i[centred & ~done]] *= TAU_FACTOR
     return x
 
 
 def _dinkelbach(lay, M, d, g, max_steps=30):
-    """Lower lambda_max(A, D) from (d, g) by Dinkelbach steps; M has norm 1 per point."""
+    """Lower lambda_max(A, D) from (d, g) by Dinkelbach steps; M has norm 1 per point.
+
+    A point steps with the full congruence (``p = 1``) until a step gains less than
+    STALL, then takes one half-balanced step (``p = HALF``): where that gains, it goes on
+    with ``p = 1``, else it stops.
+    """
     N, nb, n = M.shape[0], lay.nb, lay.n
     rb = lay.real_block
     P, Q = lay.bases(M)
     up = lay.lam_max(P, Q, d, g)
-    stall = np.zeros(N, int)
     active = np.isfinite(up)
+    p = np.ones(N)
     last_gain = np.full(N, 0.1)
     for _ in range(max_steps):
         ia = np.flatnonzero(active)
         if ia.size == 0:
             break
-        Ma, da, ga, ua = M[ia], d[ia], g[ia], up[ia]
+        Ma, da, ga, ua, pa = M[ia], d[ia], g[ia], up[ia], p[ia, None]
         Na = ia.size
         de = da @ lay.chi
         s1 = np.sqrt(de)
         P1, Q1 = lay.bases(s1[:, :, None] * Ma / s1[:, None, :])
-        Ms, starts, floors = [], [], []
-        for p in VARIANTS:
-            sp = de ** (p / 2)
-            Ms.append(sp[:, :, None] * Ma / sp[:, None, :])
-            dp = da ** (1 - p)
-            c = (dp @ lay.size / n)[:, None]
-            starts.append(np.concatenate([dp / c, ga / da[:, rb] ** p / c], axis=1))
-            floors.append(np.minimum(D_FLOOR / da ** p / c, 0.5 * dp / c))
-        X0 = np.concatenate(starts)
-        t_scale = np.tile(np.maximum(last_gain[ia], 1e-10) * ua, len(VARIANTS))
-        x = _barrier_sdp(lay, np.concatenate(Ms), np.tile(ua, len(VARIANTS)), X0[:, :nb],
-                         X0[:, nb:], np.concatenate(floors), t_scale)
+        sp = de ** (pa / 2)
+        dp = da ** (1 - pa)
+        c = (dp @ lay.size / n)[:, None]
+        floor = np.minimum(D_FLOOR / da ** pa / c, 0.5 * dp / c)
+        x = _pd_sdp(lay, sp[:, :, None] * Ma / sp[:, None, :], ua, dp / c,
+                    ga / da[:, rb] ** pa / c, floor, np.maximum(last_gain[ia], 1e-6) * ua)
         x_c = np.concatenate([np.ones((Na, nb)), ga / da[:, rb]], axis=1)
-        cands = [x_c + alpha * (np.concatenate(
-            [x[v * Na:(v + 1) * Na, 1:1 + nb] * da ** (p - 1),
-             x[v * Na:(v + 1) * Na, 1 + nb:] * da[:, rb] ** (p - 1)], axis=1) - x_c)
-            for v, p in enumerate(VARIANTS) for alpha in STEPS]
-        C = np.concatenate(cands)
-        lc = lay.lam_max(np.tile(P1, (len(cands), 1, 1, 1)), np.tile(Q1, (len(cands), 1, 1, 1)),
-                         C[:, :nb], C[:, nb:]).reshape(len(cands), Na)
+        x_s = np.concatenate([x[:, 1:1 + nb] * da ** (pa - 1),
+                              x[:, 1 + nb:] * da[:, rb] ** (pa - 1)], axis=1)
+        C = np.concatenate([x_c + alpha * (x_s - x_c) for alpha in STEPS])
+        lc = lay.lam_max(np.tile(P1, (len(STEPS), 1, 1, 1)), np.tile(Q1, (len(STEPS), 1, 1, 1)),
+                         C[:, :nb], C[:, nb:]).reshape(len(STEPS), Na)
         best = np.argmin(lc, axis=0)
         lbest = lc[best, np.arange(Na)]
-        xb = C.reshape(len(cands), Na, -1)[best, np.arange(Na)]
+        xb = C.reshape(len(STEPS), Na, -1)[best, np.arange(Na)]
         better = lbest < ua
         dn = xb[:, :nb] * da
         gn = xb[:, nb:] * da[:, rb]
@@ -275,8 +370,9 @@ def _dinkelbach(lay, M, d, g, max_steps=30):
         g[upd] = (gn / c)[better]
         up[upd] = lbest[better]
         last_gain[ia] = gain
-        stall[ia] = np.where(gain < STALL, stall[ia] + 1, 0)
-        active[ia[stall[ia] >= 2]] = False
+        stalled = gain < STALL
+        active[ia[stalled & (p[ia] != 1.0)]] = False
+        p[ia] = np.where(stalled, HALF, 1.0)
     return up
 
 
@@ -306,6 +402,33 @@ def _neighbour_restarts(lay, M, d, g, up, passes=3):
         dr, gr = best_d[redo], best_g[redo]
         up[redo] = _dinkelbach(lay, M[redo], dr, gr)
         d[redo], g[redo] = dr, gr
+
+
+def _continued(lay, M, stride=None):
+    """Scalings and bounds of every point: every ``stride``-th point from its Osborne
+    balancing, the others from the better of theirs and their nearest such neighbours'."""
+    stride = STRIDE if stride is None else stride
+    N = M.shape[0]
+    d = _osborne(lay, M)
+    g = np.zeros((N, lay.mg))
+    up = np.empty(N)
+    first = np.arange(0, N, stride) if N > 2 * stride else np.arange(N)
+    dc, gc = d[first], g[first]
+    up[first] = _dinkelbach(lay, M[first], dc, gc)
+    d[first], g[first] = dc, gc
+    rest = np.setdiff1d(np.arange(N), first)
+    if rest.size:
+        P, Q = lay.bases(M[rest])
+        best_l = lay.lam_max(P, Q, d[rest], g[rest])
+        dr, gr = d[rest], g[rest]
+        pos = np.searchsorted(first, rest)
+        for src in (first[np.maximum(pos - 1, 0)], first[np.minimum(pos, first.size - 1)]):
+            lam = lay.lam_max(P, Q, d[src], g[src])
+            take = lam < best_l
+            dr[take], gr[take], best_l[take] = d[src][take], g[src][take], lam[take]
+        up[rest] = _dinkelbach(lay, M[rest], dr, gr)
+        d[rest], g[rest] = dr, gr
+    return d, g, up
 
 
 def _osborne(lay, M):
@@ -340,9 +463,7 @@ def upper_batch(struct, Mp):
     if not nz.any():
         return beta, D, G
     M = Mp[nz] / scale[nz, None, None]
-    d = _osborne(lay, M)
-    g = np.zeros((M.shape[0], lay.mg))
-    up = _dinkelbach(lay, M, d, g)
+    d, g, up = _continued(lay, M)
     _neighbour_restarts(lay, M, d, g, up)
     for j, k in enumerate(np.flatnonzero(nz)):
         de = d[j] @ lay.chi

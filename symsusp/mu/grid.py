@@ -72,10 +72,10 @@ def sweep(sys_or_freqresp, blocks, omega, *, refine=True, polish_peak=True, lowe
         ``'pointwise'`` runs SLICOT AB13MD (or Osborne balancing for complex structures)
         point by point.  ``'auto'``: the batch where the structure has real blocks and
         diagonal scalings, else pointwise.  Every bound is certified.  The batch costs
-        35-65 ms per point on the project's loops, where AB13MD's cost ranges from 10 ms to
-        27 s per point and cannot be told in advance; its bound is up to 13-27 % tighter
-        than AB13MD's at some points, and at a few others up to 1.5e-5 looser
-        (``benchmarks/bench_mu_sweep.py``, ``docs/robustness.md``).
+        8-25 ms per point on the project's loops, where AB13MD's cost ranges from 10 ms to
+        27 s per point and cannot be told in advance; its bound is up to 4-27 % tighter
+        than AB13MD's at some points, and at 7 of 600 points of one loop up to 1.5e-5
+        looser (``benchmarks/bench_mu_sweep.py``, ``docs/robustness.md``).
 
     Returns
     -------
@@ -97,8 +97,9 @@ def sweep(sys_or_freqresp, blocks, omega, *, refine=True, polish_peak=True, lowe
 
 
 #: Frequencies per call of the batched grid solver (progress granularity; the per-point
-#: cost is flat above ~100).
-BATCH_POINTS = 150
+#: cost falls with the chunk: 12.3, 9.0 and 8.4 ms per point at 150, 300 and 600 points
+#: on the passive loop's 600-point grid, as the steps' fixed costs are shared).
+BATCH_POINTS = 300
 
 
 def _sweep(sys_or_freqresp, blocks, omega, *, refine, polish_peak, lower, refine_points,

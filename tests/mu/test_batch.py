@@ -47,9 +47,9 @@ def test_reaches_the_lmi_optimum(blocks):
     stack = random_stack(blocks, 310, count=2)
     beta = batch.upper_batch(parse_blocks(blocks, stack.shape[1:]), stack)[0]
     opt = np.array([lmi_optimum_by_bisection(M, blocks) for M in stack])
-    # bisection to 1e-7; the Dinkelbach steps converge linearly and stop when a step gains
-    # < 1e-9 twice: measured 1.7e-5 above the optimum at worst on 12 seeded problems
-    # (AB13MD was 4.6e-4 above on the same one): 5e-5
+    # bisection to 1e-7; the Dinkelbach steps stop at a full step and a half-balanced step
+    # that each gain < 1e-9: measured 1.66e-5 above the optimum at worst on 12 seeded
+    # problems (seeds 310-315 of these structures; AB13MD up to 2.2e-3 above): 5e-5
     assert np.all(beta >= opt * (1 - 1e-6))
     assert np.all(beta <= opt * (1 + 5e-5))
 
@@ -128,8 +128,8 @@ def test_auto_takes_the_batch_for_real_blocks_with_diagonal_scalings():
     assert set(p.bounds.method) <= {"ab13md", "continuation"}
 
 
-def test_newton_terms_equal_the_dense_contraction():
-    # gradient -tr(W F_i) and Hessian tr(W F_i W F_j) of -log det S(x), S = sum x_i F_i,
+def test_schur_and_traces_equal_the_dense_contraction():
+    # traces tr(F_i W) and Schur complement tr(W F_i W F_j) of the terms of S(x) = sum x_i F_i,
     # contracted directly from the terms F_i, against the O(n^3) assembly of the solver
     rng = np.random.default_rng(0)
     lay = batch._Layout(parse_blocks([(-1, 0), (1, 1), (-1, 0), (2, 2), (1, 0)]))
@@ -149,6 +149,22 @@ def test_newton_terms_equal_the_dense_contraction():
     WF = W[:, None] @ F
     grad = -np.real(np.trace(WF, axis1=2, axis2=3))
     hess = np.real(np.einsum("fiab,fjba->fij", WF, WF))
-    g, H = batch._newton_terms(lay, M, W, lam)
-    assert np.abs(g - grad).max() < 1e-12 * np.abs(grad).max()
+    H = batch._schur(lay, M, W, lam)
+    assert np.abs(batch._traces(lay, M, W, lam) + grad).max() < 1e-12 * np.abs(grad).max()
     assert np.abs(H - hess).max() < 1e-12 * np.abs(hess).max()
+
+
+def test_nesterov_todd_scaling():
+    # V S V = Z (the scaling the primal-dual steps use), R^H Z R = I and L^-1 of S = L L^H
+    # (their step lengths), on random positive definite pairs (condition numbers below ~1e4:
+    # rounding ~1e-12 of the entries)
+    rng = np.random.default_rng(1)
+    A, B = (rng.standard_normal((4, 5, 5)) + 1j * rng.standard_normal((4, 5, 5)) for _ in "AB")
+    S = A @ batch._adj(A) + 0.1 * np.eye(5)
+    Z = B @ batch._adj(B) + 0.1 * np.eye(5)
+    Li, R, V, ok = batch._nt_scaling(S, Z)
+    assert ok.all()
+    assert np.abs(V @ S @ V - Z).max() < 1e-10 * np.abs(Z).max()
+    assert np.abs(batch._adj(R) @ Z @ R - np.eye(5)).max() < 1e-10
+    assert np.abs(Li @ S @ batch._adj(Li) - np.eye(5)).max() < 1e-10
+    assert not batch._nt_scaling(-S, Z)[3].any()  # not positive definite: flagged, no error
