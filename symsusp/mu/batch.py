@@ -65,7 +65,7 @@ G_BOUND = 1e4
 #: Each SDP stops at a duality gap of REL_GAP |t| with a dual residual <= DUAL_TOL (an
 #: inexact solution is enough: only the next bound matters, and that is measured exactly),
 #: or at a gap of GAP_FLOOR lambda, or after MAX_PD steps.
-REL_GAP = 0.05
+REL_GAP = 0.2
 DUAL_TOL = 1e-9
 GAP_FLOOR = 1e-12
 MAX_PD = 50
