@@ -20,8 +20,8 @@ quasi-convex, solved here without SLICOT:
   complement ``tr(W F_i W F_j)`` assembled in O(n^3) per point, :func:`_schur`), from a
   feasible primal start, each step aiming at SIGMA times the current gap, until the gap is
   below REL_GAP of ``|t|`` (an inexact step is enough: only the next bound matters, and
-  that is measured exactly).  On the project's loops a frequency takes 5-7 SDPs of 11-13
-  steps, 63-86 in all (the damped-Newton barrier method this replaced took ~900 Newton
+  that is measured exactly).  On the project's loops a frequency takes 6-7 SDPs of 10-12
+  steps, 58-81 in all (the damped-Newton barrier method this replaced took ~900 Newton
   steps at about the same cost per step).
 * **Floors.** ``d_k >= 1e-12 tr D / n``: the infimum can lie at ``d_k -> 0`` (nearly
   zero rows or columns of M); the floor keeps every step's congruence finite.  (At 1e-10
@@ -210,6 +210,20 @@ def _cholesky(S):
     return L, ok
 
 
+def _solve(K, rhs):
+    """``K^-1 rhs`` of a stack and which of the systems are regular (zeros where not)."""
+    try:
+        return np.linalg.solve(K, rhs)[:, :, 0], np.ones(K.shape[0], bool)
+    except np.linalg.LinAlgError:  # a singular system (lost rank in rounding): find it
+        out, ok = np.zeros(rhs.shape[:2]), np.ones(K.shape[0], bool)
+        for k in range(K.shape[0]):
+            try:
+                out[k] = np.linalg.solve(K[k], rhs[k])[:, 0]
+            except np.linalg.LinAlgError:
+                ok[k] = False
+        return out, ok
+
+
 def _to_boundary(R, dX):
     """Largest step ``a`` with ``X + a dX >= 0``, given ``R^H X R = I``."""
     low = np.linalg.eigvalsh(_adj(R) @ dX @ R)[:, 0]
@@ -295,11 +309,8 @@ def _pd_sdp(lay, M, lam, d0, g0, floor, t_scale):
         zt = target[:, None] / sli - zli
         rhs = np.zeros((i.size, m + 1, 1))
         rhs[:, :m, 0] = _traces(lay, Mi, Zt, lami) + zt @ L - rd
-        try:
-            sol = np.linalg.solve(K, rhs)[:, :, 0]
-        except np.linalg.LinAlgError:
-            live[i] = False
-            break
+        sol, solved = _solve(K, rhs)
+        ok &= solved
         dx = sol[:, :m]
         dS = _slack(lay, Mi, lami, dx)
         dsl = dx @ L.T

@@ -168,3 +168,11 @@ def test_nesterov_todd_scaling():
     assert np.abs(batch._adj(R) @ Z @ R - np.eye(5)).max() < 1e-10
     assert np.abs(Li @ S @ batch._adj(Li) - np.eye(5)).max() < 1e-10
     assert not batch._nt_scaling(-S, Z)[3].any()  # not positive definite: flagged, no error
+
+
+def test_singular_systems_are_flagged_not_raised():
+    # a singular bordered Newton system stops its own point only
+    K = np.stack([np.eye(3), np.zeros((3, 3)), 2 * np.eye(3)])
+    sol, ok = batch._solve(K, np.ones((3, 3, 1)))
+    assert ok.tolist() == [True, False, True]
+    assert np.allclose(sol, [[1, 1, 1], [0, 0, 0], [0.5, 0.5, 0.5]])
