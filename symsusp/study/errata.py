@@ -52,7 +52,7 @@ import numpy as np
 from .. import files
 from ..errors import ArtefactError, ModelError
 from ..models import generated
-from ..models.params import VehicleParams
+from ..models.params import Parameters, VehicleParams
 
 #: The model whose parameter order the appendix functions take (every half-car variant of
 #: the thesis has the same parameters, in the declaration's order).
@@ -75,7 +75,7 @@ _SIDES = ("printed", "derived")
 SAME_TOLERANCE = 1e-8
 
 
-def _is_default(params: VehicleParams | None) -> bool:
+def _is_default(params: Parameters | None) -> bool:
     """Are ``params`` the thesis defaults (the vehicle parameters are all that matter here)?"""
     return params is None or params.vector(VECTOR_MODEL) == VehicleParams().vector(VECTOR_MODEL)
 
@@ -126,7 +126,7 @@ class Appendix:
         return casadi.Function.load(str(path))
 
     def thesis_matrices(self, model: str,
-                        params: VehicleParams | None = None) -> dict[str, dict[str, np.ndarray]]:
+                        params: Parameters | None = None) -> dict[str, dict[str, np.ndarray]]:
         """``{"printed": {block: array}, "derived": {block: array}}`` from ``<model>.casadi``.
 
         The printed (repaired) matrices of ``model`` and the derived model, both in the
@@ -150,7 +150,7 @@ class Appendix:
         return out
 
     def matrices(self, model: str,
-                 params: VehicleParams | None = None) -> dict[str, dict[str, np.ndarray]]:
+                 params: Parameters | None = None) -> dict[str, dict[str, np.ndarray]]:
         """The matrices the consequences are computed from, at ``params``.
 
         :meth:`thesis_matrices`, except at the thesis defaults (``params`` None or equal to
@@ -163,7 +163,7 @@ class Appendix:
         return {side: {b: np.load(self.root / model / side / f"{b}.npy", allow_pickle=False)
                        for b in BLOCKS} for side in _SIDES}
 
-    def discrepancy_values(self, params: VehicleParams | None = None) -> list[tuple[float, float]]:
+    def discrepancy_values(self, params: Parameters | None = None) -> list[tuple[float, float]]:
         """``(printed, derived)`` value of every discrepancy entry at ``params``, in report order.
 
         Evaluated by ``discrepancies.casadi`` (thesis defaults if ``params`` is None).
@@ -178,12 +178,12 @@ class Appendix:
                                                       np.asarray(derived, dtype=float).ravel(),
                                                       strict=True)]
 
-    def consequences(self, model: str, params: VehicleParams | None = None) -> dict:
+    def consequences(self, model: str, params: Parameters | None = None) -> dict:
         """:func:`compare` of the printed ``model`` with the derived one at ``params``."""
         m = self.matrices(model, params)
         return compare(self.model(model), m["printed"], m["derived"])
 
-    def report(self, params: VehicleParams | None = None) -> dict:
+    def report(self, params: Parameters | None = None) -> dict:
         """Everything ``symsusp appendix`` prints, at ``params`` (thesis defaults if None).
 
         The same dict as :func:`derivations.errata.report`, except that a non-finite
@@ -221,7 +221,7 @@ def load(path: str | Path | None = None) -> Appendix:
     return Appendix(root, document)
 
 
-def report(params: VehicleParams | None = None, path: str | Path | None = None) -> dict:
+def report(params: Parameters | None = None, path: str | Path | None = None) -> dict:
     """:meth:`Appendix.report` of the generated folder ``path`` (the built-in one if None)."""
     return load(path).report(params)
 

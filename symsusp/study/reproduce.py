@@ -42,7 +42,7 @@ from pathlib import Path
 from .. import blas, files
 from ..errors import OutputError, SymsuspError
 from ..log import logger, stage
-from ..models.params import VehicleParams
+from ..models.params import Parameters
 
 STAGES = ("generated", "appendix", "passive", "designs", "closed-loop", "robustness", "thesis",
           "report")
@@ -57,7 +57,7 @@ class Run:
     """State of one reproduction run."""
 
     out: Path
-    params: VehicleParams
+    params: Parameters
     seed: int
     quick: bool
     results: dict = field(default_factory=dict)
@@ -97,8 +97,8 @@ def rounded(obj, digits: int = SIGNIFICANT_DIGITS):
     return obj
 
 
-def parameters_sha256(params: VehicleParams) -> str:
-    """SHA-256 of the complete parameter file of ``params`` (:meth:`VehicleParams.to_toml`).
+def parameters_sha256(params: Parameters) -> str:
+    """SHA-256 of the complete parameter file of ``params`` (:meth:`Parameters.to_toml`).
 
     Examples
     --------
@@ -301,7 +301,7 @@ def _stage_file(state: Run, name: str, fragment) -> dict:
             "parameters_sha256": parameters_sha256(state.params), "result": fragment}
 
 
-def run(out: str | Path, *, params: VehicleParams, seed: int = 0, quick: bool = False) -> Run:
+def run(out: str | Path, *, params: Parameters, seed: int = 0, quick: bool = False) -> Run:
     """Run every stage into a new folder and put it in the place of ``out``.
 
     Raises :class:`~symsusp.errors.OutputError` before any work if ``out`` cannot be

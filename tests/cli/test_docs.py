@@ -13,6 +13,7 @@ ROOT = Path(__file__).resolve().parents[2]
 
 
 @pytest.mark.slow
+@pytest.mark.filterwarnings("error::UserWarning")  # pdoc warns of annotations it cannot read
 def test_docs_build_writes_pages_and_api_reference(tmp_path):
     out = tmp_path / "site"
     assert cli.main(["docs", "--out", str(out)]) == 0
