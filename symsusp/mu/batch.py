@@ -16,8 +16,10 @@ quasi-convex, solved here without SLICOT:
   magnitude away is approached by ever smaller gains (measured near the passive loop's
   peak: 5 % above AB13MD's bound without it).
 * **The SDP** ``min t s.t. tI + lambda D - A >= 0, d >= floor, |g| <= G_BOUND d,
-  tr D = n`` by primal-dual path-following steps with the Nesterov-Todd scaling (its Schur
-  complement ``tr(W F_i W F_j)`` assembled in O(n^3) per point, :func:`_schur`), from a
+  tr D = n`` by primal-dual path-following steps in the HKM direction (its Schur
+  complement ``Re tr(F_i S^-1 F_j Z)`` assembled in O(n^3) per point, :func:`_schur`;
+  Cholesky factors only, where the Nesterov-Todd direction needs an eigendecomposition
+  per step and was 10-40 % slower), from a
   feasible primal start, each step aiming at SIGMA times the current gap, until the gap is
   below REL_GAP of ``|t|`` (an inexact step is enough: only the next bound matters, and
   that is measured exactly).  On the project's loops a frequency takes 6-7 SDPs of 10-12
@@ -137,42 +139,48 @@ def _slack(lay, M, lam, x):
     return S
 
 
-def _schur(lay, M, W, lam):
-    """``H_ij = tr(W F_i W F_j)`` for the LMI's terms in x = (t, d, g): the Hessian of
-    ``-log det S`` at ``W = S^-1``, and the Schur complement of a Nesterov-Todd step at its
-    scaling ``W``.
+def _schur(lay, M, W, Z, lam):
+    """``H_ij = Re tr(F_i W F_j Z)`` for the LMI's terms in x = (t, d, g): the Schur
+    complement of a primal-dual step in the HKM direction (``W = S^-1``, ``Z`` the dual).
 
-    ``S`` is linear in x with the terms ``I``, ``lam E_k - P_k`` (``P_k = M^H E_k M``) and
-    ``-Q_r`` (``Q_r = j(e_r m_r - m_r^H e_r^T)``, ``m_r`` row r of M).  Every
-    ``tr(W F_i W F_j)`` is a sum of products of entries of ``W``, ``Y = W M^H`` and
-    ``X = M W M^H`` (the terms are sums of rank-one matrices), aggregated over the blocks:
-    O(n^3) per point instead of O(m^2 n^2) for the dense contraction.
+    Each term is a sum of rank-one matrices ``u v^H`` with ``u, v`` among the unit vectors
+    ``e_a`` and the rows' adjoints ``m_a^H``, so every ``tr(u v^H W u' v'^H Z)`` is a product
+    of an entry of ``W``, ``W M^H``, ``M W`` or ``M W M^H`` and one of the same for ``Z``:
+    O(n^3) per point instead of O(m^2 n^2) for the dense contraction.  (With ``Z = W`` it
+    is the Hessian of ``-log det S``, and with the Nesterov-Todd scaling point for both the
+    NT direction's Schur complement; the HKM direction needs no eigendecomposition.)
     """
     N, n, nb, mg = M.shape[0], lay.n, lay.nb, lay.mg
     m = 1 + nb + mg
     R = lay.real
-    Y = W @ M.conj().transpose(0, 2, 1)
-    X = M @ Y
+    Mh = M.conj().transpose(0, 2, 1)
+    We, Ze = W, Z
+    Wem, Zem = W @ Mh, Z @ Mh
+    Wme, Zme = M @ W, M @ Z
+    Wmm, Zmm = M @ Wem, M @ Zem
+    T = lambda A: A.transpose(0, 2, 1)  # noqa: E731
+    EE, EP = np.real(We * T(Ze)), np.real(Wem * T(Zme))
+    PE, PP = np.real(Wme * T(Zem)), np.real(Wmm * T(Zmm))
     chi = lay.chi
-    Hee, Hep, Hpp = np.abs(W) ** 2, np.abs(Y) ** 2, np.abs(X) ** 2
-    Tee, Tep, Tpp = (chi @ H @ chi.T for H in (Hee, Hep, Hpp))
     l1 = lam[:, None, None]
     H = np.empty((N, m, m))
-    H[:, 1:1 + nb, 1:1 + nb] = l1 ** 2 * Tee - l1 * (Tep + Tep.transpose(0, 2, 1)) + Tpp
+    H[:, 1:1 + nb, 1:1 + nb] = chi @ (l1 ** 2 * EE - l1 * (EP + PE) + PP) @ chi.T
     one = np.ones(n)
-    H[:, 0, 0] = Hee.sum(axis=(1, 2))
-    H[:, 0, 1:1 + nb] = lam[:, None] * (one @ Hee @ chi.T) - one @ Hep @ chi.T
+    H[:, 0, 0] = EE.sum(axis=(1, 2))
+    H[:, 0, 1:1 + nb] = one @ (lam[:, None, None] * EE - EP) @ chi.T
     H[:, 1:1 + nb, 0] = H[:, 0, 1:1 + nb]
     if mg:
-        Heq = -2 * np.imag(W[:, :, R] * Y[:, :, R].conj())  # (a, r): tr(W E_a W Q_r)
-        Hpq = -2 * np.imag(Y[:, R, :].conj() * X[:, R, :]).transpose(0, 2, 1)  # tr(W P_a W Q_r)
-        WR, XR, YR = W[:, R][:, :, R], X[:, R][:, :, R], Y[:, R][:, :, R]
-        Hqq = 2 * np.real(XR * WR.transpose(0, 2, 1)) - 2 * np.real(YR * YR.transpose(0, 2, 1))
+        # (a, r): Re tr(E_a W Q_r Z) and Re tr(P_a W Q_r Z); (r, s): Re tr(Q_r W Q_s Z)
+        EQ = np.real(1j * We[:, :, R] * T(Zme[:, R, :]) - 1j * Wem[:, :, R] * T(Ze[:, R, :]))
+        PQ = np.real(1j * Wme[:, :, R] * T(Zmm[:, R, :]) - 1j * Wmm[:, :, R] * T(Zem[:, R, :]))
+        sub = lambda A: A[:, R][:, :, R]  # noqa: E731
+        QQ = np.real(-sub(Wme) * T(sub(Zme)) + sub(Wmm) * T(sub(Ze))
+                     + sub(We) * T(sub(Zmm)) - sub(Wem) * T(sub(Zem)))
         g = slice(1 + nb, m)
-        H[:, g, g] = Hqq
-        H[:, 1:1 + nb, g] = -(l1 * (chi @ Heq) - chi @ Hpq)
+        H[:, g, g] = QQ
+        H[:, 1:1 + nb, g] = -(l1 * (chi @ EQ) - chi @ PQ)
         H[:, g, 1:1 + nb] = H[:, 1:1 + nb, g].transpose(0, 2, 1)
-        H[:, 0, g] = -(one @ Heq)
+        H[:, 0, g] = -(one @ EQ)
         H[:, g, 0] = H[:, 0, g]
     return H
 
@@ -236,29 +244,12 @@ def _to_boundary_lin(s, ds):
     return r.min(axis=1)
 
 
-def _nt_scaling(S, Z):
-    """Nesterov-Todd scaling ``V`` (``V S V = Z``) of a stack, with ``L^-1`` (``S = L L^H``),
-    ``R`` with ``R^H Z R = I``, and which points have them.
-
-    ``V = L^-H Q w^1/2 Q^H L^-1`` and ``R = L Q w^-1/2`` from ``L^H Z L = Q w Q^H``.
-    """
-    n = S.shape[1]
-    L, ok = _cholesky(S)
-    Li = np.linalg.inv(L)
-    T = _adj(L) @ Z @ L
-    ok &= np.all(np.isfinite(T), axis=(1, 2))
-    T[~ok] = np.eye(n)
-    w, Q = np.linalg.eigh(T)
-    ok &= np.all(w > 0, axis=1)
-    w = np.where(ok[:, None], w, 1.0)
-    LQ = _adj(Li) @ Q
-    return Li, L @ Q / np.sqrt(w)[:, None, :], (LQ * np.sqrt(w)[:, None, :]) @ _adj(LQ), ok
-
-
 def _pd_sdp(lay, M, lam, d0, g0, floor, t_scale):
     """``min t s.t. tI + lam D - A >= 0, d >= floor, |g| <= G_BOUND d, tr D = n`` per point.
 
-    Primal-dual path following with the Nesterov-Todd scaling: a feasible primal start
+    Primal-dual path following in the HKM direction (the dual step
+    ``dZ = sigma mu S^-1 - Z - sym(S^-1 dS Z)``, Schur complement :func:`_schur`): a
+    feasible primal start
     ``x = (t_scale - lambda_min(S(0, d0, g0)), d0, g0)`` kept feasible (``tr D = n`` by
     the bordered Newton system, the cones by steps TO_BOUNDARY of the way to their
     boundary), an infeasible dual start ``Z = S^-1 / tr S^-1``.  Returns x = (t, d, g).
@@ -297,9 +288,14 @@ def _pd_sdp(lay, M, lam, d0, g0, floor, t_scale):
             break
         i = i[keep]
         Mi, lami, Si, Zi, sli, zli, mu, rd = (v[keep] for v in (Mi, lami, Si, Zi, sli, zli, mu, rd))
-        Li, RZ, V, ok = _nt_scaling(Si, Zi)
+        # S = Lc Lc^H, Z = LZ LZ^H: R^H S R = I for R = Lc^-H (and LZ^-H), the steps' lengths
+        Lc, ok = _cholesky(Si)
+        Li = np.linalg.inv(Lc)
         Sinv = _adj(Li) @ Li
-        H = _schur(lay, Mi, V, lami) + np.einsum("li,fl,lj->fij", L, zli / sli, L)
+        LZ, okz = _cholesky(Zi)
+        ok &= okz
+        RZ = _adj(np.linalg.inv(LZ))
+        H = _schur(lay, Mi, Sinv, Zi, lami) + np.einsum("li,fl,lj->fij", L, zli / sli, L)
         K = np.zeros((i.size, m + 1, m + 1))
         K[:, :m, :m] = H
         K[:, :m, m] = a
@@ -314,7 +310,8 @@ def _pd_sdp(lay, M, lam, d0, g0, floor, t_scale):
         dx = sol[:, :m]
         dS = _slack(lay, Mi, lami, dx)
         dsl = dx @ L.T
-        dZ = Zt - V @ dS @ V
+        WdSZ = Sinv @ dS @ Zi
+        dZ = Zt - 0.5 * (WdSZ + _adj(WdSZ))
         dZ = 0.5 * (dZ + _adj(dZ))
         dzl = zt - zli / sli * dsl
         ok &= np.all(np.isfinite(dx), axis=1) & np.all(np.isfinite(dZ), axis=(1, 2))

@@ -129,8 +129,9 @@ def test_auto_takes_the_batch_for_real_blocks_with_diagonal_scalings():
 
 
 def test_schur_and_traces_equal_the_dense_contraction():
-    # traces tr(F_i W) and Schur complement tr(W F_i W F_j) of the terms of S(x) = sum x_i F_i,
-    # contracted directly from the terms F_i, against the O(n^3) assembly of the solver
+    # traces tr(F_i W) and Schur complement Re tr(F_i W F_j Z) of the terms of
+    # S(x) = sum x_i F_i, contracted directly from the terms F_i, against the O(n^3)
+    # assembly of the solver (two different Hermitian W, Z, as in the HKM direction)
     rng = np.random.default_rng(0)
     lay = batch._Layout(parse_blocks([(-1, 0), (1, 1), (-1, 0), (2, 2), (1, 0)]))
     n, N = lay.n, 3
@@ -146,28 +147,30 @@ def test_schur_and_traces_equal_the_dense_contraction():
     assert np.abs(batch._slack(lay, M, lam, x) - S).max() < 1e-12 * np.abs(S).max()
     assert np.linalg.eigvalsh(S)[:, 0].min() > 0
     W = np.linalg.inv(S)
-    WF = W[:, None] @ F
-    grad = -np.real(np.trace(WF, axis1=2, axis2=3))
-    hess = np.real(np.einsum("fiab,fjba->fij", WF, WF))
-    H = batch._schur(lay, M, W, lam)
-    assert np.abs(batch._traces(lay, M, W, lam) + grad).max() < 1e-12 * np.abs(grad).max()
-    assert np.abs(H - hess).max() < 1e-12 * np.abs(hess).max()
+    B = rng.standard_normal((N, n, n)) + 1j * rng.standard_normal((N, n, n))
+    Z = B @ batch._adj(B) + np.eye(n)
+    traces = np.real(np.trace(W[:, None] @ F, axis1=2, axis2=3))
+    for X, Y in ((W, W), (W, Z)):
+        dense = np.real(np.einsum("fiab,fbc,fjcd,fda->fij", F, X, F, Y))
+        H = batch._schur(lay, M, X, Y, lam)
+        assert np.abs(H - dense).max() < 1e-12 * np.abs(dense).max()
+        assert np.abs(H - H.transpose(0, 2, 1)).max() < 1e-12 * np.abs(dense).max()
+    assert np.abs(batch._traces(lay, M, W, lam) - traces).max() < 1e-12 * np.abs(traces).max()
 
 
-def test_nesterov_todd_scaling():
-    # V S V = Z (the scaling the primal-dual steps use), R^H Z R = I and L^-1 of S = L L^H
-    # (their step lengths), on random positive definite pairs (condition numbers below ~1e4:
-    # rounding ~1e-12 of the entries)
+def test_cholesky_flags_what_is_not_positive_definite():
+    # the step lengths use R^H S R = I with R = L^-H: checked, and a stack with one
+    # indefinite or non-finite matrix is flagged point by point, not raised
     rng = np.random.default_rng(1)
-    A, B = (rng.standard_normal((4, 5, 5)) + 1j * rng.standard_normal((4, 5, 5)) for _ in "AB")
+    A = rng.standard_normal((4, 5, 5)) + 1j * rng.standard_normal((4, 5, 5))
     S = A @ batch._adj(A) + 0.1 * np.eye(5)
-    Z = B @ batch._adj(B) + 0.1 * np.eye(5)
-    Li, R, V, ok = batch._nt_scaling(S, Z)
+    L, ok = batch._cholesky(S)
     assert ok.all()
-    assert np.abs(V @ S @ V - Z).max() < 1e-10 * np.abs(Z).max()
-    assert np.abs(batch._adj(R) @ Z @ R - np.eye(5)).max() < 1e-10
-    assert np.abs(Li @ S @ batch._adj(Li) - np.eye(5)).max() < 1e-10
-    assert not batch._nt_scaling(-S, Z)[3].any()  # not positive definite: flagged, no error
+    R = batch._adj(np.linalg.inv(L))
+    assert np.abs(batch._adj(R) @ S @ R - np.eye(5)).max() < 1e-10  # condition < ~1e4
+    S[1] = -S[1]
+    S[2, 0, 0] = np.nan
+    assert batch._cholesky(S)[1].tolist() == [True, False, False, True]
 
 
 def test_singular_systems_are_flagged_not_raised():
