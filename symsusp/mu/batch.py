@@ -19,12 +19,12 @@ quasi-convex, solved here without SLICOT:
   tr D = n`` by primal-dual path-following steps in the HKM direction (its Schur
   complement ``Re tr(F_i S^-1 F_j Z)`` assembled in O(n^3) per point, :func:`_schur`;
   Cholesky factors only, where the Nesterov-Todd direction needs an eigendecomposition
-  per step and was 10-40 % slower), from a
+  per step and was up to 40 % slower), from a
   feasible primal start, each step aiming at SIGMA times the current gap, until the gap is
   below REL_GAP of ``|t|`` (an inexact step is enough: only the next bound matters, and
-  that is measured exactly).  On the project's loops a frequency takes 6-7 SDPs of 10-12
-  steps, 58-81 in all (the damped-Newton barrier method this replaced took ~900 Newton
-  steps at about the same cost per step).
+  that is measured exactly).  On the project's loops a frequency takes 6-7 SDPs of 10-11
+  steps, 58-76 in all (the damped-Newton barrier method this replaced took ~900 Newton
+  steps, each about a third of the cost of a primal-dual step).
 * **Floors.** ``d_k >= 1e-12 tr D / n``: the infimum can lie at ``d_k -> 0`` (nearly
   zero rows or columns of M); the floor keeps every step's congruence finite.  (At 1e-10
   the bound was 1e-6 looser than AB13MD's where the scalings span ~1e12; at 1e-14 the
