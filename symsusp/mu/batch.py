@@ -77,6 +77,11 @@ SIGMA = 0.25
 TO_BOUNDARY = 0.95
 
 
+def _adj(X):
+    """Conjugate transpose of a stack of matrices."""
+    return X.conj().transpose(0, 2, 1)
+
+
 class _Layout(_Diag):
     """Index bookkeeping of a structure with diagonal scalings, and the LMI's terms."""
 
@@ -128,14 +133,14 @@ def _slack(lay, M, lam, x):
     """``S = tI + lam D - M^H D M - j(GM - M^H G)`` for x = (t, d, g) per point."""
     N, n, nb = M.shape[0], lay.n, lay.nb
     de = x[:, 1:1 + nb] @ lay.chi
-    S = -(M.conj().transpose(0, 2, 1) * de[:, None, :]) @ M
+    S = -(_adj(M) * de[:, None, :]) @ M
     idx = np.arange(n)
     S[:, idx, idx] += x[:, :1] + lam[:, None] * de
     if lay.mg:
         gp = np.zeros((N, n))
         gp[:, lay.real] = x[:, 1 + nb:]
         GM = gp[:, :, None] * M
-        S -= 1j * (GM - GM.conj().transpose(0, 2, 1))
+        S -= 1j * (GM - _adj(GM))
     return S
 
 
@@ -153,7 +158,7 @@ def _schur(lay, M, W, Z, lam):
     N, n, nb, mg = M.shape[0], lay.n, lay.nb, lay.mg
     m = 1 + nb + mg
     R = lay.real
-    Mh = M.conj().transpose(0, 2, 1)
+    Mh = _adj(M)
     We, Ze = W, Z
     Wem, Zem = W @ Mh, Z @ Mh
     Wme, Zme = M @ W, M @ Z
@@ -189,7 +194,7 @@ def _traces(lay, M, X, lam):
     """``tr(F_i X)`` for the LMI's terms ``F = (I, lam E_k - P_k, -Q_r)``, X Hermitian."""
     nb = lay.nb
     diag = np.real(np.einsum("fii->fi", X))
-    XM = X @ M.conj().transpose(0, 2, 1)
+    XM = X @ _adj(M)
     diag_mxm = np.real(np.einsum("fia,fai->fi", M, XM))
     out = np.empty((M.shape[0], 1 + nb + lay.mg))
     out[:, 0] = diag.sum(axis=1)
@@ -197,10 +202,6 @@ def _traces(lay, M, X, lam):
     if lay.mg:
         out[:, 1 + nb:] = -2 * np.imag(np.einsum("fii->fi", XM)[:, lay.real])
     return out
-
-
-def _adj(X):
-    return X.conj().transpose(0, 2, 1)
 
 
 def _cholesky(S):
@@ -384,6 +385,16 @@ def _dinkelbach(lay, M, d, g, max_steps=30):
     return up
 
 
+def _take_better(lay, P, Q, d, g, best, d_from, g_from, sources, margin=0.0):
+    """For each index array ``src`` of ``sources``: where ``(d_from, g_from)[src[j]]`` gives
+    point j (bases ``P[j], Q[j]``) a bound below ``best[j]`` by more than ``margin``
+    (relative), take those scalings.  Updates ``d``, ``g`` and ``best`` in place."""
+    for src in sources:
+        lam = lay.lam_max(P, Q, d_from[src], g_from[src])
+        take = lam < best * (1 - margin)
+        d[take], g[take], best[take] = d_from[src][take], g_from[src][take], lam[take]
+
+
 def _neighbour_restarts(lay, M, d, g, up, passes=3):
     """Restart from the neighbouring point's scalings where they are better here.
 
@@ -399,11 +410,8 @@ def _neighbour_restarts(lay, M, d, g, up, passes=3):
     P, Q = lay.bases(M)
     for _ in range(passes):
         best_d, best_g, best_l = d.copy(), g.copy(), up.copy()
-        for shift in (1, -1):
-            src = np.clip(np.arange(N) - shift, 0, N - 1)
-            lam = lay.lam_max(P, Q, d[src], g[src])
-            take = lam < best_l * (1 - 1e-9)
-            best_d[take], best_g[take], best_l[take] = d[src][take], g[src][take], lam[take]
+        sources = [np.clip(np.arange(N) - shift, 0, N - 1) for shift in (1, -1)]
+        _take_better(lay, P, Q, best_d, best_g, best_l, d, g, sources, margin=1e-9)
         redo = np.flatnonzero(best_l < up)
         if redo.size == 0:
             break
@@ -412,28 +420,25 @@ def _neighbour_restarts(lay, M, d, g, up, passes=3):
         d[redo], g[redo] = dr, gr
 
 
-def _continued(lay, M, stride=None):
-    """Scalings and bounds of every point: every ``stride``-th point from its Osborne
+def _continued(lay, M):
+    """Scalings and bounds of every point: every STRIDE-th point from its Osborne
     balancing, the others from the better of theirs and their nearest such neighbours'."""
-    stride = STRIDE if stride is None else stride
     N = M.shape[0]
     d = _osborne(lay, M)
     g = np.zeros((N, lay.mg))
     up = np.empty(N)
-    first = np.arange(0, N, stride) if N > 2 * stride else np.arange(N)
+    first = np.arange(0, N, STRIDE) if N > 2 * STRIDE else np.arange(N)
     dc, gc = d[first], g[first]
     up[first] = _dinkelbach(lay, M[first], dc, gc)
     d[first], g[first] = dc, gc
     rest = np.setdiff1d(np.arange(N), first)
     if rest.size:
         P, Q = lay.bases(M[rest])
-        best_l = lay.lam_max(P, Q, d[rest], g[rest])
         dr, gr = d[rest], g[rest]
+        best_l = lay.lam_max(P, Q, dr, gr)
         pos = np.searchsorted(first, rest)
-        for src in (first[np.maximum(pos - 1, 0)], first[np.minimum(pos, first.size - 1)]):
-            lam = lay.lam_max(P, Q, d[src], g[src])
-            take = lam < best_l
-            dr[take], gr[take], best_l[take] = d[src][take], g[src][take], lam[take]
+        _take_better(lay, P, Q, dr, gr, best_l, d, g,
+                     (first[np.maximum(pos - 1, 0)], first[np.minimum(pos, first.size - 1)]))
         up[rest] = _dinkelbach(lay, M[rest], dr, gr)
         d[rest], g[rest] = dr, gr
     return d, g, up
