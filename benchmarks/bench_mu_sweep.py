@@ -24,20 +24,24 @@ same range) it times
   the D,G optimum AB13MD is skipped, elsewhere AB13MD runs (the fallback) and the lower
   of the two certified bounds is kept,
 
-and prints per loop, for the batch and for ``grid_upper='auto'`` (the default: the batch
-for every structure with real blocks and diagonal scalings, so the same work as the batch
-on all five loops), the time ratio AB13MD / ours and the
-tightness: the max of ``ours / AB13MD - 1`` against the bound AB13MD's own scalings
-certify (``_certified_beta``; > 0: ours looser), how many points are looser than that by
-more than our certificate's 1e-9 inflation, and the min against AB13MD's printed number
-(that number is not certified by its own scalings, which can miss it by ~1e-7 .. 2e-5).
+and prints per loop the time ratios AB13MD / ours: the batch in one process (CPU seconds,
+``SYMSUSP_JOBS=1``), and the batch with its chunks of ``symsusp.mu.grid.BATCH_POINTS``
+frequencies in two forked worker processes (wall seconds against AB13MD's wall seconds,
+``SYMSUSP_JOBS=2``, the default on this 2-core machine; AB13MD runs in one process, so its
+wall and CPU time agree when the machine is idle).  Tightness: the max of
+``ours / AB13MD - 1`` against the bound AB13MD's own scalings certify
+(``_certified_beta``; > 0: ours looser), how many points are looser than that by more
+than our certificate's 1e-9 inflation, and the min against AB13MD's printed number (that
+number is not certified by its own scalings, which can miss it by ~1e-7 .. 2e-5).  The
+bounds of the two batch runs must be identical (checked).
 
-Run: ``python benchmarks/bench_mu_sweep.py [--points 600] [--loops NAME ...]``.
+Run: ``python benchmarks/bench_mu_sweep.py [--points 600] [--repeat 3] [--loops NAME ...]``.
 """
 
 from __future__ import annotations
 
 import argparse
+import os
 import time
 
 import numpy as np
@@ -104,11 +108,26 @@ def certified_continuation(F, blocks, tol=5e-8, max_iter=10):
     return np.array(out), fallback
 
 
+def _fastest(repeat, work, *args, **kwargs):
+    """``work(*args, **kwargs)``'s value and the least CPU and wall seconds of ``repeat``
+    runs."""
+    cpu, wall = [], []
+    for _ in range(max(repeat, 1)):
+        t0, w0 = time.process_time(), time.perf_counter()
+        value = work(*args, **kwargs)
+        cpu.append(time.process_time() - t0)
+        wall.append(time.perf_counter() - w0)
+    return value, min(cpu), min(wall)
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--points", type=int, default=rob.DEFAULT_OMEGA.size)
     parser.add_argument("--loops", nargs="*", default=None,
                         help="e.g. slow-active+unmodelled passive")
+    parser.add_argument("--repeat", type=int, default=1,
+                        help="runs of each timing, the fastest kept (AB13MD on "
+                             "slow-active+unmodelled: always one)")
     parser.add_argument("--pointwise", action="store_true",
                         help="also time the pointwise grid pass (AB13MD + continuation)")
     parser.add_argument("--local", action="store_true",
@@ -117,10 +136,10 @@ def main() -> None:
     lo, hi = np.log10(rob.DEFAULT_OMEGA[0]), np.log10(rob.DEFAULT_OMEGA[-1])
     omega = np.logspace(lo, hi, args.points)
     print(f"grid: {args.points} points, {omega[0]:g} .. {omega[-1]:g} rad/s")
-    print("times are CPU seconds of this process (time.process_time; the machine is shared),"
-          " ratio = AB13MD / ours")
-    print(f"{'loop':24s} {'AB13MD':>8s} | {'batch':>7s} {'ratio':>6s} {'looser':>9s} {'n':>3s} "
-          f"{'tightest':>9s} | {'auto':>7s} {'ratio':>6s} {'looser':>9s} {'n':>3s} | "
+    print("AB13MD and 1 process: CPU seconds (time.process_time); 2 workers: wall seconds "
+          "(time.perf_counter), ratio against AB13MD's wall time; ratio = AB13MD / ours")
+    print(f"{'loop':24s} {'AB13MD':>7s} {'wall':>7s} | {'1 proc':>7s} {'ratio':>6s} | "
+          f"{'2 workers':>9s} {'ratio':>6s} | {'looser':>9s} {'n':>3s} {'tightest':>9s} | "
           f"{'pointw.':>7s} {'study':>7s} {'peak study':>10s} {'peak AB13MD':>11s}")
     for name, unm in LOOPS:
         label = f"{name}{'+unmodelled' if unm else ''}"
@@ -128,24 +147,31 @@ def main() -> None:
             continue
         M, blocks = build(name, unm)
         F = _freqresp(M, omega)
+        # the fastest of --repeat runs of each (the machine is shared: the minimum is the
+        # least disturbed); AB13MD once where one run takes minutes
         with single_threaded():
-            t0 = time.process_time()
-            ref, ref_cert = ab13md_sweep(F, blocks, certified=True)
-            t_ab = time.process_time() - t0  # includes certifying its scalings (~1 %)
-        row = f"{label:24s} {t_ab:7.2f}s |"
-        for grid_upper in ("batch", "auto"):
+            (ref, ref_cert), t_ab, w_ab = _fastest(  # incl. certifying its scalings (~1 %)
+                1 if (name, unm) == ("slow-active", True) else args.repeat,
+                ab13md_sweep, F, blocks, certified=True)
+        row = f"{label:24s} {t_ab:6.2f}s {w_ab:6.2f}s |"
+        upper = {}
+        for workers in ("1", "2"):
+            os.environ["SYMSUSP_JOBS"] = workers
             with single_threaded():  # as AB13MD above, and as symsusp reproduce runs it
-                t0 = time.process_time()
-                ours = mu.sweep(M, blocks, omega, refine=False, polish_peak=False,
-                                lower=False, grid_upper=grid_upper)
-                t = time.process_time() - t0
-            # looser: against the bound AB13MD's own scalings certify; n: points looser than
-            # that by more than our certificate's 1e-9 inflation; tightest: against its
-            # printed number
-            relc = ours.upper / np.where(ref_cert > 0, ref_cert, 1.0) - 1.0
-            rel = ours.upper / np.where(ref > 0, ref, 1.0) - 1.0
-            row += (f" {t:6.2f}s {t_ab / t:6.2f} {relc.max():9.2e} {int(np.sum(relc > 1e-9)):3d}"
-                    + (f" {rel.min():9.2e} |" if grid_upper == "batch" else " |"))
+                ours, t, w = _fastest(args.repeat, mu.sweep, M, blocks, omega, refine=False,
+                                      polish_peak=False, lower=False, grid_upper="batch")
+            upper[workers] = ours.upper
+            row += (f" {t:6.2f}s {t_ab / t:6.2f} |" if workers == "1"
+                    else f" {w:8.2f}s {w_ab / w:6.2f} |")
+        os.environ["SYMSUSP_JOBS"] = "1"  # the study sweep below: CPU time of one process
+        if not np.array_equal(upper["1"], upper["2"]):
+            raise SystemExit(f"{label}: the bounds differ between 1 and 2 workers")
+        # looser: against the bound AB13MD's own scalings certify; n: points looser than
+        # that by more than our certificate's 1e-9 inflation; tightest: against its
+        # printed number
+        relc = upper["1"] / np.where(ref_cert > 0, ref_cert, 1.0) - 1.0
+        rel = upper["1"] / np.where(ref > 0, ref, 1.0) - 1.0
+        row += f" {relc.max():9.2e} {int(np.sum(relc > 1e-9)):3d} {rel.min():9.2e} |"
         with single_threaded():
             t0 = time.process_time()
             if args.pointwise:

@@ -10,11 +10,14 @@ quasi-convex, solved here without SLICOT:
   ``min t  s.t.  A(x) - lambda D(x) <= t D(x_c)``, ``tr D = n`` (after the congruence
   ``M -> S M S^-1`` that makes ``D(x_c) = I``), then take the best point of the segment
   from ``x_c`` towards the solution.  The new bound is ``lambda_max(A, D)`` there: it never
-  increases.  After a step that gains less than STALL a point takes one half-balanced step
-  (``S = D(x_c)^1/4``), which keeps scalings far from the current ones visible: the full
-  congruence weighs a move of ``d_k`` by ``d_k`` itself, so an optimum many orders of
-  magnitude away is approached by ever smaller gains (measured near the passive loop's
-  peak: 5 % above AB13MD's bound without it).
+  increases.  After a full step that gains less than HALF_AFTER a point takes one
+  half-balanced step (``S = D(x_c)^1/4``), which keeps scalings far from the current ones
+  visible: the full congruence weighs a move of ``d_k`` by ``d_k`` itself, so an optimum
+  many orders of magnitude away is approached by ever smaller gains (measured near the
+  passive loop's peak: 5 % above AB13MD's bound without it).  Where that step gains less
+  than STALL the point stops, else it goes on with full steps.  (Taking the half step only
+  after a full step had stalled cost 24 % more primal-dual steps on the passive loop, with
+  the same bounds to 4e-9.)
 * **The SDP** ``min t s.t. tI + lambda D - A >= 0, d >= floor, |g| <= G_BOUND d,
   tr D = n`` by primal-dual path-following steps in the HKM direction (its Schur
   complement ``Re tr(F_i S^-1 F_j Z)`` assembled in O(n^3) per point, :func:`_schur`;
@@ -22,8 +25,9 @@ quasi-convex, solved here without SLICOT:
   per step and was up to 40 % slower), from a
   feasible primal start, each step aiming at SIGMA times the current gap, until the gap is
   below REL_GAP of ``|t|`` (an inexact step is enough: only the next bound matters, and
-  that is measured exactly).  On the project's loops a frequency takes 6-7 SDPs of 10-11
-  steps, 58-76 in all (the damped-Newton barrier method this replaced took ~900 Newton
+  that is measured exactly).  Each SDP starts at the scale of the gain expected of it
+  (:func:`_expected_gain`).  On the project's loops a frequency takes 5-6 SDPs of 9-11
+  steps, 44-59 in all (the damped-Newton barrier method this replaced took ~900 Newton
   steps, each about a third of the cost of a primal-dual step).
 * **Floors.** ``d_k >= 1e-12 tr D / n``: the infimum can lie at ``d_k -> 0`` (nearly
   zero rows or columns of M); the floor keeps every step's congruence finite.  (At 1e-10
@@ -60,6 +64,9 @@ STRIDE = 8
 STEPS = (1.0, 0.5, 0.2, 0.05)
 #: A Dinkelbach step that lowers lambda by less than this is a stall.
 STALL = 1e-9
+#: A full step that lowers lambda by less than this is followed by a half-balanced one
+#: (where the full steps have converged, the next full one would only confirm it).
+HALF_AFTER = 1e-7
 #: Bound on |g_j| / d_k (block k of g_j, M scaled to norm 1): a larger G only matters where
 #: the optimum is at infinity (rank-one M), approached within ~1/G_BOUND, and it would
 #: make the certificate's matrix too large to check in double precision.
@@ -335,8 +342,8 @@ def _dinkelbach(lay, M, d, g, max_steps=30):
     """Lower lambda_max(A, D) from (d, g) by Dinkelbach steps; M has norm 1 per point.
 
     A point steps with the full congruence (``p = 1``) until a step gains less than
-    STALL, then takes one half-balanced step (``p = HALF``): where that gains, it goes on
-    with ``p = 1``, else it stops.
+    HALF_AFTER, then takes one half-balanced step (``p = HALF``): where that gains at least
+    STALL, it goes on with ``p = 1``, else it stops.
     """
     N, nb, n = M.shape[0], lay.nb, lay.n
     rb = lay.real_block
@@ -345,6 +352,7 @@ def _dinkelbach(lay, M, d, g, max_steps=30):
     active = np.isfinite(up)
     p = np.ones(N)
     last_gain = np.full(N, 0.1)
+    prev_gain = np.full(N, 0.1)
     for _ in range(max_steps):
         ia = np.flatnonzero(active)
         if ia.size == 0:
@@ -359,7 +367,8 @@ def _dinkelbach(lay, M, d, g, max_steps=30):
         c = (dp @ lay.size / n)[:, None]
         floor = np.minimum(D_FLOOR / da ** pa / c, 0.5 * dp / c)
         x = _pd_sdp(lay, sp[:, :, None] * Ma / sp[:, None, :], ua, dp / c,
-                    ga / da[:, rb] ** pa / c, floor, np.maximum(last_gain[ia], 1e-6) * ua)
+                    ga / da[:, rb] ** pa / c, floor,
+                    _expected_gain(last_gain[ia], prev_gain[ia]) * ua)
         x_c = np.concatenate([np.ones((Na, nb)), ga / da[:, rb]], axis=1)
         x_s = np.concatenate([x[:, 1:1 + nb] * da ** (pa - 1),
                               x[:, 1 + nb:] * da[:, rb] ** (pa - 1)], axis=1)
@@ -378,11 +387,20 @@ def _dinkelbach(lay, M, d, g, max_steps=30):
         d[upd] = (dn / c)[better]
         g[upd] = (gn / c)[better]
         up[upd] = lbest[better]
+        prev_gain[ia] = np.where(last_gain[ia] > 0, last_gain[ia], 0.1)
         last_gain[ia] = gain
         stalled = gain < STALL
         active[ia[stalled & (p[ia] != 1.0)]] = False
-        p[ia] = np.where(stalled, HALF, 1.0)
+        p[ia] = np.where(stalled | ((gain < HALF_AFTER) & (p[ia] == 1.0)), HALF, 1.0)
     return up
+
+
+def _expected_gain(last, previous):
+    """The relative gain to expect of the next Dinkelbach step (the scale of its SDP's
+    start): the last gain, times the square root of the last ratio of gains where they
+    fall (superlinear convergence makes the last gain alone an overestimate, which costs
+    primal-dual steps: measured 58 -> 56 steps a frequency on the passive loop)."""
+    return np.maximum(last * np.sqrt(np.clip(last / previous, 0.01, 1.0)), 1e-6)
 
 
 def _take_better(lay, P, Q, d, g, best, d_from, g_from, sources, margin=0.0):

@@ -10,6 +10,7 @@ import numpy as np
 from .. import blas
 from ..errors import SymsuspError
 from ..log import Progress
+from ..workers import map_forked
 from .batch import upper_batch
 from .bounds import _bounds_one, _stack, _Warm
 from .structure import MuSweep, parse_blocks
@@ -98,7 +99,9 @@ def sweep(sys_or_freqresp, blocks, omega, *, refine=True, polish_peak=True, lowe
 
 #: Frequencies per call of the batched grid solver (progress granularity; the per-point
 #: cost falls with the chunk: 12.3, 9.0 and 8.4 ms per point at 150, 300 and 600 points
-#: on the passive loop's 600-point grid, as the steps' fixed costs are shared).
+#: on the passive loop's 600-point grid, as the steps' fixed costs are shared).  The chunks
+#: are solved in up to :func:`symsusp.workers.jobs` forked processes; they do not depend
+#: on the number of workers, and neither do the bounds.
 BATCH_POINTS = 300
 
 
@@ -138,17 +141,16 @@ def _sweep(sys_or_freqresp, blocks, omega, *, refine, polish_peak, lower, refine
     warm = _Warm()
     points = {}
     progress = Progress(omega.size, "mu sweep", every=PROGRESS_SECONDS)  # long sweeps report
-    for start in range(0, omega.size, BATCH_POINTS):  # in frequency order, chunk by chunk
-        chunk = range(start, min(start + BATCH_POINTS, omega.size))
-        first = [None] * len(chunk)
-        if use_batch:
-            beta, D, G = upper_batch(struct, np.array([struct.pad(np.asarray(F[k], complex))
-                                                       for k in chunk]))
-            first = [(Dk, Gk, "batch", b) if np.isfinite(b) else None
-                     for b, Dk, Gk in zip(beta, D, G)]
-        for k, fk in zip(chunk, first):
-            points[float(omega[k])] = _bounds_one(struct, F[k], False, grid_lower, warm,
-                                                  first=fk)
+    chunks = [range(start, min(start + BATCH_POINTS, omega.size))  # in frequency order
+              for start in range(0, omega.size, BATCH_POINTS)]
+    if use_batch:
+        work = [(struct, F[chunk.start:chunk.stop], grid_lower) for chunk in chunks]
+        for chunk, bounds in zip(chunks, map_forked(_batch_chunk, work)):
+            points.update(zip(omega[chunk].tolist(), bounds))
+            progress.advance(len(chunk), detail=f"now at {omega[chunk.stop - 1]:.4g} rad/s")
+    else:
+        for k in range(omega.size):
+            points[float(omega[k])] = _bounds_one(struct, F[k], False, grid_lower, warm)
             progress.advance(detail=f"now at {omega[k]:.4g} rad/s")
     if refine and not is_array and omega.size >= 2:
         _refine_peak(sys_or_freqresp, struct, points, refine_points, grid_lower, warm)
@@ -164,6 +166,17 @@ def _sweep(sys_or_freqresp, blocks, omega, *, refine, polish_peak, lower, refine
     k = int(np.argmax(res.upper))
     return MuSweep(np.array(grid), res, float(res.upper[k]), float(res.lower.max()),
                    float(grid[k]))
+
+
+def _batch_chunk(struct, F, lower):
+    """Bounds of one chunk of the grid from :func:`symsusp.mu.batch.upper_batch` (a pure
+    function of its arguments: it runs in a worker process).  A point whose batch bound
+    could not be certified gets the pointwise first pass."""
+    beta, D, G = upper_batch(struct, np.array([struct.pad(np.asarray(f, complex)) for f in F]))
+    warm = _Warm()
+    return [_bounds_one(struct, f, False, lower, warm,
+                        first=(Dk, Gk, "batch", b) if np.isfinite(b) else None)
+            for f, b, Dk, Gk in zip(F, beta, D, G)]
 
 
 def _refine_peak(sys, struct, points, n_extra, lower, warm):

@@ -32,33 +32,10 @@ import numpy as np
 
 from ..errors import SymsuspError
 from ..log import logger
+from ..workers import DEFAULT_JOBS, jobs
 
 __all__ = ["DEFAULT_JOBS", "jobs", "Pool", "Task", "as_completed", "pack_ss", "unpack_ss",
            "pack_loop", "unpack_loop"]
-
-#: Worker processes by default: the reference machine has two cores.
-DEFAULT_JOBS = 2
-
-
-def jobs() -> int:
-    """Worker processes: ``SYMSUSP_JOBS`` if set (a whole number >= 1), else
-    ``min(DEFAULT_JOBS, cores)``.
-
-    Examples
-    --------
-    >>> import os
-    >>> os.environ["SYMSUSP_JOBS"] = "1"; jobs()
-    1
-    >>> del os.environ["SYMSUSP_JOBS"]
-    """
-    raw = os.environ.get("SYMSUSP_JOBS")
-    if raw is None:
-        return max(1, min(DEFAULT_JOBS, os.cpu_count() or 1))
-    if not raw.strip().isdigit() or int(raw) < 1:
-        raise SymsuspError(f"SYMSUSP_JOBS = {raw!r} is not allowed; use a whole number >= 1 "
-                           "(1: no worker processes)")
-    return int(raw)
-
 
 # --------------------------------------------------------------------------- transport
 def pack_ss(sys) -> dict | None:
@@ -110,6 +87,7 @@ def _initialize() -> None:
     from .. import blas
 
     _LIMITS = blas.single_threaded()
+    os.environ["SYMSUSP_JOBS"] = "1"  # the two workers fill the cores: no pools inside
 
 
 def _ready() -> int:

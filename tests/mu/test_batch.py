@@ -179,3 +179,21 @@ def test_singular_systems_are_flagged_not_raised():
     sol, ok = batch._solve(K, np.ones((3, 3, 1)))
     assert ok.tolist() == [True, False, True]
     assert np.allclose(sol, [[1, 1, 1], [0, 0, 0], [0.5, 0.5, 0.5]])
+
+
+def test_grid_chunks_in_worker_processes_give_the_same_bounds(monkeypatch):
+    """The grid's chunks are solved in forked workers (symsusp.workers.map_forked); the
+    bounds must not depend on how many: chunks are fixed by BATCH_POINTS alone."""
+    from symsusp.mu import grid
+
+    monkeypatch.setattr(grid, "BATCH_POINTS", 6)
+    sys = small_loop()
+    blocks = [(-1, 0), (-1, 0), (-1, 0), (1, 0)]
+    omega = np.logspace(-1, 2, 20)  # 4 chunks
+    runs = {}
+    for workers in ("1", "2"):
+        monkeypatch.setenv("SYMSUSP_JOBS", workers)
+        runs[workers] = mu.sweep(sys, blocks, omega, refine=False, polish_peak=False,
+                                 lower=False, grid_upper="batch")
+    assert np.array_equal(runs["1"].upper, runs["2"].upper)
+    assert runs["1"].bounds.method == runs["2"].bounds.method == ("batch",) * omega.size
