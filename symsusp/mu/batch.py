@@ -26,8 +26,8 @@ quasi-convex, solved here without SLICOT:
   feasible primal start, each step aiming at SIGMA times the current gap, until the gap is
   below REL_GAP of ``|t|`` (an inexact step is enough: only the next bound matters, and
   that is measured exactly).  Each SDP starts at the scale of the gain expected of it
-  (:func:`_expected_gain`).  On the project's loops a frequency takes 5-6 SDPs of 9-11
-  steps, 44-59 in all (the damped-Newton barrier method this replaced took ~900 Newton
+  (:func:`_expected_gain`).  On the project's loops a frequency takes 5-6 SDPs of 8-10
+  steps, 40-54 in all (the damped-Newton barrier method this replaced took ~900 Newton
   steps, each about a third of the cost of a primal-dual step).
 * **Floors.** ``d_k >= 1e-12 tr D / n``: the infimum can lie at ``d_k -> 0`` (nearly
   zero rows or columns of M); the floor keeps every step's congruence finite.  (At 1e-10
@@ -53,6 +53,11 @@ from .dual import _Diag
 from .upper import _certified_beta, _osborne_logd
 
 __all__ = ["upper_batch"]
+
+try:  # the gufunc behind np.linalg.cholesky: NaN where a factor does not exist, no raise
+    from numpy.linalg._umath_linalg import cholesky_lo as _cholesky_lo
+except ImportError:  # pragma: no cover - a numpy without it: factor point by point
+    _cholesky_lo = None
 
 #: Floor of each d_k relative to tr D / n (see the module docstring).
 D_FLOOR = 1e-12
@@ -213,8 +218,15 @@ def _traces(lay, M, X, lam):
 
 def _cholesky(S):
     """Lower Cholesky factors of a stack and which of them exist (identity where not)."""
+    eye = np.eye(S.shape[1], dtype=S.dtype)
+    if _cholesky_lo is not None:
+        with np.errstate(invalid="ignore"):
+            L = _cholesky_lo(S)
+        ok = np.all(np.isfinite(L), axis=(1, 2))
+        L[~ok] = eye
+        return L, ok
     ok = np.all(np.isfinite(S), axis=(1, 2))
-    L = np.tile(np.eye(S.shape[1], dtype=S.dtype), (S.shape[0], 1, 1))
+    L = np.tile(eye, (S.shape[0], 1, 1))
     try:
         L[ok] = np.linalg.cholesky(S[ok])
     except np.linalg.LinAlgError:  # rounding at the cone's boundary: find those points
@@ -244,6 +256,33 @@ def _to_boundary(R, dX):
     """Largest step ``a`` with ``X + a dX >= 0``, given ``R^H X R = I``."""
     low = np.linalg.eigvalsh(_adj(R) @ dX @ R)[:, 0]
     return np.where(low < 0, -1.0 / np.minimum(low, -1e-300), np.inf)
+
+
+def _step_length(X, dX, s, ds, Li=None):
+    """``min(1, TO_BOUNDARY a)`` for the largest ``a`` with ``X + a dX >= 0`` and
+    ``s + a ds >= 0``, and which points could be measured.  Where ``X + dX / TO_BOUNDARY``
+    has a Cholesky factor the step is 1 without an eigenvalue (measured: 80 % of the
+    primal and 50 % of the dual steps, at a fifth of the cost); elsewhere
+    :func:`_to_boundary` with ``R = Li^H``, ``Li`` the inverse Cholesky factor of ``X``
+    (factored here for those points if not given)."""
+    lin = _to_boundary_lin(s, ds)
+    alpha, ok = np.ones(X.shape[0]), np.ones(X.shape[0], bool)
+    full = TO_BOUNDARY * lin >= 1.0
+    if _cholesky_lo is not None:
+        with np.errstate(invalid="ignore"):
+            full &= np.all(np.isfinite(_cholesky_lo(X + dX / TO_BOUNDARY)), axis=(1, 2))
+    else:  # pragma: no cover
+        full[:] = False
+    rest = np.flatnonzero(~full)
+    if rest.size:
+        if Li is None:
+            Lr, ok[rest] = _cholesky(X[rest])
+            Lir = np.linalg.inv(Lr)
+        else:
+            Lir = Li[rest]
+        alpha[rest] = np.minimum(1.0, TO_BOUNDARY * np.minimum(
+            _to_boundary(_adj(Lir), dX[rest]), lin[rest]))
+    return alpha, ok
 
 
 def _to_boundary_lin(s, ds):
@@ -296,13 +335,10 @@ def _pd_sdp(lay, M, lam, d0, g0, floor, t_scale):
             break
         i = i[keep]
         Mi, lami, Si, Zi, sli, zli, mu, rd = (v[keep] for v in (Mi, lami, Si, Zi, sli, zli, mu, rd))
-        # S = Lc Lc^H, Z = LZ LZ^H: R^H S R = I for R = Lc^-H (and LZ^-H), the steps' lengths
+        # S = Lc Lc^H: S^-1 = Li^H Li, and R^H S R = I for R = Li^H (the step's length)
         Lc, ok = _cholesky(Si)
         Li = np.linalg.inv(Lc)
         Sinv = _adj(Li) @ Li
-        LZ, okz = _cholesky(Zi)
-        ok &= okz
-        RZ = _adj(np.linalg.inv(LZ))
         H = _schur(lay, Mi, Sinv, Zi, lami) + np.einsum("li,fl,lj->fij", L, zli / sli, L)
         K = np.zeros((i.size, m + 1, m + 1))
         K[:, :m, :m] = H
@@ -324,10 +360,10 @@ def _pd_sdp(lay, M, lam, d0, g0, floor, t_scale):
         dzl = zt - zli / sli * dsl
         ok &= np.all(np.isfinite(dx), axis=1) & np.all(np.isfinite(dZ), axis=(1, 2))
         dx[~ok], dS[~ok], dsl[~ok], dZ[~ok], dzl[~ok] = 0.0, 0.0, 0.0, 0.0, 0.0
-        ap = np.minimum(1.0, TO_BOUNDARY * np.minimum(_to_boundary(_adj(Li), dS),
-                                                     _to_boundary_lin(sli, dsl)))
-        ad = np.minimum(1.0, TO_BOUNDARY * np.minimum(_to_boundary(RZ, dZ),
-                                                     _to_boundary_lin(zli, dzl)))
+        ap, _ = _step_length(Si, dS, sli, dsl, Li)
+        ad, okz = _step_length(Zi, dZ, zli, dzl)  # Z stays positive definite; checked
+        ok &= okz                                  # where its factor is needed
+        ad[~ok] = 0.0
         x[i] += ap[:, None] * dx
         S[i] = Si + ap[:, None, None] * dS
         sl[i] = x[i] @ L.T - h[i]
@@ -399,8 +435,10 @@ def _expected_gain(last, previous):
     """The relative gain to expect of the next Dinkelbach step (the scale of its SDP's
     start): the last gain, times the square root of the last ratio of gains where they
     fall (superlinear convergence makes the last gain alone an overestimate, which costs
-    primal-dual steps: measured 58 -> 56 steps a frequency on the passive loop)."""
-    return np.maximum(last * np.sqrt(np.clip(last / previous, 0.01, 1.0)), 1e-6)
+    primal-dual steps: measured 58 -> 56 steps a frequency on the passive loop), and at
+    least 1e-7 (was 1e-6: 44 -> 40 steps; at 1e-8, 38 steps, but two points of the
+    slow-active + unmodelled loop stopped 7e-5 above AB13MD's bound)."""
+    return np.maximum(last * np.sqrt(np.clip(last / previous, 0.01, 1.0)), 1e-7)
 
 
 def _take_better(lay, P, Q, d, g, best, d_from, g_from, sources, margin=0.0):

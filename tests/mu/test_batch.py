@@ -173,6 +173,31 @@ def test_cholesky_flags_what_is_not_positive_definite():
     assert batch._cholesky(S)[1].tolist() == [True, False, False, True]
 
 
+def test_step_length_equals_the_eigenvalue_rule():
+    # the Cholesky shortcut (a whole step where X + dX / TO_BOUNDARY is positive definite)
+    # must give what the eigenvalue rule gives: min(1, TO_BOUNDARY * distance to the
+    # boundary of the semidefinite and the linear cones)
+    rng = np.random.default_rng(2)
+    N, n = 200, 5
+    A = rng.standard_normal((N, n, n)) + 1j * rng.standard_normal((N, n, n))
+    X = A @ batch._adj(A) + 0.1 * np.eye(n)
+    B = rng.standard_normal((N, n, n)) + 1j * rng.standard_normal((N, n, n))
+    dX = (B + batch._adj(B)) * rng.choice([0.01, 0.3, 3.0], N)[:, None, None]
+    s = rng.uniform(0.5, 2.0, (N, 3))
+    ds = rng.standard_normal((N, 3)) * rng.choice([0.1, 3.0], N)[:, None]
+    low = np.array([np.linalg.eigvalsh(np.linalg.solve(np.linalg.cholesky(x), dx)
+                                       @ np.linalg.inv(np.linalg.cholesky(x)).conj().T)[0]
+                    for x, dx in zip(X, dX)])
+    cone = np.where(low < 0, -1 / np.minimum(low, -1e-300), np.inf)
+    expected = np.minimum(1.0, batch.TO_BOUNDARY * np.minimum(
+        cone, batch._to_boundary_lin(s, ds)))
+    for Li in (None, np.linalg.inv(batch._cholesky(X)[0])):
+        alpha, ok = batch._step_length(X, dX, s, ds, Li)
+        assert ok.all()
+        assert np.allclose(alpha, expected, rtol=1e-9, atol=0)
+    assert 0.1 < np.mean(expected == 1.0) < 0.9  # both branches are exercised
+
+
 def test_singular_systems_are_flagged_not_raised():
     # a singular bordered Newton system stops its own point only
     K = np.stack([np.eye(3), np.zeros((3, 3)), 2 * np.eye(3)])
