@@ -45,12 +45,10 @@ two (an exact scaling in floating point, so the certificate holds for M itself).
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 
 from .dual import _Diag
-from .upper import _certified_beta, _osborne_logd
+from .upper import _UPPER_MARGIN, _certified_beta, _osborne_logd
 
 __all__ = ["upper_batch"]
 
@@ -540,11 +538,13 @@ def upper_batch(struct, Mp):
     M = Mp[nz] / scale[nz, None, None]
     d, g, up = _continued(lay, M)
     _neighbour_restarts(lay, M, d, g, up)
-    for j, k in enumerate(np.flatnonzero(nz)):
-        de = d[j] @ lay.chi
-        gp = np.zeros(n)
-        gp[lay.real] = g[j] * scale[k]
-        beta[k], D[k], G[k] = _certified_balanced(Mp[k], de, gp)
+    de = d @ lay.chi
+    gp = np.zeros(de.shape)
+    gp[:, lay.real] = g * scale[nz, None]
+    beta[nz] = _certified_stack(Mp[nz], de, gp)
+    rows, idx = np.flatnonzero(nz)[:, None], np.arange(n)
+    D[rows, idx, idx] = de
+    G[rows, idx, idx] = gp
     return beta, D, G
 
 
@@ -560,9 +560,37 @@ def _balanced(Mp, D, G):
             G * np.sqrt(scale[:, None] * scale[None, :]))
 
 
-def _certified_balanced(Mp, de, gp):
-    """``_certified_beta`` of diagonal scalings on the balanced matrix (:func:`_balanced`)."""
-    D, G = np.diag(de).astype(complex), np.diag(gp).astype(complex)
-    if not (np.all(np.isfinite(de)) and np.all(de > 0) and np.all(np.isfinite(gp))):
-        return math.inf, D, G
-    return _certified_beta(*_balanced(Mp, D, G)), D, G
+def _certified_stack(Mp, de, gp):
+    """:func:`symsusp.mu.upper._certified_beta` of the diagonal scalings ``de, gp`` of every
+    matrix of a stack, on the balanced matrices (:func:`_balanced`), all at once: the
+    generalized eigenvalue (``D`` is diagonal: of ``D^-1/2 A D^-1/2``) inflated by the same
+    margin, and the LMI checked at it with the same tolerance; where that check fails,
+    ``_certified_beta`` itself (which raises beta until the LMI holds).  ``inf`` where the
+    scalings are not usable."""
+    N = Mp.shape[0]
+    beta = np.full(N, np.inf)
+    ok = np.all(np.isfinite(de), 1) & np.all(de > 0, 1) & np.all(np.isfinite(gp), 1)
+    if not ok.any():
+        return beta
+    Mp, de, gp = Mp[ok], de[ok], gp[ok]
+    e = np.exp2(np.round(0.5 * np.log2(de)))  # as _balanced
+    Mb = Mp * (e[:, :, None] / e[:, None, :])
+    db, gb = de / e ** 2, gp / e ** 2
+    Mh = _adj(Mb)
+    A = (Mh * db[:, None, :]) @ Mb + 1j * (gb[:, :, None] * Mb - Mh * gb[:, None, :])
+    A = 0.5 * (A + _adj(A))
+    s = 1.0 / np.sqrt(db)
+    lam = np.linalg.eigvalsh(s[:, :, None] * A * s[:, None, :])[:, -1]
+    b = np.sqrt(np.maximum(lam, 0.0)) * (1 + _UPPER_MARGIN)
+    idx = np.arange(de.shape[1])
+    X = A.copy()
+    X[:, idx, idx] -= (b ** 2)[:, None] * db
+    tol = 1e-13 * np.maximum(np.maximum(np.abs(A).max(axis=(1, 2)), b ** 2 * db.max(axis=1)),
+                             1e-300)
+    held = np.linalg.eigvalsh(X)[:, -1] <= tol
+    out = np.where(held, b, np.inf)
+    for j in np.flatnonzero(~held):
+        D, G = np.diag(de[j]).astype(complex), np.diag(gp[j]).astype(complex)
+        out[j] = _certified_beta(*_balanced(Mp[j], D, G))
+    beta[ok] = out
+    return beta

@@ -198,6 +198,32 @@ def test_step_length_equals_the_eigenvalue_rule():
     assert 0.1 < np.mean(expected == 1.0) < 0.9  # both branches are exercised
 
 
+def test_stacked_certificates_equal_the_pointwise_ones():
+    # every bound of the stack as _certified_beta gives it on the balanced matrix, to the
+    # rounding of the generalized eigenvalue (|A| up to ~1e3 here: ~1e-12 relative), and
+    # inf where the scalings are not usable
+    from symsusp.mu.upper import _certified_beta
+
+    rng = np.random.default_rng(3)
+    N, n = 40, 5
+    Mp = rng.standard_normal((N, n, n)) + 1j * rng.standard_normal((N, n, n))
+    de = 10.0 ** rng.uniform(-6, 6, (N, n))
+    gp = rng.standard_normal((N, n)) * de * rng.choice([0.0, 1.0, 100.0], (N, 1))
+    de[3, 2], gp[4, 1] = 0.0, np.nan
+    beta = batch._certified_stack(Mp, de, gp)
+    for k in range(N):
+        if k in (3, 4):
+            assert beta[k] == np.inf
+            continue
+        Mb, Db, Gb = batch._balanced(Mp[k], np.diag(de[k]).astype(complex),
+                                     np.diag(gp[k]).astype(complex))
+        assert beta[k] == pytest.approx(_certified_beta(Mb, Db, Gb), rel=1e-9)
+        # the LMI at beta, to the certificate's tolerance (1e-13 of its largest entries)
+        A = Mb.conj().T @ Db @ Mb + 1j * (Gb @ Mb - Mb.conj().T @ Gb)
+        tol = 1e-13 * max(np.abs(A).max(), beta[k] ** 2 * np.abs(Db).max())
+        assert lmi_max_eig(Mb, beta[k], Db, Gb) <= tol
+
+
 def test_singular_systems_are_flagged_not_raised():
     # a singular bordered Newton system stops its own point only
     K = np.stack([np.eye(3), np.zeros((3, 3)), 2 * np.eye(3)])
