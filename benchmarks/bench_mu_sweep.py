@@ -33,7 +33,9 @@ wall and CPU time agree when the machine is idle).  Tightness: the max of
 (``_certified_beta``; > 0: ours looser), how many points are looser than that by more
 than our certificate's 1e-9 inflation, and the min against AB13MD's printed number (that
 number is not certified by its own scalings, which can miss it by ~1e-7 .. 2e-5).  The
-bounds of the two batch runs must be identical (checked).
+bounds of the two batch runs must be identical (checked).  With ``--repeat K`` each time is
+the fastest of K interleaved rounds (AB13MD, ours in one process, ours in two), so that a
+busy spell of the shared machine does not fall on one of them alone.
 
 Run: ``python benchmarks/bench_mu_sweep.py [--points 600] [--repeat 3] [--loops NAME ...]``.
 """
@@ -126,8 +128,8 @@ def main() -> None:
     parser.add_argument("--loops", nargs="*", default=None,
                         help="e.g. slow-active+unmodelled passive")
     parser.add_argument("--repeat", type=int, default=1,
-                        help="runs of each timing, the fastest kept (AB13MD on "
-                             "slow-active+unmodelled: always one)")
+                        help="interleaved rounds of the three timings, the fastest of "
+                             "each kept (AB13MD on slow-active+unmodelled: one run)")
     parser.add_argument("--pointwise", action="store_true",
                         help="also time the pointwise grid pass (AB13MD + continuation)")
     parser.add_argument("--local", action="store_true",
@@ -147,22 +149,29 @@ def main() -> None:
             continue
         M, blocks = build(name, unm)
         F = _freqresp(M, omega)
-        # the fastest of --repeat runs of each (the machine is shared: the minimum is the
-        # least disturbed); AB13MD once where one run takes minutes
-        with single_threaded():
-            (ref, ref_cert), t_ab, w_ab = _fastest(  # incl. certifying its scalings (~1 %)
-                1 if (name, unm) == ("slow-active", True) else args.repeat,
-                ab13md_sweep, F, blocks, certified=True)
+        # the fastest of --repeat rounds of each, interleaved (AB13MD, ours in one process,
+        # ours in two) so that a quiet or a busy spell of the shared machine falls on all
+        # three alike; AB13MD in the first round only where one run takes minutes
+        best = {}
+        for round_ in range(max(args.repeat, 1)):
+            runs = [("ab13md", "1", ab13md_sweep, (F, blocks), {"certified": True})]
+            if round_ and (name, unm) == ("slow-active", True):
+                runs = []
+            runs += [(f"ours{w}", w, mu.sweep, (M, blocks, omega),
+                      {"refine": False, "polish_peak": False, "lower": False,
+                       "grid_upper": "batch"}) for w in ("1", "2")]
+            for key, workers, work, pos, kw in runs:
+                os.environ["SYMSUSP_JOBS"] = workers
+                with single_threaded():  # as symsusp reproduce runs them
+                    value, cpu, wall = _fastest(1, work, *pos, **kw)
+                old = best.get(key)
+                best[key] = (value, min(cpu, old[1]) if old else cpu,
+                             min(wall, old[2]) if old else wall)
+        (ref, ref_cert), t_ab, w_ab = best["ab13md"]  # t_ab includes certifying (~1 %)
         row = f"{label:24s} {t_ab:6.2f}s {w_ab:6.2f}s |"
-        upper = {}
-        for workers in ("1", "2"):
-            os.environ["SYMSUSP_JOBS"] = workers
-            with single_threaded():  # as AB13MD above, and as symsusp reproduce runs it
-                ours, t, w = _fastest(args.repeat, mu.sweep, M, blocks, omega, refine=False,
-                                      polish_peak=False, lower=False, grid_upper="batch")
-            upper[workers] = ours.upper
-            row += (f" {t:6.2f}s {t_ab / t:6.2f} |" if workers == "1"
-                    else f" {w:8.2f}s {w_ab / w:6.2f} |")
+        upper = {w: best[f"ours{w}"][0].upper for w in ("1", "2")}
+        t, w = best["ours1"][1], best["ours2"][2]
+        row += f" {t:6.2f}s {t_ab / t:6.2f} | {w:8.2f}s {w_ab / w:6.2f} |"
         os.environ["SYMSUSP_JOBS"] = "1"  # the study sweep below: CPU time of one process
         if not np.array_equal(upper["1"], upper["2"]):
             raise SystemExit(f"{label}: the bounds differ between 1 and 2 workers")

@@ -73,10 +73,12 @@ def sweep(sys_or_freqresp, blocks, omega, *, refine=True, polish_peak=True, lowe
         ``'pointwise'`` runs SLICOT AB13MD (or Osborne balancing for complex structures)
         point by point.  ``'auto'``: the batch where the structure has real blocks and
         diagonal scalings, else pointwise.  Every bound is certified.  The batch costs
-        11-20 ms per point on the project's loops, where AB13MD's cost ranges from 10 ms to
-        27 s per point and cannot be told in advance; its bound is up to 4-27 % tighter
-        than AB13MD's at some points, and at 7 of 600 points of one loop up to 1.5e-5
-        looser (``benchmarks/bench_mu_sweep.py``, ``docs/robustness.md``).
+        5-8 ms of CPU per point on the project's loops, in chunks of BATCH_POINTS
+        frequencies shared by up to :func:`symsusp.workers.jobs` forked processes (the
+        same bounds for any number), where AB13MD's cost ranges from 10 ms to 27 s per
+        point and cannot be told in advance; its bound is up to 4-27 % tighter than
+        AB13MD's at some points, and at 7 of 600 points of one loop up to 1.5e-5 looser
+        (``benchmarks/bench_mu_sweep.py``, ``docs/robustness.md``).
 
     Returns
     -------
