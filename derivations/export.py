@@ -31,8 +31,8 @@ from pathlib import Path
 
 import numpy as np
 
-from symsusp import files
-from symsusp.errors import ArtefactError, SymsuspError
+from symsusp import files, workers
+from symsusp.errors import ArtefactError
 from symsusp.log import logger
 from symsusp.resources import generated_dir
 
@@ -522,7 +522,7 @@ def derive_all(jobs: int | None = None, models_dir: str | Path | None = None
 
     models_dir = None if models_dir is None else str(Path(models_dir).resolve())
     if jobs is None:
-        jobs = _jobs_from_env()
+        jobs = workers.jobs()
     names = registry.names(models_dir)
     work = _work_groups(names, models_dir)
     jobs = max(1, min(jobs, len(work)))
@@ -542,17 +542,6 @@ def derive_all(jobs: int | None = None, models_dir: str | Path | None = None
         items.update(results[n][0])
     hashes = {n: results[n][1] for n in names}
     return dict(sorted(items.items())), hashes
-
-
-def _jobs_from_env() -> int:
-    import os
-
-    raw = os.environ.get("SYMSUSP_JOBS")
-    if raw is None:
-        return min(2, os.cpu_count() or 1)
-    if not raw.isdigit() or int(raw) < 1:
-        raise SymsuspError(f"SYMSUSP_JOBS = {raw!r} is not allowed; use a whole number >= 1")
-    return int(raw)
 
 
 def manifest(items: dict[str, bytes], expressions: dict[str, str],

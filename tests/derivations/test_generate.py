@@ -13,6 +13,7 @@ import pytest
 
 from derivations import export
 from symsusp import resources
+from symsusp.errors import SymsuspError
 
 ROOT = Path(__file__).resolve().parents[2]
 
@@ -115,7 +116,7 @@ def test_worker_processes_give_the_same_bytes_as_one_process():
 @pytest.mark.parametrize("value", ["0", "two", "-1"])
 def test_bad_jobs_setting_is_a_clear_error(monkeypatch, value):
     monkeypatch.setenv("SYMSUSP_JOBS", value)
-    with pytest.raises(export.SymsuspError, match=f"SYMSUSP_JOBS = '{value}' is not allowed"):
+    with pytest.raises(SymsuspError, match=f"SYMSUSP_JOBS = '{value}' is not allowed"):
         export.derive_all()
 
 
