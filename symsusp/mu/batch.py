@@ -16,8 +16,8 @@ quasi-convex, solved here without SLICOT:
   many orders of magnitude away is approached by ever smaller gains (measured near the
   passive loop's peak: 5 % above AB13MD's bound without it).  Where that step gains less
   than STALL the point stops, else it goes on with full steps.  (Taking the half step only
-  after a full step had stalled cost 24 % more primal-dual steps on the passive loop, with
-  the same bounds to 4e-9.)
+  after a full step had stalled cost 26 % more primal-dual steps on the passive loop, 58
+  against 46 a frequency, with the same tightness against AB13MD.)
 * **The SDP** ``min t s.t. tI + lambda D - A >= 0, d >= floor, |g| <= G_BOUND d,
   tr D = n`` by primal-dual path-following steps in the HKM direction (its Schur
   complement ``Re tr(F_i S^-1 F_j Z)`` assembled in O(n^3) per point, :func:`_schur`;
@@ -271,12 +271,7 @@ def _step_length(X, dX, s, ds, Li=None):
     (factored here for those points if not given)."""
     lin = _to_boundary_lin(s, ds)
     alpha, ok = np.ones(X.shape[0]), np.ones(X.shape[0], bool)
-    full = TO_BOUNDARY * lin >= 1.0
-    if _cholesky_lo is not None:
-        with np.errstate(invalid="ignore"):
-            full &= np.all(np.isfinite(_cholesky_lo(X + dX / TO_BOUNDARY)), axis=(1, 2))
-    else:  # pragma: no cover
-        full[:] = False
+    full = (TO_BOUNDARY * lin >= 1.0) & _cholesky(X + dX / TO_BOUNDARY)[1]
     rest = np.flatnonzero(~full)
     if rest.size:
         if Li is None:
@@ -553,11 +548,16 @@ def _balanced(Mp, D, G):
     ``D^1/2``: an exact scaling in floating point, which leaves mu and the LMI's sign
     unchanged, and makes certificates of a wide-ranging D computable in double precision.
     """
-    de = np.real(np.diag(D))
-    e = np.exp2(np.round(0.5 * np.log2(np.where(de > 0, de, 1.0))))
+    e = _powers_of_two(np.real(np.diag(D)))
     scale = 1.0 / e ** 2
     return (Mp * (e[:, None] / e[None, :]), D * np.sqrt(scale[:, None] * scale[None, :]),
             G * np.sqrt(scale[:, None] * scale[None, :]))
+
+
+def _powers_of_two(de):
+    """The diagonal of S in :func:`_balanced`: powers of two near ``de^1/2`` (1 where
+    ``de <= 0``)."""
+    return np.exp2(np.round(0.5 * np.log2(np.where(de > 0, de, 1.0))))
 
 
 def _certified_stack(Mp, de, gp):
@@ -573,7 +573,7 @@ def _certified_stack(Mp, de, gp):
     if not ok.any():
         return beta
     Mp, de, gp = Mp[ok], de[ok], gp[ok]
-    e = np.exp2(np.round(0.5 * np.log2(de)))  # as _balanced
+    e = _powers_of_two(de)
     Mb = Mp * (e[:, :, None] / e[:, None, :])
     db, gb = de / e ** 2, gp / e ** 2
     Mh = _adj(Mb)

@@ -100,8 +100,9 @@ def sweep(sys_or_freqresp, blocks, omega, *, refine=True, polish_peak=True, lowe
 
 
 #: Frequencies per call of the batched grid solver (progress granularity; the per-point
-#: cost falls with the chunk: 12.3, 9.0 and 8.4 ms per point at 150, 300 and 600 points
-#: on the passive loop's 600-point grid, as the steps' fixed costs are shared).  The chunks
+#: cost falls with the chunk: 10.3, 8.2, 7.2 and 7.1 ms per point at 75, 150, 300 and 600
+#: points on the passive loop's 600-point grid, as the steps' fixed costs are shared;
+#: measured before the stragglers' cut-off in symsusp.mu.batch).  The chunks
 #: are solved in up to :func:`symsusp.workers.jobs` forked processes; they do not depend
 #: on the number of workers, and neither do the bounds.
 BATCH_POINTS = 300
