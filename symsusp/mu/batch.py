@@ -50,7 +50,7 @@ import numpy as np
 from .dual import _Diag
 from .upper import _UPPER_MARGIN, _certified_beta, _osborne_logd
 
-__all__ = ["upper_batch"]
+__all__ = ["upper_batch", "polish_batch"]
 
 try:  # the gufunc behind np.linalg.cholesky: NaN where a factor does not exist, no raise
     from numpy.linalg._umath_linalg import cholesky_lo as _cholesky_lo
@@ -541,6 +541,35 @@ def upper_batch(struct, Mp):
     D[rows, idx, idx] = de
     G[rows, idx, idx] = gp
     return beta, D, G
+
+
+def polish_batch(struct, Mp, D, G):
+    """The certified bound of one padded matrix from the Dinkelbach steps of
+    :func:`upper_batch` started at its scalings ``D, G`` (diagonal): ``(beta, D, G)``,
+    ``beta = inf`` where none could be certified.
+
+    The peak polish of :func:`symsusp.mu.sweep`.  Measured on the polished points of the
+    project's seven sweeps against the Clarabel LMI steps it replaced there
+    (:func:`symsusp.mu.upper._upper_lmi`): from 1.4e-6 below to 9e-8 above their bound, in
+    0.03-0.1 s where those took 0.1-0.3 s (2 s on the robust-performance loops, whose
+    28 x 28 real LMI gives Clarabel a dense 406 x 406 block in every KKT system).
+    """
+    lay = _Layout(struct)
+    scale = float(np.linalg.norm(Mp, 2))
+    n = lay.n
+    if scale == 0:
+        return 0.0, D, G
+    diag = np.real(np.diag(D))
+    d = np.array([diag[lay.chi[k] > 0].mean() for k in range(lay.nb)])
+    g = np.real(np.diag(G))[lay.real] / scale
+    c = d @ lay.size / n
+    d, g = (d / c)[None], (g / c)[None]
+    _dinkelbach(lay, (Mp / scale)[None], d, g)
+    de = d @ lay.chi
+    gp = np.zeros(de.shape)
+    gp[:, lay.real] = g * scale
+    beta = float(_certified_stack(Mp[None], de, gp)[0])
+    return beta, np.diag(de[0]).astype(complex), np.diag(gp[0]).astype(complex)
 
 
 def _balanced(Mp, D, G):

@@ -10,7 +10,7 @@ import numpy as np
 
 from .. import blas
 from ..errors import SymsuspError
-from .batch import _balanced
+from .batch import _balanced, polish_batch
 from .lower import _lower_bound
 from .structure import MuBounds, parse_blocks
 from .upper import (
@@ -40,7 +40,9 @@ class _Warm:
 def _bounds_one(struct, M, polish, lower, warm: _Warm, dual=False, first=None):
     """Bounds of one matrix; ``first`` = ``(D, G, method, beta)`` of a first pass computed
     elsewhere (:func:`symsusp.mu.batch.upper_batch`, beta certified there), used instead of
-    this one's."""
+    this one's.  ``polish``: ``True`` for the LMI steps (:func:`_upper_lmi`), ``"batch"``
+    for :func:`symsusp.mu.batch.polish_batch` where the scalings are diagonal (else the
+    LMI steps), ``False`` for none."""
     Mp = struct.pad(np.asarray(M, dtype=complex))
     n = struct.n_pad
     if not np.all(np.isfinite(Mp)):
@@ -74,7 +76,12 @@ def _bounds_one(struct, M, polish, lower, warm: _Warm, dual=False, first=None):
     if math.isfinite(beta):
         warm.D, warm.G = D, G
     dual2 = 0.0
-    if polish:
+    if polish == "batch" and struct.diagonal_d and not dual and math.isfinite(beta):
+        beta_b, D_b, G_b = polish_batch(struct, Mp, D, G)
+        if beta_b < beta:
+            beta, D, G = beta_b, D_b, G_b
+            method = "batch-polish"
+    elif polish:
         beta_l, D_l, G_l, dual2 = _upper_lmi(struct, Mp, D, G, dual=dual)
         if beta_l < beta:
             beta, D, G = beta_l, D_l, G_l

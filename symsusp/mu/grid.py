@@ -55,8 +55,10 @@ def sweep(sys_or_freqresp, blocks, omega, *, refine=True, polish_peak=True, lowe
         neighbours of the grid peak (``refine_points`` extra frequencies).
         Ignored for a precomputed response, which cannot be evaluated elsewhere.
     polish_peak : bool
-        Tighten the upper bound with the full LMI at the peak and its two
-        neighbours (elsewhere only the fast first pass runs).
+        Tighten the upper bound at the peak and its two neighbours (elsewhere only the
+        fast first pass runs): for diagonal scalings by the batch's Dinkelbach steps
+        started from that pass (:func:`symsusp.mu.batch.polish_batch`), else, and with
+        ``dual``, by the LMI steps of :func:`symsusp.mu.bounds`.
     lower : bool or 'peak'
         Compute lower bounds: everywhere (``True``), not at all (``False``), or only at
         the peak and its two neighbours (``'peak'``, needs ``polish_peak``): the
@@ -160,10 +162,17 @@ def _sweep(sys_or_freqresp, blocks, omega, *, refine, polish_peak, lower, refine
     if polish_peak:
         grid = sorted(points)
         k = int(np.argmax([points[w].upper for w in grid]))
-        for j in range(max(k - 1, 0), min(k + 2, len(grid))):
+        # the peak first; its neighbours' lower-bound searches start from its Delta (they
+        # lie within the refined bracket, a fraction of a per cent of frequency away)
+        start = None
+        for j in [k] + [j for j in (k - 1, k + 1) if 0 <= j < len(grid)]:
             w = grid[j]
             Fk = F[np.searchsorted(omega, w)] if is_array else _freqresp(sys_or_freqresp, [w])[0]
-            points[w] = _bounds_one(struct, Fk, True, peak_lower, _Warm(), dual)
+            warm = _Warm(delta_p=start)
+            points[w] = _bounds_one(struct, Fk, True if dual else "batch", peak_lower, warm,
+                                    dual)
+            if j == k:
+                start = warm.delta_p
     grid = sorted(points)
     res = _stack([points[w] for w in grid])
     k = int(np.argmax(res.upper))

@@ -47,7 +47,8 @@ from . import thesis_tables as tt
 __all__ = ["BUMP_WINDOW", "loops", "random_road_rms", "random_road_psd_max", "bump_stats",
            "symsusp_values", "side_by_side", "internal_consistency", "markdown_table",
            "hypotheses", "passive_travel_bound", "bump_peak_bound", "judge_claims",
-           "table_4_15_reading", "mu_margins", "compare", "summary", "output_psd", "mu_claim",
+           "table_4_15_reading", "mu_margins", "prepare", "prepare_packed", "compare",
+           "summary", "output_psd", "mu_claim",
            "psd_units", "vertex_margins", "mu_from_run", "table_summary",
            "hypotheses_by_table", "reproduce_fragment", "ratio_figure", "report_lines",
            "claim_measures"]
@@ -703,37 +704,65 @@ def psd_units(lps: Mapping) -> dict:
 
 
 # --------------------------------------------------------------------------- everything
+def prepare(lps: Mapping, *, bump_window: float = BUMP_WINDOW, claims: bool = True) -> dict:
+    """Everything :func:`compare` computes that does not need the mu margins: the values,
+    the side-by-side records, the internal consistency, the hypotheses and (with
+    ``claims``) the claims judged on the loops, the Table 4.15 reading and the vertex
+    margins.  ``symsusp reproduce`` runs it in a worker while the mu analysis runs."""
+    from ..log import Progress
+
+    progress = Progress(3 + bool(claims), "thesis comparison")
+    values = symsusp_values(lps, bump_window=bump_window)
+    out = {"records": side_by_side(values, bump_window=bump_window)}
+    progress.advance()
+    out["consistency"] = internal_consistency()
+    progress.advance()
+    out["hypotheses"] = hypotheses(lps)
+    progress.advance()
+    if claims:
+        out["claims"] = judge_claims(lps, values)
+        out["table_4_15"] = table_4_15_reading()
+        out["vertex"] = vertex_margins(lps)
+        progress.advance()
+    return out
+
+
+def prepare_packed(packed_loops: Mapping, **options) -> dict:
+    """:func:`prepare` on loops packed by :func:`symsusp.study.parallel.pack_loop`: the
+    task of a worker."""
+    from .parallel import unpack_loop
+
+    return prepare({system: unpack_loop(p) for system, p in packed_loops.items()}, **options)
+
+
 def compare(*, bump_window: float = BUMP_WINDOW, claims: bool = True,
-            lps: Mapping | None = None, mu: list[dict] | None = None) -> dict:
+            lps: Mapping | None = None, mu: list[dict] | None = None,
+            prepared: Mapping | None = None) -> dict:
     """The whole comparison: side by side, internal consistency, hypotheses, claims.
 
     ``count`` is the number of printed cells, ``compared`` those with a finite symsusp value.
     ``lps`` (``{system: ClosedLoop}``, default :func:`loops`) and ``mu`` (records of
     :func:`mu_margins`, default computed here) let a caller that has them already
-    (``symsusp reproduce``'s ``thesis`` stage) pass them in.
+    (``symsusp reproduce``'s ``thesis`` stage) pass them in, and ``prepared`` the result of
+    :func:`prepare` on those loops with the same ``bump_window`` and ``claims``.
     """
-    from ..log import Progress, stage
+    from ..log import stage
 
     if lps is None:
         with stage("the thesis' three loops (default designs)"):
             lps = loops()
-    progress = Progress(3 + bool(claims), "thesis comparison")
-    values = symsusp_values(lps, bump_window=bump_window)
-    records = side_by_side(values, bump_window=bump_window)
-    progress.advance()
-    consistency = internal_consistency()
-    progress.advance()
-    hyp = hypotheses(lps)
-    progress.advance()
+    if prepared is None:
+        prepared = prepare(lps, bump_window=bump_window, claims=claims)
+    records = prepared["records"]
     out = {"count": len(records),
            "compared": sum(1 for r in records if math.isfinite(r["symsusp"])),
            "bump_window_s": bump_window, "cells": records,
-           "internal_consistency": consistency, "hypotheses": hyp}
+           "internal_consistency": prepared["consistency"], "hypotheses": prepared["hypotheses"]}
     if claims:
-        out["claims"] = judge_claims(lps, values)
-        out["table_4_15"] = table_4_15_reading()
+        out["claims"] = list(prepared["claims"])
+        out["table_4_15"] = dict(prepared["table_4_15"])
         out["table_4_15"]["mu"] = mu_margins(lps) if mu is None else list(mu)
-        out["table_4_15"]["vertex"] = vertex_margins(lps)
+        out["table_4_15"]["vertex"] = prepared["vertex"]
         out["claims"] += mu_claim(out["table_4_15"]["mu"])
         vm = {(v["system"], v["normalization"]): v for v in out["table_4_15"]["vertex"]}
         s_, f_ = vm[("slow-active", "linear")], vm[("full-active", "linear")]
@@ -748,7 +777,6 @@ def compare(*, bump_window: float = BUMP_WINDOW, claims: bool = True,
                        f"{f_['vertex_margin']:.3g}{' (a damper reaches zero)' if f_['edge'] else ''}"
                        f"; bilinear vertices: slow {vm[('slow-active', 'bilinear')]['vertex_margin']:.3g},"
                        f" full {vm[('full-active', 'bilinear')]['vertex_margin']:.3g} (= mu's)"})
-        progress.advance()
     return out
 
 
@@ -1336,13 +1364,15 @@ def hypotheses_by_table(hyp: Mapping) -> dict:
 
 
 def reproduce_fragment(lps: Mapping, robustness_fragment: Mapping | None = None, *,
-                       bump_window: float = BUMP_WINDOW) -> dict:
+                       bump_window: float = BUMP_WINDOW, prepared: Mapping | None = None
+                       ) -> dict:
     """The ``thesis`` fragment of ``symsusp reproduce``'s ``results.json``: :func:`compare`
-    on the run's own loops (``{system: ClosedLoop}``, no synthesis repeated) and, where
-    given, its certified mu margins (:func:`mu_from_run`), plus the per-table summaries
-    :func:`table_summary` and :func:`hypotheses_by_table`."""
+    on the run's own loops (``{system: ClosedLoop}``, no synthesis repeated; ``prepared``:
+    :func:`prepare` of them, if computed already) and, where given, its certified mu
+    margins (:func:`mu_from_run`), plus the per-table summaries :func:`table_summary` and
+    :func:`hypotheses_by_table`."""
     mu = None if robustness_fragment is None else mu_from_run(robustness_fragment, lps)
-    out = compare(bump_window=bump_window, lps=lps, mu=mu)
+    out = compare(bump_window=bump_window, lps=lps, mu=mu, prepared=prepared)
     out["tables"] = table_summary(out["cells"])
     out["hypotheses_by_table"] = hypotheses_by_table(out["hypotheses"])
     out["mu_source"] = ("the run's robustness stage" if mu is not None

@@ -28,12 +28,15 @@ Examples
 
 from __future__ import annotations
 
+import functools
 import math
 from collections.abc import Mapping, Sequence
+from contextlib import contextmanager
 from pathlib import Path
 
 import numpy as np
 from matplotlib.figure import Figure
+from matplotlib.ticker import FuncFormatter, LogLocator, NullFormatter
 
 from .. import files
 from ..sim import metrics, roads
@@ -111,13 +114,32 @@ def _quantities(results: Mapping, names_: Sequence[str] | None):
     return [q for q in per_model[0] if q.name in shared]
 
 
+_SUPERSCRIPT = str.maketrans("-0123456789", "⁻⁰¹²³⁴⁵⁶⁷⁸⁹")
+
+
+def _decade_label(x, pos=None) -> str:
+    """``10⁻³`` for a decade, else nothing: the decades of a log axis in plain text (the
+    default labels are mathtext, whose parsing was a quarter of a PSD figure's cost)."""
+    if not x > 0:
+        return ""
+    exponent = math.log10(x)
+    if abs(exponent - round(exponent)) > 1e-9:
+        return ""
+    return "10" + str(int(round(exponent))).translate(_SUPERSCRIPT)
+
+
 def _log_axes(ax) -> None:
-    """Log-log axes with a light major grid and no minor labels (minor tick labels on
-    many-decade log axes made each figure take seconds to lay out)."""
-    from matplotlib.ticker import LogLocator, NullFormatter
+    """Log-log axes with a light major grid, decades labelled, and no minor labels (minor
+    tick labels on many-decade log axes made each figure take seconds to lay out).
+
+    Their titles are given a fixed place (``set_title(..., y=1.0)``, where the automatic
+    one is: these axes have no offset text): the automatic placing measures every tick
+    label of the axes again on each draw, a sixth of a PSD figure's cost.
+    """
 
     for axis in (ax.xaxis, ax.yaxis):
         axis.set_major_locator(LogLocator(numticks=8))
+        axis.set_major_formatter(FuncFormatter(_decade_label))
         axis.set_minor_locator(LogLocator(subs=(2.0, 5.0), numticks=8))
         axis.set_minor_formatter(NullFormatter())
     ax.grid(True, which="major", lw=0.3)
@@ -149,8 +171,26 @@ def _save(fig, base, legend=None) -> list[Path]:
     if legend is not None:
         height = legend.get_window_extent().height  # the figure's own renderer
         top = 1.0 - (height + 4.0) / fig.bbox.height
-    fig.tight_layout(rect=(0.0, 0.0, 1.0, top), h_pad=0.6)
+    with _measured_once(fig.axes):
+        fig.tight_layout(rect=(0.0, 0.0, 1.0, top), h_pad=0.6)
     return files.write_figure(fig, base)
+
+
+@contextmanager
+def _measured_once(axes):
+    """Each axes' extent measured once while the block runs.
+
+    ``tight_layout`` with a ``rect`` measures every axes twice, with nothing moved in
+    between, and the measuring (every tick label laid out) was half the cost of a road
+    figure; the layout is the same either way.
+    """
+    for ax in axes:
+        ax.get_tightbbox = functools.cache(ax.get_tightbbox)  # shadows the method
+    try:
+        yield
+    finally:
+        for ax in axes:
+            del ax.get_tightbbox
 
 
 def _road_panel(ax, profile: roads.Road, span: tuple[float, float]) -> None:
@@ -231,7 +271,7 @@ def psd(results: Mapping, road: str, base, quantities: Sequence[str] | None = No
             keep = (f > 0) & (f <= f_max)
             ax.loglog(f[keep], P[keep], lw=0.8, label=model, color=COLORS.get(model))
         ax.set_ylabel(f"PSD [{q.psd_unit}]", fontsize=8)
-        ax.set_title(q.label, fontsize=9)
+        ax.set_title(q.label, fontsize=9, y=1.0)  # fixed, see _log_axes
         _log_axes(ax)
         ax.set_xlim(right=f_max)
     for ax in axes[-2:]:
@@ -264,7 +304,7 @@ def sigma_plot(sigmas: Mapping[str, dict], base, models: Mapping | None = None) 
                 f = np.asarray(sv["omega"]) / (2 * np.pi)
                 ax.loglog(f, sv["sigma"][out], lw=0.9, label=model, color=COLORS.get(model))
         ax.set_ylabel(f"σ [{q.unit}/m]", fontsize=8)
-        ax.set_title(f"road -> {q.label}", fontsize=9)
+        ax.set_title(f"road -> {q.label}", fontsize=9, y=1.0)  # fixed, see _log_axes
         _log_axes(ax)
     for ax in axes[-2:]:
         ax.set_xlabel("frequency [Hz]")
@@ -279,7 +319,6 @@ def command_spectrum(spectrum: dict, base, road: str = "", *, seed: int | None =
     ``spectrum`` is :func:`symsusp.study.spectra.command_spectrum_vs_lpf`'s result;
     ``road``, ``seed`` and ``record`` (its length [s]) go into the title.
     """
-    from matplotlib.ticker import NullFormatter
 
     f = np.asarray(spectrum["f"])
     keep = (f > 0) & (f <= 100.0)
@@ -346,8 +385,9 @@ def _mu_panel(ax, item: dict, title: str, note: str) -> None:
     ax.set_ylim(0.0, 1.25 * top)  # the strip above 'top' holds the note, never data
     ax.text(0.01, 0.97, note, transform=ax.transAxes, va="top", ha="left", fontsize=8)
     ax.set_ylabel("μ")
+    ax.xaxis.set_major_formatter(FuncFormatter(_decade_label))
     ax.grid(True, which="both", lw=0.3)
-    ax.set_title(title, fontsize=9)
+    ax.set_title(title, fontsize=9, y=1.0)  # fixed: placing it measures every tick label
 
 
 def mu_plot(result: dict, base) -> list[Path]:

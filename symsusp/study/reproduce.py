@@ -367,6 +367,7 @@ def finish(state: Run) -> None:
         # CPU seconds per stage, this process and the workers' tasks it submitted (figures
         # drawn in a worker finish later and are counted where they were submitted)
         "cpu_s": cpu, "cpu_total_s": sum(cpu.values()),
+        "cpu_this_process_s": dict(state.cpu),  # without the workers' tasks
         "workers": state.pool.workers if state.pool is not None else 1})
 
 

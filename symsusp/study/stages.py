@@ -198,6 +198,7 @@ def closed_loop(run) -> dict:
     from . import plots
     from .spectra import command_fractions_exact, command_spectrum_vs_lpf, singular_values
 
+    start_robustness(run)  # the designs are all it needs: the workers start on it now
     loops = {m: run.cache[f"design:{m}"].closed_loop for m in ACTIVE}
     results = run.cache["results"] | _simulate(run, loops)
     all_loops = {"passive": ev.default_loop("passive", run.params), **loops}
@@ -308,21 +309,28 @@ def _pool(run):
     return run.pool if getattr(run, "pool", None) is not None else Pool(1)
 
 
-def robustness(run) -> dict:
-    """mu-analysis of the three closed loops (robust stability, worst case, performance)."""
+def _robustness_grid(run):
     import numpy as np
-
-    from .. import files
-    from .. import robustness as rob
-    from ..log import Progress, logger
-    from . import margins, plots
-    from .parallel import as_completed, pack_loop
 
     # quick: a coarse grid that stops at 1e3 rad/s; the full run's critical frequencies all
     # lie below 100 rad/s, and above ~1e3 rad/s SLICOT AB13MD needs up to seconds per
     # point on the slow-active loop with the unmodelled blocks (mu there is < 1/4 of the peak)
     omega = np.logspace(-1, 3, 40) if run.quick else np.logspace(-1, 4, 600)
-    samples = 300 if run.quick else 2000
+    return omega, 300 if run.quick else 2000
+
+
+def start_robustness(run) -> None:
+    """Hand every part of the mu analysis of the three loops to the workers, and then the
+    thesis comparison's work that needs no margin (:func:`robustness` and :func:`thesis`
+    take the results).  Called once the closed-loop stage's statistics are queued, so the
+    workers have this work while this process simulates and draws."""
+    from .. import robustness as rob
+    from . import fidelity, margins
+    from .parallel import pack_loop
+
+    if "robustness:tasks" in run.cache:
+        return
+    omega, samples = _robustness_grid(run)
     options = {"omega": omega, "samples": samples, "seed": run.seed}
     pool = _pool(run)
     # every part of every loop is independent: the designs of stage 'designs', each part in
@@ -335,12 +343,31 @@ def robustness(run) -> dict:
         rob.check_samples(samples, loop.nstates, max(len(params.uncertainty), 1))
         work += [(model, part) for part in margins.parts(design)]
     tasks = {}
+    submitting, pool.stage = pool.stage, "robustness"  # the stage their CPU time counts for
     for model, part in sorted(work, key=lambda w: (_PART_COST[w[1]], MODELS.index(w[0]))):
         _, _, design, loop = setups[model]
         spec, gamma = (None, None) if design is None else (design.spec, float(design.result.gamma))
         tasks[model, part] = pool.submit(f"robustness, {model}, {part.replace('_', ' ')}",
                                          margins.run_part_packed, part, pack_loop(loop), spec,
                                          gamma, **options)
+    run.cache["robustness:tasks"] = (setups, work, tasks)
+    pool.stage = "thesis"
+    run.cache["thesis:prepared"] = pool.submit(
+        "thesis comparison", fidelity.prepare_packed,
+        {m: pack_loop(setups[m][3]) for m in ACTIVE} | {"passive": pack_loop(_passive(run))})
+    pool.stage = submitting
+
+
+def robustness(run) -> dict:
+    """mu-analysis of the three closed loops (robust stability, worst case, performance)."""
+    from .. import files
+    from ..log import Progress, logger
+    from . import margins, plots
+    from .parallel import as_completed
+
+    start_robustness(run)  # if the closed-loop stage has not
+    omega, samples = _robustness_grid(run)
+    setups, work, tasks = run.cache.pop("robustness:tasks")
     progress = Progress(len(work), "robustness parts", every=5.0)
     left = {model: len(margins.parts(setups[model][2])) for model in MODELS}
     results, figures = {}, {}
@@ -386,17 +413,26 @@ def robustness(run) -> dict:
                         "and verified by re-deriving the plant there.")}
 
 
+def _passive(run):
+    from . import evaluation as ev
+
+    return ev.default_loop("passive", run.params)
+
+
 def thesis(run) -> dict:
     """The thesis' printed results next to this run's (:mod:`symsusp.study.fidelity`): every
     printed cell, the readings of its conventions scored, its claims judged, on the run's
     own closed loops and certified mu margins (no synthesis or mu analysis repeated)."""
-    from . import evaluation as ev
     from . import fidelity
 
-    loops = {"passive": ev.default_loop("passive", run.params),
-             **{m: run.cache[f"design:{m}"].closed_loop for m in ACTIVE}}
-    fragment = fidelity.reproduce_fragment(loops, run.results["robustness"])
-    path = fidelity.ratio_figure(fragment["cells"], run.out / "figures" / "thesis_cells")[0]
+    loops = {"passive": _passive(run), **{m: run.cache[f"design:{m}"].closed_loop
+                                           for m in ACTIVE}}
+    prepared = run.cache.pop("thesis:prepared", None)  # started by the robustness stage
+    fragment = fidelity.reproduce_fragment(loops, run.results["robustness"],
+                                           prepared=None if prepared is None
+                                           else prepared.result())
+    path = _figure(run, fidelity.ratio_figure, fragment["cells"],
+                   run.out / "figures" / "thesis_cells")
     run.register("thesis_cells", path, "symsusp against every printed cell of the thesis: "
                  "log10 ratio of the absolute cells, difference of the per-cent cells")
     return fragment

@@ -248,3 +248,41 @@ def test_grid_chunks_in_worker_processes_give_the_same_bounds(monkeypatch):
                                  lower=False, grid_upper="batch")
     assert np.array_equal(runs["1"].upper, runs["2"].upper)
     assert runs["1"].bounds.method == runs["2"].bounds.method == ("batch",) * omega.size
+
+
+@pytest.mark.parametrize("blocks", STRUCTURES[:2])
+def test_polish_from_a_start_is_certified_and_reaches_the_lmi_optimum(blocks):
+    """The sweep's peak polish (polish_batch, from AB13MD's scalings): certified on the
+    exactly balanced matrix, never above its start, and at the D,G optimum found by an
+    independent bisection (the tolerances of test_reaches_the_lmi_optimum)."""
+    from symsusp.mu.upper import _certified_beta, _upper_ab13md
+
+    stack = random_stack(blocks, 330, count=2)
+    s = parse_blocks(blocks, stack.shape[1:])
+    for M in stack:
+        Mp = s.pad(M)
+        D0, G0 = _upper_ab13md(s, Mp)
+        start = _certified_beta(Mp, D0, G0)
+        beta, D, G = batch.polish_batch(s, Mp, D0, G0)
+        Mt, Dt, Gt = batch._balanced(Mp, D, G)
+        assert lmi_max_eig(Mt, beta, Dt, Gt) <= 1e-12 * beta ** 2
+        # both certified with the same 1e-9 margin; the steps only keep a lower lambda
+        assert beta <= start * (1 + 1e-12)
+        opt = lmi_optimum_by_bisection(M, blocks)
+        assert opt * (1 - 1e-6) <= beta <= opt * (1 + 5e-5)
+
+
+def test_sweep_peak_polish_matches_the_lmi_steps_of_bounds():
+    """The sweep polishes its peak with polish_batch; mu.bounds of the same matrix with
+    the Clarabel LMI steps agrees: both reach the D,G optimum (the 5e-5 of
+    test_reaches_the_lmi_optimum; measured <= 5.2e-9 apart on seeds 340-351)."""
+    rng = np.random.default_rng(345)
+    A = -np.diag(np.arange(1.0, 7.0)) + 0.3 * rng.standard_normal((6, 6))  # stable
+    sys = control.ss(A, rng.standard_normal((6, 4)), rng.standard_normal((4, 6)),
+                     0.3 * rng.standard_normal((4, 4)))
+    blocks = [(-1, 0), (-1, 0), (-1, 0), (1, 1)]
+    sw = mu.sweep(sys, blocks, np.logspace(-1, 1, 30), lower=False)
+    k = int(np.argmax(sw.upper))
+    assert sw.bounds.method[k] == "batch-polish"  # the polish lowered the first pass here
+    M = control.evalfr(sys, 1j * sw.omega[k])
+    assert sw.upper[k] == pytest.approx(mu.bounds(M, blocks, lower=False).upper, rel=5e-5)

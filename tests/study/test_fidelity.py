@@ -328,7 +328,7 @@ def test_the_reproduce_stage_reuses_the_runs_loops_and_margins(monkeypatch, tmp_
     monkeypatch.setattr(fidelity, "mu_margins", forbidden)
     seen = {}
 
-    def fake_compare(*, bump_window, lps, mu, claims=True):
+    def fake_compare(*, bump_window, lps, mu, claims=True, prepared=None):
         seen.update(lps=lps, mu=mu)
         cells = [dict(c.as_dict(), thesis=c.value, symsusp=2.0 * c.value, ratio=2.0,
                       difference=c.value, symsusp_unit="") for c in tt.cells()]

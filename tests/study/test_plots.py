@@ -125,3 +125,30 @@ def test_mu_plot_in_hz_with_mu_one_margin_and_critical_frequency(drawn):
     labels = [t.get_text() for t in fig.legends[0].get_texts()]
     assert {"μ upper bound", "μ = 1", "peak μ = 1 / margin", "critical frequency"} <= set(labels)
     _legend_above_the_axes(fig)
+
+
+def test_decade_labels_in_plain_text():
+    assert [plots._decade_label(x) for x in (1e-3, 1.0, 10.0, 1e12)] == [
+        "10⁻³", "10⁰", "10¹", "10¹²"]
+    assert [plots._decade_label(x) for x in (2e-3, 5.0, 0.0, -1.0)] == ["", "", "", ""]
+
+
+def test_tight_layout_measured_once_is_the_same_layout():
+    """_save measures each axes once inside tight_layout: the layout is the one of
+    tight_layout itself, and the axes get their own get_tightbbox back afterwards."""
+    def figure():
+        fig, axes, top = plots._grid(3, top_panel=True)
+        for i, ax in enumerate([top, *axes]):
+            ax.plot(np.arange(10.0), (i + 1) * 1e-3 * np.arange(10.0))
+            ax.set_title(f"panel {i}", fontsize=9)
+            ax.set_ylabel("value [m]", fontsize=8)
+        return fig
+
+    plain, measured = figure(), figure()
+    plain.tight_layout(rect=(0.0, 0.0, 1.0, 0.9), h_pad=0.6)
+    with plots._measured_once(measured.axes):
+        measured.tight_layout(rect=(0.0, 0.0, 1.0, 0.9), h_pad=0.6)
+    params = ("left", "right", "bottom", "top", "wspace", "hspace")
+    assert ([getattr(measured.subplotpars, p) for p in params]
+            == [getattr(plain.subplotpars, p) for p in params])
+    assert all("get_tightbbox" not in vars(ax) for ax in measured.axes)
