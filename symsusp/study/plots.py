@@ -36,7 +36,7 @@ from pathlib import Path
 
 import numpy as np
 from matplotlib.figure import Figure
-from matplotlib.ticker import FuncFormatter, LogLocator, NullFormatter
+from matplotlib.ticker import FuncFormatter, LogLocator, NullFormatter, NullLocator
 
 from .. import files
 from ..sim import metrics, roads
@@ -140,8 +140,12 @@ def _log_axes(ax) -> None:
     for axis in (ax.xaxis, ax.yaxis):
         axis.set_major_locator(LogLocator(numticks=8))
         axis.set_major_formatter(FuncFormatter(_decade_label))
-        axis.set_minor_locator(LogLocator(subs=(2.0, 5.0), numticks=8))
         axis.set_minor_formatter(NullFormatter())
+    # minor ticks at 2 and 5 on the frequency axis only: the values span up to 14 decades,
+    # read to the decade, and each tick is five artists laid out on every draw (a fifth
+    # of a PSD figure's cost)
+    ax.xaxis.set_minor_locator(LogLocator(subs=(2.0, 5.0), numticks=8))
+    ax.yaxis.set_minor_locator(NullLocator())
     ax.grid(True, which="major", lw=0.3)
 
 
@@ -386,7 +390,8 @@ def _mu_panel(ax, item: dict, title: str, note: str) -> None:
     ax.text(0.01, 0.97, note, transform=ax.transAxes, va="top", ha="left", fontsize=8)
     ax.set_ylabel("μ")
     ax.xaxis.set_major_formatter(FuncFormatter(_decade_label))
-    ax.grid(True, which="both", lw=0.3)
+    ax.xaxis.set_minor_locator(LogLocator(subs=(2.0, 5.0), numticks=8))  # a third of the
+    ax.grid(True, which="both", lw=0.3)  # default's 8 a decade: each is a tick and a line
     ax.set_title(title, fontsize=9, y=1.0)  # fixed: placing it measures every tick label
 
 
