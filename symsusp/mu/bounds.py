@@ -97,7 +97,7 @@ def _bounds_one(struct, M, polish, lower, warm: _Warm, dual=False, first=None):
     if lower:
         starts = _upper_vectors(Mp, beta, D, G, struct)
         lo, delta, warm.delta_p = _lower_bound(struct, np.asarray(M, dtype=complex), starts,
-                                               warm.delta_p)
+                                               warm.delta_p, upper=beta)
         if lo > beta * (1 + _ORDER_TOL) + 1e-14:
             raise SymsuspError(f"mu bounds: lower bound {lo:.12g} exceeds upper bound {beta:.12g}; "
                                "internal check failed, report this matrix")

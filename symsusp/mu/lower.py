@@ -194,8 +194,14 @@ def _aligned_start(param, M, b):
     return param.from_delta(Delta)
 
 
-def _lower_bound(struct, M, starts_b, warm=None, n_random=2, seed=0):
-    """Best certified destabilizing Delta over a few local searches."""
+#: The local searches stop once one reaches this close (relative) to the upper bound
+#: they are given: the others could gain less than that.
+CLOSE_ENOUGH = 1e-6
+
+
+def _lower_bound(struct, M, starts_b, warm=None, n_random=2, seed=0, upper=math.inf):
+    """Best certified destabilizing Delta over a few local searches (the rest skipped once
+    one is within CLOSE_ENOUGH of ``upper``)."""
     param = _DeltaParam(struct)
     candidates = [] if warm is None else [warm]
     rng = np.random.default_rng(seed)
@@ -219,6 +225,8 @@ def _lower_bound(struct, M, starts_b, warm=None, n_random=2, seed=0):
             best_norm, best_p = nrm, p
         # a warm start that already lands within 1e-6 needs no further starts
         if warm is not None and p0 is warm and nrm < math.inf:
+            break
+        if best_norm * upper * (1 - CLOSE_ENOUGH) <= 1.0:
             break
     if best_p is None or best_norm == 0:
         return 0.0, None, None

@@ -244,3 +244,29 @@ def test_long_sweeps_report_progress_with_an_eta(monkeypatch, caplog, capsys):
         mu.sweep(M, [(1, 0), (1, 0)], np.array([1.0, 2.0, 3.0]), refine=False, lower=False)
     assert capsys.readouterr().out == ""
     assert "mu sweep: 2/3 done (now at 2 rad/s), ETA" in caplog.text
+
+
+def test_lower_bound_searches_stop_once_within_reach_of_the_upper_bound(monkeypatch):
+    """Given the upper bound, the local searches stop at the first that comes within
+    CLOSE_ENOUGH of it (the others could gain less); without it every start runs.  On a
+    rank-one real problem (mu = sum |a_i b_i|, reached by the first aligned start) the
+    result is the same either way."""
+    from symsusp.mu import lower
+    from symsusp.mu.structure import parse_blocks
+
+    rng = np.random.default_rng(4)
+    a, b = rng.standard_normal(5), rng.standard_normal(5)
+    M, blocks = np.outer(a, b), [(-1, 0)] * 5
+    exact = np.sum(np.abs(a * b))
+    struct = parse_blocks(blocks, M.shape)
+    starts = [np.conj(b) / np.linalg.norm(b)] * 3
+    calls = []
+    solve = lower._solve_lower
+    monkeypatch.setattr(lower, "_solve_lower", lambda *args: calls.append(1) or solve(*args))
+    everything = lower._lower_bound(struct, M.astype(complex), starts)[0]
+    searches = len(calls)
+    calls.clear()
+    early = lower._lower_bound(struct, M.astype(complex), starts, upper=exact)[0]
+    assert searches == 5 and len(calls) == 1
+    assert early == pytest.approx(exact, rel=1e-9) and everything == pytest.approx(exact,
+                                                                                  rel=1e-9)
