@@ -7,7 +7,7 @@ processes: they inherit the imported libraries and the BLAS thread limit of the 
 a worker starts in milliseconds (a ``spawn`` worker imports numpy, scipy and symsusp
 again, ~1 s), which makes it worth using for work of a few seconds, such as the chunks of
 a mu sweep.  The results come back in the order of the calls, so they do not depend on
-the number of workers.  Where ``fork`` is unavailable (Windows, macOS' default) or
+the number of workers.  Where processes are not forked (:func:`can_fork`: Windows, macOS) or
 processes cannot be started (no ``/dev/shm`` in some sandboxes) the calls run in the
 calling process instead, with the same results.
 
@@ -24,7 +24,7 @@ import os
 
 from .errors import SymsuspError
 
-__all__ = ["DEFAULT_JOBS", "jobs", "map_forked"]
+__all__ = ["DEFAULT_JOBS", "jobs", "can_fork", "map_forked"]
 
 #: Worker processes by default: the reference machine has two cores.
 DEFAULT_JOBS = 2
@@ -50,6 +50,16 @@ def jobs() -> int:
     return int(raw)
 
 
+def can_fork() -> bool:
+    """Whether worker processes are forked here: on Linux, where ``fork`` is the standard
+    start method (macOS offers it too, but its system libraries are not safe in a forked
+    child, and Windows has none)."""
+    import multiprocessing
+    import sys
+
+    return sys.platform.startswith("linux") and "fork" in multiprocessing.get_all_start_methods()
+
+
 def map_forked(function, calls, workers: int | None = None):
     """``function(*args)`` for each ``args`` of ``calls``, yielded in the order of the calls.
 
@@ -64,7 +74,7 @@ def map_forked(function, calls, workers: int | None = None):
     calls = list(calls)
     workers = min(jobs() if workers is None else workers, len(calls))
     executor = None
-    if workers > 1 and "fork" in multiprocessing.get_all_start_methods():
+    if workers > 1 and can_fork():
         try:
             executor = ProcessPoolExecutor(workers, mp_context=multiprocessing.get_context("fork"))
             futures = [executor.submit(function, *args) for args in calls]

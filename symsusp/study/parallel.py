@@ -4,9 +4,13 @@ The study has independent pieces (the mu analyses and worst cases of three loops
 figures, the Monte-Carlo records of each loop and road); :class:`Pool` runs them in
 ``jobs()`` worker processes (default 2, this project's reference machine; the environment
 variable ``SYMSUSP_JOBS`` overrides it, ``1`` runs everything in this process, in the order
-submitted).  The workers are started with ``spawn`` (no state inherited from this process:
-every task gets all it needs as arguments, so the result does not depend on which process
-ran it) and keep BLAS on one thread (:func:`symsusp.blas.single_threaded`; two workers
+submitted).  The workers are forked where :func:`symsusp.workers.can_fork` (Linux), else
+spawned.  A forked worker inherits the imported libraries: a spawned one imports control,
+scipy.signal and matplotlib again, ~4 s of CPU each, and a full ``reproduce`` took 65-71 s
+forked against 76-79 s spawned (three interleaved runs each, 119-130 against 142-145 CPU
+s).  No task depends on anything else it inherits: each gets all it needs as arguments, so
+the result does not depend on which process ran it (the same ``results.json`` either way).
+The workers keep BLAS on one thread (:func:`symsusp.blas.single_threaded`; two workers
 already fill the two cores).  Results are taken in the order the tasks were submitted, so
 the output does not depend on which worker finishes first; an error in a worker is raised
 here as a :class:`~symsusp.errors.SymsuspError` naming the task (its stage and model).
@@ -32,7 +36,7 @@ import numpy as np
 
 from ..errors import SymsuspError
 from ..log import logger
-from ..workers import DEFAULT_JOBS, jobs
+from ..workers import DEFAULT_JOBS, can_fork, jobs
 
 __all__ = ["DEFAULT_JOBS", "jobs", "Pool", "Task", "as_completed", "pack_ss", "unpack_ss",
            "pack_loop", "unpack_loop"]
@@ -182,8 +186,9 @@ class Pool:
         import multiprocessing
         from concurrent.futures import ProcessPoolExecutor
 
+        method = "fork" if can_fork() else "spawn"
         self._executor = ProcessPoolExecutor(self.workers,
-                                             mp_context=multiprocessing.get_context("spawn"),
+                                             mp_context=multiprocessing.get_context(method),
                                              initializer=_initialize)
         for _ in range(self.workers):
             self._executor.submit(_ready)
