@@ -226,7 +226,7 @@ def _lower_bound(struct, M, starts_b, warm=None, n_random=2, seed=0, upper=math.
         # a warm start that already lands within 1e-6 needs no further starts
         if warm is not None and p0 is warm and nrm < math.inf:
             break
-        if best_norm * upper * (1 - CLOSE_ENOUGH) <= 1.0:
+        if best_norm < math.inf and best_norm * upper * (1 - CLOSE_ENOUGH) <= 1.0:
             break
     if best_p is None or best_norm == 0:
         return 0.0, None, None
