@@ -37,8 +37,13 @@ def run(args) -> int:
     total = sum(state.timings.values())
     print(f"wrote {out}/report.md, {out}/report.html, {out}/results.json and "
           f"{len(state.figures)} figures in {total:.1f} s")
+    cpu = reproduce.stage_cpu(state)
+    print(f"  {'stage':12s} {'wall':>9s}  {'(share)':>8s}  {'CPU':>8s}")
     for name, seconds in state.timings.items():
-        print(f"  {name:12s} {seconds:7.2f} s  ({100 * seconds / total:4.1f} %)")
+        print(f"  {name:12s} {seconds:7.2f} s  ({100 * seconds / total:4.1f} %)  "
+              f"{cpu.get(name, 0.0):6.1f} s")
+    print("  (CPU: this process and the workers' tasks of the stage; the mu analysis and the "
+          "thesis comparison run in the workers while the closed-loop stage runs)")
     return 0
 
 

@@ -350,6 +350,14 @@ def _run_stages(state: Run, functions: dict, out) -> None:
                              _stage_file(state, name, state.results[name]))
 
 
+def stage_cpu(state: Run) -> dict[str, float]:
+    """CPU seconds of each stage: this process's and those of the worker tasks it started
+    (the mu analysis and the thesis comparison are started early and counted for their
+    own stages, while their wall time falls in the stages they overlap)."""
+    workers = state.pool.cpu if state.pool is not None else {}
+    return {k: v + workers.get(k, 0.0) for k, v in state.cpu.items()}
+
+
 def finish(state: Run) -> None:
     """Write results.json (with provenance) and timings.json into ``state.out``."""
     if state.pool is not None:
@@ -359,8 +367,7 @@ def finish(state: Run) -> None:
                        for key, rel, caption in state.figures}}
     files.write_json(state.out / "results.json", doc)
     total = sum(state.timings.values())
-    workers = state.pool.cpu if state.pool is not None else {}
-    cpu = {k: v + workers.get(k, 0.0) for k, v in state.cpu.items()}
+    cpu = stage_cpu(state)
     files.write_json(state.out / "timings.json", {
         "total_s": total, "stages_s": state.timings,
         "share": {k: v / total for k, v in state.timings.items()} if total else {},

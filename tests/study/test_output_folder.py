@@ -70,11 +70,19 @@ def test_a_run_replaces_the_previous_one_completely(tmp_path, stubbed, capsys):
     assert cli.main(["-q", "reproduce", "--seed", "7", "--out", str(out)]) == 0
     assert_one_complete_run(out, 7)  # the seed-0-only figure is gone too
     assert siblings(out) == []
-    assert "wrote" in capsys.readouterr().out
+    printed = capsys.readouterr().out
+    assert "wrote" in printed
     timings = json.loads((out / "timings.json").read_text())
     assert list(timings["stages_s"]) == sorted(reproduce.STAGES)  # JSON keys are sorted
     assert set(timings["cpu_s"]) == set(reproduce.STAGES)
+    assert set(timings["cpu_this_process_s"]) == set(reproduce.STAGES)
+    assert all(timings["cpu_s"][k] >= v for k, v in timings["cpu_this_process_s"].items())
     assert all(v >= 0 for v in timings["cpu_s"].values()) and timings["workers"] >= 1
+    # the printed table: one row per stage with its wall and CPU seconds
+    rows = {line.split()[0]: line.split() for line in printed.splitlines()
+            if line.split() and line.split()[0] in reproduce.STAGES}
+    assert list(rows) == list(reproduce.STAGES)
+    assert all(row[-1] == "s" and float(row[-2]) >= 0 for row in rows.values())
 
 
 def test_without_rename_exchange_the_fallback_replaces_too(tmp_path, stubbed, monkeypatch):
