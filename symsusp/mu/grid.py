@@ -163,7 +163,7 @@ def _sweep(sys_or_freqresp, blocks, omega, *, refine, polish_peak, lower, refine
         grid = sorted(points)
         k = int(np.argmax([points[w].upper for w in grid]))
         # the peak first; its neighbours' lower-bound searches start from its Delta (they
-        # lie within the refined bracket, a fraction of a per cent of frequency away)
+        # are the nearest frequencies: inside the refined bracket where refine runs)
         start = None
         for j in [k] + [j for j in (k - 1, k + 1) if 0 <= j < len(grid)]:
             w = grid[j]

@@ -322,8 +322,9 @@ def _robustness_grid(run):
 def start_robustness(run) -> None:
     """Hand every part of the mu analysis of the three loops to the workers, and then the
     thesis comparison's work that needs no margin (:func:`robustness` and :func:`thesis`
-    take the results).  Called once the closed-loop stage's statistics are queued, so the
-    workers have this work while this process simulates and draws."""
+    take the results).  Called at the start of the closed-loop stage (the designs are all
+    it needs), so the workers have this work while this process simulates the roads; that
+    stage's statistics and figures queue behind it."""
     from .. import robustness as rob
     from . import fidelity, margins
     from .parallel import pack_loop
@@ -427,7 +428,7 @@ def thesis(run) -> dict:
 
     loops = {"passive": _passive(run), **{m: run.cache[f"design:{m}"].closed_loop
                                            for m in ACTIVE}}
-    prepared = run.cache.pop("thesis:prepared", None)  # started by the robustness stage
+    prepared = run.cache.pop("thesis:prepared", None)  # started with the mu analysis
     fragment = fidelity.reproduce_fragment(loops, run.results["robustness"],
                                            prepared=None if prepared is None
                                            else prepared.result())
