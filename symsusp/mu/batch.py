@@ -533,14 +533,20 @@ def upper_batch(struct, Mp):
     M = Mp[nz] / scale[nz, None, None]
     d, g, up = _continued(lay, M)
     _neighbour_restarts(lay, M, d, g, up)
-    de = d @ lay.chi
-    gp = np.zeros(de.shape)
-    gp[:, lay.real] = g * scale[nz, None]
-    beta[nz] = _certified_stack(Mp[nz], de, gp)
+    beta[nz], de, gp = _certified_steps(lay, Mp[nz], scale[nz], d, g)
     rows, idx = np.flatnonzero(nz)[:, None], np.arange(n)
     D[rows, idx, idx] = de
     G[rows, idx, idx] = gp
     return beta, D, G
+
+
+def _certified_steps(lay, Mp, scale, d, g):
+    """Certified bounds of the steps' result ``d, g`` (per block, for ``M / scale``) on
+    the matrices ``Mp``: ``(beta, de, gp)`` with ``de, gp`` the padded diagonals of D, G."""
+    de = d @ lay.chi
+    gp = np.zeros(de.shape)
+    gp[:, lay.real] = g * scale[:, None]
+    return _certified_stack(Mp, de, gp), de, gp
 
 
 def polish_batch(struct, Mp, D, G):
@@ -555,21 +561,16 @@ def polish_batch(struct, Mp, D, G):
     28 x 28 real LMI gives Clarabel a dense 406 x 406 block in every KKT system).
     """
     lay = _Layout(struct)
-    scale = float(np.linalg.norm(Mp, 2))
-    n = lay.n
+    scale = np.linalg.norm(Mp, 2)
     if scale == 0:
         return 0.0, D, G
-    diag = np.real(np.diag(D))
-    d = np.array([diag[lay.chi[k] > 0].mean() for k in range(lay.nb)])
-    g = np.real(np.diag(G))[lay.real] / scale
-    c = d @ lay.size / n
+    d = lay.from_scalings(D, G)[0]
+    g = np.real(np.diag(G))[lay.real] / scale  # for M / scale, as upper_batch's steps
+    c = d @ lay.size / lay.n  # tr D = n
     d, g = (d / c)[None], (g / c)[None]
     _dinkelbach(lay, (Mp / scale)[None], d, g)
-    de = d @ lay.chi
-    gp = np.zeros(de.shape)
-    gp[:, lay.real] = g * scale
-    beta = float(_certified_stack(Mp[None], de, gp)[0])
-    return beta, np.diag(de[0]).astype(complex), np.diag(gp[0]).astype(complex)
+    beta, de, gp = _certified_steps(lay, Mp[None], np.array([scale]), d, g)
+    return float(beta[0]), np.diag(de[0]).astype(complex), np.diag(gp[0]).astype(complex)
 
 
 def _balanced(Mp, D, G):

@@ -176,7 +176,7 @@ def passive(run) -> dict:
     """The passive car on the three thesis roads (thesis' passive results)."""
     from . import evaluation as ev
 
-    loops = {"passive": ev.default_loop("passive", run.params)}
+    loops = {"passive": _passive(run)}
     results = _simulate(run, loops)
     run.cache["results"] = results
     _start_evaluation(run, loops, results)
@@ -194,14 +194,13 @@ def passive(run) -> dict:
 
 def closed_loop(run) -> dict:
     """Both closed loops on the three roads, against the passive car."""
-    from . import evaluation as ev
     from . import plots
     from .spectra import command_fractions_exact, command_spectrum_vs_lpf, singular_values
 
     start_robustness(run)  # the designs are all it needs: the workers start on it now
     loops = {m: run.cache[f"design:{m}"].closed_loop for m in ACTIVE}
     results = run.cache["results"] | _simulate(run, loops)
-    all_loops = {"passive": ev.default_loop("passive", run.params), **loops}
+    all_loops = {"passive": _passive(run), **loops}
     _start_evaluation(run, all_loops, results)
     for road in ROADS:
         paths = _road_figures(run, {m: results[m][road] for m in MODELS}, road, "compare_")
@@ -241,7 +240,6 @@ def _variants(run, results, metrics, spectra) -> dict:
     spectra from :func:`closed_loop`.
     """
     from . import designs as design
-    from . import evaluation as ev
     from .spectra import command_fractions_exact
 
     stored = design.load_designs()
@@ -252,7 +250,7 @@ def _variants(run, results, metrics, spectra) -> dict:
         d = design.synthesize_named(name, run.params)
         variant = _simulate(run, {model: d.closed_loop})[model]
         base = metrics[model]
-        new = _evaluate(run, {"passive": ev.default_loop("passive", run.params),
+        new = _evaluate(run, {"passive": _passive(run),
                               model: d.closed_loop},
                         {"passive": results["passive"], model: variant})["metrics"][model]
         rows = {}
