@@ -33,7 +33,7 @@ from typing import Any
 from .errors import OutputError
 
 __all__ = ["write_bytes", "write_text", "write_json", "dumps_json", "jsonable", "write_figure",
-           "check_output_folder", "NON_FINITE", "SYSTEM_FOLDERS"]
+           "tight_layout", "check_output_folder", "NON_FINITE", "SYSTEM_FOLDERS"]
 
 #: How the JSON policy writes the non-finite floats.
 NON_FINITE = {math.inf: "inf", -math.inf: "-inf"}
@@ -102,6 +102,19 @@ def dumps_json(obj: Any, digits: int | None = None) -> str:
 def write_json(path: str | os.PathLike, obj: Any, digits: int | None = None) -> Path:
     """Write ``obj`` as deterministic JSON (:func:`dumps_json`) to ``path`` atomically."""
     return write_text(path, dumps_json(obj, digits))
+
+
+def tight_layout(fig, **kwargs) -> None:
+    """``fig.tight_layout(**kwargs)``, leaving no layout engine on the figure.
+
+    ``Figure.tight_layout`` leaves a placeholder engine behind, and with any engine set
+    every ``savefig`` first draws the whole figure once more with nothing rendered (every
+    tick and text laid out again): a sixth of a road figure's PNG and SVG (5.4 -> 4.6 s),
+    with the same layout and the same bytes.
+    """
+    from matplotlib.layout_engine import TightLayoutEngine
+
+    TightLayoutEngine(**kwargs).execute(fig)
 
 
 def write_figure(fig, path_without_suffix: str | os.PathLike, formats=("png", "svg"),

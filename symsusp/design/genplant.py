@@ -321,18 +321,27 @@ def closed_loop(model, K: control.StateSpace | None = None, params: Parameters |
     if list(K.input_labels) != measured or list(K.output_labels) != controls:
         K = control.ss(K.A, K.B, K.C, K.D, inputs=measured, outputs=controls,
                        states=[f"K.x{i}" for i in range(K.nstates)] or None, name="K")
-    clean = [f"clean_{n}" for n in measured]
-    outs = list(G.output_labels)
-    G2 = _renamed(G, outputs=[f"clean_{n}" if n in measured else n for n in outs])
-    sums = [control.summing_junction(inputs=[c, f"noise_{m}"], output=m, name=f"sum_{m}")
-            for c, m in zip(clean, measured)]
+    # u = K (y + noise), positive feedback: the lower LFT of the plant with the noise added
+    # to its measurements, by matrix algebra (control.interconnect took ~0.1 s a loop: it
+    # linearizes the interconnection numerically); the measured outputs of the closed loop
+    # are the clean (noise-free) plant outputs
+    ins, outs = list(G.input_labels), list(G.output_labels)
+    iw = [ins.index(d) for d in model.disturbances]
+    iu = [ins.index(c) for c in controls]
+    iy = [outs.index(m) for m in measured]
+    A, B, C, D = (np.asarray(x, dtype=float) for x in (G.A, G.B, G.C, G.D))
+    nm = len(measured)
+    P = control.ss(A, np.hstack([B[:, iw], np.zeros((A.shape[0], nm)), B[:, iu]]),
+                   np.vstack([C, C[iy]]),
+                   np.block([[D[:, iw], np.zeros((len(outs), nm)), D[:, iu]],
+                             [D[np.ix_(iy, iw)], np.eye(nm), D[np.ix_(iy, iu)]]]))
+    CL = P.lft(K, len(controls), nm)
     inputs = list(model.disturbances) + [f"noise_{m}" for m in measured]
-    # the measured outputs of the closed loop are the clean (noise-free) plant outputs
-    outlist = [f"clean_{n}" if n in measured else n for n in outs]
-    CL = control.interconnect([G2, K, *sums], inplist=inputs, outlist=outlist,
-                              inputs=inputs, outputs=outs, name=f"CL_{model.name}")
-    system = control.ss(CL.A, CL.B, CL.C, CL.D, inputs=inputs, outputs=outs,
-                        states=CL.state_labels, name=f"CL_{model.name}")
+    delim = control.config.defaults["iosys.state_name_delim"]  # as interconnect names them
+    states = ([f"{G.name}{delim}{x}" for x in G.state_labels]
+              + [f"{K.name}{delim}{x}" for x in K.state_labels])
+    system = control.ss(CL.A, CL.B, CL.C, CL.D, inputs=inputs, outputs=outs, states=states,
+                        name=f"CL_{model.name}")
     return ClosedLoop(system, model=model, K=K, params=params)
 
 

@@ -13,7 +13,7 @@ from ..log import Progress
 from ..workers import map_forked
 from .batch import upper_batch
 from .bounds import _bounds_one, _stack, _Warm
-from .structure import MuSweep, parse_blocks
+from .structure import MuBounds, MuSweep, parse_blocks
 
 __all__ = ["sweep"]
 
@@ -183,12 +183,40 @@ def _sweep(sys_or_freqresp, blocks, omega, *, refine, polish_peak, lower, refine
 def _batch_chunk(struct, F, lower):
     """Bounds of one chunk of the grid from :func:`symsusp.mu.batch.upper_batch` (a pure
     function of its arguments: it runs in a worker process).  A point whose batch bound
-    could not be certified gets the pointwise first pass."""
-    beta, D, G = upper_batch(struct, np.array([struct.pad(np.asarray(f, complex)) for f in F]))
+    could not be certified gets the pointwise first pass.
+
+    Every certificate is checked again at its bound, as :func:`symsusp.mu.bounds._bounds_one`
+    checks one, but all at once (point by point this was ~0.4 s of a 600-point sweep); a
+    point whose check fails here, a zero matrix, and every point where the lower bound is
+    wanted go through ``_bounds_one``, which checks it once more, balanced, or raises.
+    """
+    Mp = np.array([struct.pad(np.asarray(f, complex)) for f in F])
+    beta, D, G = upper_batch(struct, Mp)
+    held = np.isfinite(beta) & (np.linalg.norm(Mp, axis=(1, 2)) > 0)
+    if lower:
+        held[:] = False
+    if held.any():
+        held[held] = _rechecked(Mp[held], beta[held], D[held], G[held])
+    ci, ri = struct.col_index, struct.row_index
     warm = _Warm()
-    return [_bounds_one(struct, f, False, lower, warm,
-                        first=(Dk, Gk, "batch", b) if np.isfinite(b) else None)
-            for f, b, Dk, Gk in zip(F, beta, D, G)]
+    return [MuBounds(float(b), 0.0, Dk[np.ix_(ci, ci)], Dk[np.ix_(ri, ri)], Gk[np.ix_(ci, ri)],
+                     None, "batch", 0.0) if ok
+            else _bounds_one(struct, f, False, lower, warm,
+                             first=(Dk, Gk, "batch", b) if np.isfinite(b) else None)
+            for f, b, Dk, Gk, ok in zip(F, beta, D, G, held)]
+
+
+def _rechecked(Mp, beta, D, G):
+    """:func:`symsusp.mu.bounds._recheck` of a stack: the LMI of each matrix holds at its
+    ``beta`` to rounding (its largest eigenvalue relative to its scale)."""
+    Mh = np.conj(np.swapaxes(Mp, 1, 2))
+    Gh = np.conj(np.swapaxes(G, 1, 2))
+    X = Mh @ D @ Mp + 1j * (G @ Mp - Mh @ Gh) - (beta ** 2)[:, None, None] * D
+    X = 0.5 * (X + np.conj(np.swapaxes(X, 1, 2)))
+    res = np.linalg.eigvalsh(X)[:, -1]
+    scale = (np.maximum(np.linalg.norm(D, 2, axis=(1, 2)), 1.0)
+             * np.maximum(beta ** 2, np.linalg.norm(Mp, 2, axis=(1, 2)) ** 2))
+    return res <= 1e-12 * scale
 
 
 def _refine_peak(sys, struct, points, n_extra, lower, warm):

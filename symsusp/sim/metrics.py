@@ -28,6 +28,7 @@ Examples
 
 from __future__ import annotations
 
+import functools
 import math
 
 import numpy as np
@@ -131,6 +132,16 @@ def wk_filter():
     """
     import control
 
+    A, B, C, D = _wk_matrices()
+    return control.ss(A, B, C, D, inputs=["a"], outputs=["a_w"], name="Wk")
+
+
+@functools.cache
+def _wk_matrices() -> tuple:
+    """The state-space matrices of :func:`wk_filter`, built once (from the transfer
+    functions: ~20 ms, a sixth of a loop's random-road statistics)."""
+    import control
+
     c = WK_CONSTANTS
     w = {k: 2.0 * math.pi * c[k] for k in ("f1", "f2", "f3", "f4", "f5", "f6")}
     sqrt2 = math.sqrt(2.0)
@@ -145,7 +156,10 @@ def wk_filter():
     sys = sections[0]
     for sec in sections[1:]:
         sys = control.series(sys, sec)
-    return control.ss(sys.A, sys.B, sys.C, sys.D, inputs=["a"], outputs=["a_w"], name="Wk")
+    matrices = tuple(np.array(m, dtype=float) for m in (sys.A, sys.B, sys.C, sys.D))
+    for m in matrices:
+        m.flags.writeable = False  # shared by every filter built from them
+    return matrices
 
 
 def weighting_filter(weighting: str = "wk"):

@@ -1437,7 +1437,7 @@ def ratio_figure(records: list[dict], base) -> list:
         fig.suptitle("symsusp against every printed cell of the thesis", y=0.99)
         fig.legend(handles=handles, loc="upper center", ncols=7, frameon=False,
                    bbox_to_anchor=(0.5, 0.955))
-        fig.tight_layout(rect=(0, 0, 1, 0.91))
+        files.tight_layout(fig, rect=(0, 0, 1, 0.91))
         return files.write_figure(fig, base)
 
 

@@ -175,7 +175,7 @@ def _save(fig, base, legend=None) -> list[Path]:
         height = legend.get_window_extent().height  # the figure's own renderer
         top = 1.0 - (height + 4.0) / fig.bbox.height
     with _measured_once(fig.axes):
-        fig.tight_layout(rect=(0.0, 0.0, 1.0, top), h_pad=0.6)
+        files.tight_layout(fig, rect=(0.0, 0.0, 1.0, top), h_pad=0.6)
     return files.write_figure(fig, base)
 
 

@@ -202,6 +202,9 @@ def closed_loop(run) -> dict:
     results = run.cache["results"] | _simulate(run, loops)
     all_loops = {"passive": _passive(run), **loops}
     _start_evaluation(run, all_loops, results)
+    # the variants' statistics go to the workers before this stage's figures: the stage
+    # waits for them, and for no figure
+    variants = _start_variants(run, results)
     for road in ROADS:
         paths = _road_figures(run, {m: results[m][road] for m in MODELS}, road, "compare_")
         run.register(f"compare_timeseries_{road}", paths[0],
@@ -230,11 +233,29 @@ def closed_loop(run) -> dict:
     run.cache["metrics"] = data
     return {"metrics": {m: data["metrics"][m] for m in ACTIVE},
             "slow_active_command": spectra,
-            "beyond_thesis": _variants(run, results, data["metrics"], spectra)}
+            "beyond_thesis": _variants(run, variants, results, data["metrics"], spectra)}
 
 
-def _variants(run, results, metrics, spectra) -> dict:
-    """Stored designs beyond the thesis (:data:`symsusp.study.designs.VARIANTS`) against the defaults.
+def _start_variants(run, results) -> dict:
+    """The stored designs beyond the thesis (:data:`symsusp.study.designs.VARIANTS`):
+    ``{name: (design, {road: SimulationResult})}``, their random-road statistics started in
+    the workers (:func:`_variants` takes them)."""
+    from . import designs as design
+
+    stored = design.load_designs()
+    out = {}
+    for name, (model, _) in design.VARIANTS.items():
+        if name not in stored:
+            continue
+        d = design.synthesize_named(name, run.params)
+        out[name] = d, _simulate(run, {model: d.closed_loop})[model]
+        _start_evaluation(run, {"passive": _passive(run), model: d.closed_loop},
+                          {"passive": results["passive"], model: out[name][1]})
+    return out
+
+
+def _variants(run, variants, results, metrics, spectra) -> dict:
+    """The variants of :func:`_start_variants` against the default designs.
 
     ``metrics`` and ``spectra`` are the default designs' evaluation and slow-active command
     spectra from :func:`closed_loop`.
@@ -242,13 +263,9 @@ def _variants(run, results, metrics, spectra) -> dict:
     from . import designs as design
     from .spectra import command_fractions_exact
 
-    stored = design.load_designs()
     out = {}
-    for name, (model, fixed) in design.VARIANTS.items():
-        if name not in stored:
-            continue
-        d = design.synthesize_named(name, run.params)
-        variant = _simulate(run, {model: d.closed_loop})[model]
+    for name, (d, variant) in variants.items():
+        model, fixed = design.VARIANTS[name]
         base = metrics[model]
         new = _evaluate(run, {"passive": _passive(run),
                               model: d.closed_loop},

@@ -146,7 +146,7 @@ def figures(result: dict, out_dir: str | Path) -> list[Path]:
                 ax.grid(True, alpha=0.3)
                 ax.legend(fontsize=7, loc="best")
                 ax.set_title(f"{a} vs {b}")
-                fig.tight_layout()
+                files.tight_layout(fig)
                 written += files.write_figure(fig, out_dir / f"pareto_{a}_{b}")
     written += parallel_coordinates(result, out_dir / "pareto_parallel")
     return written
@@ -198,7 +198,7 @@ def parallel_coordinates(result: dict, base: str | Path) -> list[Path]:
         ax.grid(True, axis="x", alpha=0.4)
         ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.0, 1.0))
         ax.set_title("parallel coordinates")
-        fig.tight_layout()
+        files.tight_layout(fig)
         return files.write_figure(fig, base)
 
 

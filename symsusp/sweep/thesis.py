@@ -377,5 +377,5 @@ def figure(result: dict, base) -> list:
         ax.legend(fontsize=7, loc="best", ncols=2)
         ax.set_title("The thesis' per-cent tables across the Pareto set (per table: slow-active "
                      "then full-active; RMS then PSD column)")
-        fig.tight_layout()
+        files.tight_layout(fig)
         return files.write_figure(fig, base)

@@ -286,3 +286,27 @@ def test_sweep_peak_polish_matches_the_lmi_steps_of_bounds():
     assert sw.bounds.method[k] == "batch-polish"  # the polish lowered the first pass here
     M = control.evalfr(sys, 1j * sw.omega[k])
     assert sw.upper[k] == pytest.approx(mu.bounds(M, blocks, lower=False).upper, rel=5e-5)
+
+
+def test_grid_chunk_checks_every_certificate_as_the_pointwise_path_does():
+    """_batch_chunk re-checks the batch's certificates all at once: the bounds and the
+    cropped scalings are those of _bounds_one with the same first pass, a zero matrix goes
+    through _bounds_one, and a bound below what the scalings certify fails the check."""
+    from symsusp.mu import grid
+    from symsusp.mu.bounds import _bounds_one, _Warm
+
+    blocks = STRUCTURES[0]
+    F = random_stack(blocks, 21, count=5)
+    struct = parse_blocks(blocks, F.shape[1:])
+    F[2] = 0.0
+    stacked = grid._batch_chunk(struct, F, False)
+    beta, D, G = batch.upper_batch(struct, F)
+    for k, f in enumerate(F):
+        one = _bounds_one(struct, f, False, False, _Warm(), first=(D[k], G[k], "batch", beta[k]))
+        assert stacked[k].upper == one.upper and stacked[k].method == one.method
+        for a, b in ((stacked[k].D, one.D), (stacked[k].D_out, one.D_out), (stacked[k].G, one.G)):
+            np.testing.assert_array_equal(a, b)
+    assert stacked[2].method == "zero" and stacked[2].upper == 0.0
+    held = np.array([0, 1, 3, 4])
+    assert grid._rechecked(F[held], beta[held], D[held], G[held]).all()
+    assert not grid._rechecked(F[held], beta[held] * (1 - 1e-6), D[held], G[held]).any()

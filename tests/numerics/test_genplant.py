@@ -295,3 +295,28 @@ def test_thesis_like_effort_scale():
     # the slow-active command is in m, the full-active one in N: effort scales by 1e3
     assert spec_for("slow-active").effort == pytest.approx(1e3 * spec_for("full-active").effort)
     assert math.isfinite(spec_for("full-active-ideal").effort)
+
+
+def test_closed_loop_is_the_interconnection_of_plant_controller_and_noise(full_active_design):
+    """closed_loop's LFT algebra against python-control's own wiring of the same blocks
+    (plant, controller, a summing junction per measurement): the same labels and, to
+    round-off, the same matrices (measured 2e-16 relative)."""
+    model = symsusp.model("full-active")
+    K = full_active_design[2].K
+    CL = genplant.closed_loop(model, K)
+    G = symsusp.plant("full-active")
+    measured, outs = list(model.measured), list(G.output_labels)
+    K = control.ss(K.A, K.B, K.C, K.D, inputs=measured, outputs=list(model.controls),
+                   states=list(K.state_labels), name=K.name)
+    G2 = control.ss(G.A, G.B, G.C, G.D, inputs=G.input_labels, name=G.name, states=G.state_labels,
+                    outputs=[f"clean_{n}" if n in measured else n for n in outs])
+    sums = [control.summing_junction(inputs=[f"clean_{m}", f"noise_{m}"], output=m)
+            for m in measured]
+    inputs = list(model.disturbances) + [f"noise_{m}" for m in measured]
+    wired = control.interconnect([G2, K, *sums], inplist=inputs, inputs=inputs, outputs=outs,
+                                 outlist=[f"clean_{n}" if n in measured else n for n in outs])
+    assert list(CL.state_labels) == list(wired.state_labels)
+    assert list(CL.input_labels) == inputs and list(CL.output_labels) == outs
+    for m in "ABCD":
+        a, b = np.asarray(getattr(CL, m)), np.asarray(getattr(wired, m))
+        assert np.abs(a - b).max() <= 1e-14 * np.abs(b).max()

@@ -115,3 +115,12 @@ def test_summary_and_bad_input():
         metrics.weighting_filter("wz")
     with pytest.raises(SymsuspError, match="1-D"):
         metrics.rms(np.zeros((2, 2)))
+
+
+def test_wk_filter_is_built_once_and_each_call_gets_its_own_system():
+    first, second = metrics.wk_filter(), metrics.wk_filter()
+    assert first is not second
+    for m in "ABCD":
+        np.testing.assert_array_equal(getattr(first, m), getattr(second, m))
+    first.A[0, 0] += 1.0  # a caller's system is its own: the shared matrices do not change
+    assert metrics.wk_filter().A[0, 0] == second.A[0, 0]

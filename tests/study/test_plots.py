@@ -152,3 +152,32 @@ def test_tight_layout_measured_once_is_the_same_layout():
     assert ([getattr(measured.subplotpars, p) for p in params]
             == [getattr(plain.subplotpars, p) for p in params])
     assert all("get_tightbbox" not in vars(ax) for ax in measured.axes)
+
+
+def test_tight_layout_leaves_no_engine_and_saving_draws_once(monkeypatch, tmp_path):
+    """files.tight_layout is Figure.tight_layout's layout with no layout engine left on
+    the figure, so that saving draws it once per format (with an engine, savefig draws it
+    once more first, rendering nothing)."""
+    from matplotlib.figure import Figure
+
+    def figure():
+        fig, axes, _ = plots._grid(4)
+        for i, ax in enumerate(axes):
+            ax.plot(np.arange(10.0), (i + 1) * 1e-3 * np.arange(10.0))
+            ax.set_title(f"panel {i}", fontsize=9)
+        return fig
+
+    plain, ours = figure(), figure()
+    plain.tight_layout(rect=(0.0, 0.0, 1.0, 0.9), h_pad=0.6)
+    files.tight_layout(ours, rect=(0.0, 0.0, 1.0, 0.9), h_pad=0.6)
+    params = ("left", "right", "bottom", "top", "wspace", "hspace")
+    assert ([getattr(ours.subplotpars, p) for p in params]
+            == [getattr(plain.subplotpars, p) for p in params])
+    assert ours.get_layout_engine() is None and plain.get_layout_engine() is not None
+    draws = []
+    original = Figure.draw
+    monkeypatch.setattr(Figure, "draw", lambda self, renderer: (draws.append(self),
+                                                                original(self, renderer)))
+    files.write_figure(ours, tmp_path / "ours")
+    files.write_figure(plain, tmp_path / "plain")
+    assert draws.count(ours) == 2 and draws.count(plain) == 4  # PNG and SVG
