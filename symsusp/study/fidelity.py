@@ -1219,15 +1219,10 @@ def _loop_stable_at(loop, values: Mapping[str, float]) -> bool | None:
         q = loop.parameters.replace(uncertainty={}, **values)
     except ParameterError:
         return None
-    model = loop.model
-    G = model.plant(q)
+    m = loop.model.matrices(q)  # the plant's blocks: controls B2, measurements C2, D22
     if loop.K is None:
-        return bool(np.all(np.linalg.eigvals(np.asarray(G.A, float)).real < 0))
-    ins = [list(G.input_labels).index(i) for i in model.controls]
-    outs = [list(G.output_labels).index(o) for o in model.measured]
-    A = _closed_loop_A(np.asarray(G.A, float), np.asarray(G.B, float)[:, ins],
-                       np.asarray(G.C, float)[outs], np.asarray(G.D, float)[np.ix_(outs, ins)],
-                       loop.K)
+        return bool(np.all(np.linalg.eigvals(m["A"]).real < 0))
+    A = _closed_loop_A(m["A"], m["B2"], m["C2"], m["D22"], loop.K)
     return bool(np.all(np.linalg.eigvals(A).real < 0))
 
 
