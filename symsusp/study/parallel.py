@@ -71,7 +71,8 @@ def pack_loop(loop) -> tuple:
 
 def unpack_loop(packed: tuple):
     """The closed loop of :func:`pack_loop`: the same matrices, labels, model, controller
-    and parameters (not built again: ``control.interconnect`` costs ~0.2 s a loop)."""
+    and parameters, from the packed matrices (not built again from the model: the worker
+    analyses the very loop of this process, to the bit)."""
     from ..design.genplant import ClosedLoop
 
     model, system, K, params = packed
