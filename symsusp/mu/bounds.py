@@ -107,10 +107,13 @@ def _bounds_one(struct, M, polish, lower, warm: _Warm, dual=False, first=None):
 
 
 def _recheck(Mp, D, G, res=None, beta=None):
-    """The LMI holds at ``beta`` to rounding (its max eigenvalue relative to its scale)."""
-    res = lmi_max_eig(Mp, beta, D, G) if res is None else res
-    return res <= 1e-12 * max(np.linalg.norm(D, 2), 1.0) * max(beta ** 2,
-                                                              np.linalg.norm(Mp, 2) ** 2)
+    """The LMI holds at ``beta`` to rounding (its max eigenvalue relative to its scale):
+    of one matrix, or of each of a stack (``beta`` an array, one per matrix)."""
+    if res is None:
+        res = np.linalg.eigvalsh(_lmi_matrix(Mp, beta, D, G))[..., -1]
+    scale = (np.maximum(np.linalg.norm(D, 2, axis=(-2, -1)), 1.0)
+             * np.maximum(np.asarray(beta) ** 2, np.linalg.norm(Mp, 2, axis=(-2, -1)) ** 2))
+    return res <= 1e-12 * scale
 
 
 def _upper_vectors(Mp, beta, D, G, struct):

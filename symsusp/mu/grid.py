@@ -12,7 +12,7 @@ from ..errors import SymsuspError
 from ..log import Progress
 from ..workers import map_forked
 from .batch import upper_batch
-from .bounds import _bounds_one, _stack, _Warm
+from .bounds import _bounds_one, _recheck, _stack, _Warm
 from .structure import MuBounds, MuSweep, parse_blocks
 
 __all__ = ["sweep"]
@@ -185,18 +185,17 @@ def _batch_chunk(struct, F, lower):
     function of its arguments: it runs in a worker process).  A point whose batch bound
     could not be certified gets the pointwise first pass.
 
-    Every certificate is checked again at its bound, as :func:`symsusp.mu.bounds._bounds_one`
-    checks one, but all at once (point by point this was ~0.4 s of a 600-point sweep); a
+    Every certificate is checked again at its bound by ``_bounds_one``'s check
+    (:func:`symsusp.mu.bounds._recheck`), on the whole stack at once (point by point this
+    was ~0.4 s of a 600-point sweep); a
     point whose check fails here, a zero matrix, and every point where the lower bound is
     wanted go through ``_bounds_one``, which checks it once more, balanced, or raises.
     """
     Mp = np.array([struct.pad(np.asarray(f, complex)) for f in F])
     beta, D, G = upper_batch(struct, Mp)
-    held = np.isfinite(beta) & (np.linalg.norm(Mp, axis=(1, 2)) > 0)
-    if lower:
-        held[:] = False
+    held = np.isfinite(beta) & (np.linalg.norm(Mp, axis=(1, 2)) > 0) & (not lower)
     if held.any():
-        held[held] = _rechecked(Mp[held], beta[held], D[held], G[held])
+        held[held] = _recheck(Mp[held], D[held], G[held], beta=beta[held])
     ci, ri = struct.col_index, struct.row_index
     warm = _Warm()
     return [MuBounds(float(b), 0.0, Dk[np.ix_(ci, ci)], Dk[np.ix_(ri, ri)], Gk[np.ix_(ci, ri)],
@@ -204,19 +203,6 @@ def _batch_chunk(struct, F, lower):
             else _bounds_one(struct, f, False, lower, warm,
                              first=(Dk, Gk, "batch", b) if np.isfinite(b) else None)
             for f, b, Dk, Gk, ok in zip(F, beta, D, G, held)]
-
-
-def _rechecked(Mp, beta, D, G):
-    """:func:`symsusp.mu.bounds._recheck` of a stack: the LMI of each matrix holds at its
-    ``beta`` to rounding (its largest eigenvalue relative to its scale)."""
-    Mh = np.conj(np.swapaxes(Mp, 1, 2))
-    Gh = np.conj(np.swapaxes(G, 1, 2))
-    X = Mh @ D @ Mp + 1j * (G @ Mp - Mh @ Gh) - (beta ** 2)[:, None, None] * D
-    X = 0.5 * (X + np.conj(np.swapaxes(X, 1, 2)))
-    res = np.linalg.eigvalsh(X)[:, -1]
-    scale = (np.maximum(np.linalg.norm(D, 2, axis=(1, 2)), 1.0)
-             * np.maximum(beta ** 2, np.linalg.norm(Mp, 2, axis=(1, 2)) ** 2))
-    return res <= 1e-12 * scale
 
 
 def _refine_peak(sys, struct, points, n_extra, lower, warm):

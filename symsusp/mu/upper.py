@@ -20,11 +20,18 @@ __all__ = ["lmi_max_eig"]
 # generalized eigenvalue that certifies it (double precision, n <= ~50).
 _UPPER_MARGIN = 1e-9
 
+def _adjoint(X):
+    return np.conj(np.swapaxes(X, -1, -2))
+
+
 def _lmi_matrix(M, beta, D, G, D_out=None):
-    Mh = M.conj().T
+    """The LMI's matrix of one ``M`` (``beta`` a number) or of each of a stack (``beta`` an
+    array, one per matrix)."""
+    Mh = _adjoint(M)
     D_out = D if D_out is None else D_out
-    X = Mh @ D_out @ M + 1j * (G @ M - Mh @ G.conj().T) - beta ** 2 * D
-    return 0.5 * (X + X.conj().T)
+    b2 = np.asarray(beta)[..., None, None] ** 2
+    X = Mh @ D_out @ M + 1j * (G @ M - Mh @ _adjoint(G)) - b2 * D
+    return 0.5 * (X + _adjoint(X))
 
 
 def lmi_max_eig(M, beta, D, G, D_out=None) -> float:

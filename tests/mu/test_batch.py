@@ -293,7 +293,7 @@ def test_grid_chunk_checks_every_certificate_as_the_pointwise_path_does():
     cropped scalings are those of _bounds_one with the same first pass, a zero matrix goes
     through _bounds_one, and a bound below what the scalings certify fails the check."""
     from symsusp.mu import grid
-    from symsusp.mu.bounds import _bounds_one, _Warm
+    from symsusp.mu.bounds import _bounds_one, _recheck, _Warm
 
     blocks = STRUCTURES[0]
     F = random_stack(blocks, 21, count=5)
@@ -308,5 +308,5 @@ def test_grid_chunk_checks_every_certificate_as_the_pointwise_path_does():
             np.testing.assert_array_equal(a, b)
     assert stacked[2].method == "zero" and stacked[2].upper == 0.0
     held = np.array([0, 1, 3, 4])
-    assert grid._rechecked(F[held], beta[held], D[held], G[held]).all()
-    assert not grid._rechecked(F[held], beta[held] * (1 - 1e-6), D[held], G[held]).any()
+    assert _recheck(F[held], D[held], G[held], beta=beta[held]).all()
+    assert not _recheck(F[held], D[held], G[held], beta=beta[held] * (1 - 1e-6)).any()
