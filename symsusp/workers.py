@@ -6,10 +6,10 @@ calling process).  :func:`map_forked` runs independent calls of a pure function 
 processes: they inherit the imported libraries and the BLAS thread limit of the caller, so
 a worker starts in milliseconds (a ``spawn`` worker imports numpy, scipy, control and
 symsusp again, ~4 s of CPU), which makes it worth using for work of a few seconds, such
-as the chunks of a mu sweep.  The results come back in the order of the calls, so they do not depend on
-the number of workers.  Where processes are not forked (:func:`can_fork`: Windows, macOS) or
-processes cannot be started (no ``/dev/shm`` in some sandboxes) the calls run in the
-calling process instead, with the same results.
+as the chunks of a mu sweep.  The results come back in the order of the calls, so they
+do not depend on the number of workers.  Where processes are not forked
+(:func:`can_fork`: Windows, macOS) or processes cannot be started (no ``/dev/shm`` in
+some sandboxes) the calls run in the calling process instead, with the same results.
 
 Examples
 --------
