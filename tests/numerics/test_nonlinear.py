@@ -3,7 +3,6 @@ when they are, and conserves/dissipates energy as the clipped force laws say."""
 
 import numpy as np
 import pytest
-import scipy.signal
 
 import symsusp
 from symsusp import SymsuspError, VehicleParams
@@ -43,7 +42,14 @@ def _differences(nonlinear, linear):
 def test_low_pass_peak_gain_is_the_l1_norm_of_the_impulse_response(zeta):
     omega = 5.8
     t = np.linspace(0.0, 40.0 / (zeta * omega), 400001)
-    _, h = scipy.signal.impulse(([omega**2], [1.0, 2 * zeta * omega, omega**2]), T=t)
+    # h = C exp(At) B of omega^2 / (s^2 + 2 zeta omega s + omega^2) by A's eigenvalues
+    # (distinct for zeta < 1), not by the lobe ratio that low_pass_peak_gain uses
+    # (scipy.signal.impulse gives the same h to 3e-13 of its peak, in 1.7-2.1 s a case
+    # against 0.07-0.11 s)
+    A = np.array([[0.0, 1.0], [-omega**2, -2 * zeta * omega]])
+    lam, V = np.linalg.eig(A)
+    weights = np.array([omega**2, 0.0]) @ V * np.linalg.solve(V, [0.0, 1.0])
+    h = np.real(weights @ np.exp(np.outer(lam, t)))
     l1 = float(np.sum(np.abs(h[1:]) + np.abs(h[:-1])) * (t[1] - t[0]) / 2)
     # trapezoid on 4e5 points: error ~1e-8; the tail after 40 time constants is e^-40
     assert low_pass_peak_gain(zeta) == pytest.approx(l1, rel=1e-6)
