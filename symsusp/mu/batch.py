@@ -48,7 +48,7 @@ from __future__ import annotations
 import numpy as np
 
 from .dual import _Diag
-from .upper import _UPPER_MARGIN, _certified_beta, _osborne_logd
+from .upper import _UPPER_MARGIN, _adjoint, _certified_beta, _osborne_logd
 
 __all__ = ["upper_batch", "polish_batch"]
 
@@ -91,11 +91,6 @@ TAIL_AFTER = 10
 #: fraction of the way to the cones' boundary.
 SIGMA = 0.25
 TO_BOUNDARY = 0.95
-
-
-def _adj(X):
-    """Conjugate transpose of a stack of matrices."""
-    return X.conj().transpose(0, 2, 1)
 
 
 class _Layout(_Diag):
@@ -149,14 +144,14 @@ def _slack(lay, M, lam, x):
     """``S = tI + lam D - M^H D M - j(GM - M^H G)`` for x = (t, d, g) per point."""
     N, n, nb = M.shape[0], lay.n, lay.nb
     de = x[:, 1:1 + nb] @ lay.chi
-    S = -(_adj(M) * de[:, None, :]) @ M
+    S = -(_adjoint(M) * de[:, None, :]) @ M
     idx = np.arange(n)
     S[:, idx, idx] += x[:, :1] + lam[:, None] * de
     if lay.mg:
         gp = np.zeros((N, n))
         gp[:, lay.real] = x[:, 1 + nb:]
         GM = gp[:, :, None] * M
-        S -= 1j * (GM - _adj(GM))
+        S -= 1j * (GM - _adjoint(GM))
     return S
 
 
@@ -174,7 +169,7 @@ def _schur(lay, M, W, Z, lam):
     N, n, nb, mg = M.shape[0], lay.n, lay.nb, lay.mg
     m = 1 + nb + mg
     R = lay.real
-    Mh = _adj(M)
+    Mh = _adjoint(M)
     We, Ze = W, Z
     Wem, Zem = W @ Mh, Z @ Mh
     Wme, Zme = M @ W, M @ Z
@@ -210,7 +205,7 @@ def _traces(lay, M, X, lam):
     """``tr(F_i X)`` for the LMI's terms ``F = (I, lam E_k - P_k, -Q_r)``, X Hermitian."""
     nb = lay.nb
     diag = np.real(np.einsum("fii->fi", X))
-    XM = X @ _adj(M)
+    XM = X @ _adjoint(M)
     diag_mxm = np.real(np.einsum("fia,fai->fi", M, XM))
     out = np.empty((M.shape[0], 1 + nb + lay.mg))
     out[:, 0] = diag.sum(axis=1)
@@ -258,7 +253,7 @@ def _solve(K, rhs):
 
 def _to_boundary(R, dX):
     """Largest step ``a`` with ``X + a dX >= 0``, given ``R^H X R = I``."""
-    low = np.linalg.eigvalsh(_adj(R) @ dX @ R)[:, 0]
+    low = np.linalg.eigvalsh(_adjoint(R) @ dX @ R)[:, 0]
     return np.where(low < 0, -1.0 / np.minimum(low, -1e-300), np.inf)
 
 
@@ -280,7 +275,7 @@ def _step_length(X, dX, s, ds, Li=None):
         else:
             Lir = Li[rest]
         alpha[rest] = np.minimum(1.0, TO_BOUNDARY * np.minimum(
-            _to_boundary(_adj(Lir), dX[rest]), lin[rest]))
+            _to_boundary(_adjoint(Lir), dX[rest]), lin[rest]))
     return alpha, ok
 
 
@@ -314,7 +309,7 @@ def _pd_sdp(lay, M, lam, d0, g0, floor, t_scale):
     sl = x @ L.T - h
     Lc, live = _cholesky(S)
     Li = np.linalg.inv(Lc)
-    Sinv = _adj(Li) @ Li
+    Sinv = _adjoint(Li) @ Li
     Z = Sinv / np.real(np.einsum("fii->f", Sinv))[:, None, None]
     zl = (np.real(np.einsum("fij,fji->f", S, Z)) / n)[:, None] / sl
     y = np.zeros(N)
@@ -337,7 +332,7 @@ def _pd_sdp(lay, M, lam, d0, g0, floor, t_scale):
         # S = Lc Lc^H: S^-1 = Li^H Li, and R^H S R = I for R = Li^H (the step's length)
         Lc, ok = _cholesky(Si)
         Li = np.linalg.inv(Lc)
-        Sinv = _adj(Li) @ Li
+        Sinv = _adjoint(Li) @ Li
         H = _schur(lay, Mi, Sinv, Zi, lami) + np.einsum("li,fl,lj->fij", L, zli / sli, L)
         K = np.zeros((i.size, m + 1, m + 1))
         K[:, :m, :m] = H
@@ -354,8 +349,8 @@ def _pd_sdp(lay, M, lam, d0, g0, floor, t_scale):
         dS = _slack(lay, Mi, lami, dx)
         dsl = dx @ L.T
         WdSZ = Sinv @ dS @ Zi
-        dZ = Zt - 0.5 * (WdSZ + _adj(WdSZ))
-        dZ = 0.5 * (dZ + _adj(dZ))
+        dZ = Zt - 0.5 * (WdSZ + _adjoint(WdSZ))
+        dZ = 0.5 * (dZ + _adjoint(dZ))
         dzl = zt - zli / sli * dsl
         ok &= np.all(np.isfinite(dx), axis=1) & np.all(np.isfinite(dZ), axis=(1, 2))
         dx[~ok], dS[~ok], dsl[~ok], dZ[~ok], dzl[~ok] = 0.0, 0.0, 0.0, 0.0, 0.0
@@ -606,9 +601,9 @@ def _certified_stack(Mp, de, gp):
     e = _powers_of_two(de)
     Mb = Mp * (e[:, :, None] / e[:, None, :])
     db, gb = de / e ** 2, gp / e ** 2
-    Mh = _adj(Mb)
+    Mh = _adjoint(Mb)
     A = (Mh * db[:, None, :]) @ Mb + 1j * (gb[:, :, None] * Mb - Mh * gb[:, None, :])
-    A = 0.5 * (A + _adj(A))
+    A = 0.5 * (A + _adjoint(A))
     s = 1.0 / np.sqrt(db)
     lam = np.linalg.eigvalsh(s[:, :, None] * A * s[:, None, :])[:, -1]
     b = np.sqrt(np.maximum(lam, 0.0)) * (1 + _UPPER_MARGIN)

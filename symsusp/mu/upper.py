@@ -21,7 +21,8 @@ __all__ = ["lmi_max_eig"]
 _UPPER_MARGIN = 1e-9
 
 def _adjoint(X):
-    return np.conj(np.swapaxes(X, -1, -2))
+    """Conjugate transpose of a matrix or of each of a stack of matrices."""
+    return X.conj().swapaxes(-1, -2)
 
 
 def _lmi_matrix(M, beta, D, G, D_out=None):

@@ -148,7 +148,7 @@ def test_schur_and_traces_equal_the_dense_contraction():
     assert np.linalg.eigvalsh(S)[:, 0].min() > 0
     W = np.linalg.inv(S)
     B = rng.standard_normal((N, n, n)) + 1j * rng.standard_normal((N, n, n))
-    Z = B @ batch._adj(B) + np.eye(n)
+    Z = B @ batch._adjoint(B) + np.eye(n)
     traces = np.real(np.trace(W[:, None] @ F, axis1=2, axis2=3))
     for X, Y in ((W, W), (W, Z)):
         dense = np.real(np.einsum("fiab,fbc,fjcd,fda->fij", F, X, F, Y))
@@ -163,11 +163,11 @@ def test_cholesky_flags_what_is_not_positive_definite():
     # indefinite or non-finite matrix is flagged point by point, not raised
     rng = np.random.default_rng(1)
     A = rng.standard_normal((4, 5, 5)) + 1j * rng.standard_normal((4, 5, 5))
-    S = A @ batch._adj(A) + 0.1 * np.eye(5)
+    S = A @ batch._adjoint(A) + 0.1 * np.eye(5)
     L, ok = batch._cholesky(S)
     assert ok.all()
-    R = batch._adj(np.linalg.inv(L))
-    assert np.abs(batch._adj(R) @ S @ R - np.eye(5)).max() < 1e-10  # condition < ~1e4
+    R = batch._adjoint(np.linalg.inv(L))
+    assert np.abs(batch._adjoint(R) @ S @ R - np.eye(5)).max() < 1e-10  # condition < ~1e4
     S[1] = -S[1]
     S[2, 0, 0] = np.nan
     assert batch._cholesky(S)[1].tolist() == [True, False, False, True]
@@ -180,9 +180,9 @@ def test_step_length_equals_the_eigenvalue_rule():
     rng = np.random.default_rng(2)
     N, n = 200, 5
     A = rng.standard_normal((N, n, n)) + 1j * rng.standard_normal((N, n, n))
-    X = A @ batch._adj(A) + 0.1 * np.eye(n)
+    X = A @ batch._adjoint(A) + 0.1 * np.eye(n)
     B = rng.standard_normal((N, n, n)) + 1j * rng.standard_normal((N, n, n))
-    dX = (B + batch._adj(B)) * rng.choice([0.01, 0.3, 3.0], N)[:, None, None]
+    dX = (B + batch._adjoint(B)) * rng.choice([0.01, 0.3, 3.0], N)[:, None, None]
     s = rng.uniform(0.5, 2.0, (N, 3))
     ds = rng.standard_normal((N, 3)) * rng.choice([0.1, 3.0], N)[:, None]
     low = np.array([np.linalg.eigvalsh(np.linalg.solve(np.linalg.cholesky(x), dx)
