@@ -164,7 +164,7 @@ def render_markdown(rep: dict, appendix: errata.Appendix | None = None) -> str:
                 "|---|---|---|"]
         for ev in c["eigenvalues"]:
             out.append(f"| {_eig(ev['printed'])} | {_eig(ev['derived'])} | "
-                       f"{ev['relative_difference']:.3g} |")
+                       f"{_relative(ev['relative_difference'])} |")
         # float(): a channel whose derived response is identically zero is "inf" (JSON policy)
         chans = sorted(((float(v), k) for k, v in c["frequency_response"]["channels"].items()
                         if float(v) > 0.01), key=lambda t: (-t[0], t[1]))
@@ -174,6 +174,12 @@ def render_markdown(rep: dict, appendix: errata.Appendix | None = None) -> str:
                 + (", ".join(f"{k} {'∞' if math.isinf(v) else f'{100 * v:.3g}'} %"
                              for v, k in chans) or "none") + ".", ""]
     return "\n".join(out).rstrip() + "\n"
+
+
+def _relative(x) -> str:
+    """A relative difference for the docs: below 1e-12 it is the eigenvalue solver's
+    rounding, which differs between machines, so only its order is written."""
+    return "< 1e-12" if 0 < float(x) < 1e-12 else f"{float(x):.3g}"
 
 
 def render_text(rep: dict) -> str:

@@ -27,8 +27,9 @@ def hinf_norm(sys: control.StateSpace, *, rtol: float = 1e-9, max_iter: int = 60
     evaluated at some frequency; the upper bound ``(1 + 2 rtol) lower`` is
     certified by the Hamiltonian having no eigenvalue on the imaginary axis
     (an eigenvalue counts only if sigma(G(jw)) really equals the test level there).
-    If the bisection stagnates (no frequency gains more), the crossing level times
-    ``1 + 10 rtol`` is returned as the upper bound.
+    If the bisection stagnates (no frequency gains more), the upper bound is the lowest
+    level found above the crossing level at which the test finds no crossing
+    (:func:`_clear_level`).
     Independent of SLICOT AB13DD (``control.linfnorm``).
 
     A discrete system (``dt > 0`` or ``True``) is mapped by the bilinear transform
@@ -81,10 +82,42 @@ def hinf_norm(sys: control.StateSpace, *, rtol: float = 1e-9, max_iter: int = 60
         pts = sorted(set(crossings))
         mids = [0.5 * (a + b) for a, b in zip(pts[:-1], pts[1:], strict=True)] or pts
         new, where = max((_freq_gain(A, B, C, D, w), w) for w in mids + pts)
-        if new <= lower:  # numerical stagnation: accept the crossing level as upper bound
-            return lower, gamma * (1.0 + 10 * rtol), peak
+        if new <= lower:  # numerical stagnation: the crossings are rounding's
+            return lower, _clear_level(A, B, C, D, lower, gamma, rtol), peak
         lower, peak = new, where
-    return lower, (1.0 + 2.0 * rtol) * lower * (1.0 + 10 * rtol), peak
+    return lower, _clear_level(A, B, C, D, lower, (1.0 + 2.0 * rtol) * lower, rtol), peak
+
+
+def _clear_level(A, B, C, D, lower, gamma, rtol, refine=6):
+    """The lowest level found above ``gamma`` at which the Hamiltonian test finds no
+    crossing (a certified upper bound on the norm).
+
+    Where the bisection stagnates (no frequency between the crossings gains more than
+    ``lower``), the crossings at ``gamma`` are within the test's tolerances of the peak
+    (eigenvalues within 1e-6 of the axis, singular values within 1e-6 of the level), as
+    beside a lightly damped pole.  The level is raised by doubling steps from ``10 rtol``
+    until no crossing is left (``gamma (1 + 10 rtol)`` where that is already clear), then,
+    if it had to be raised further, bisected ``refine`` times between the last level with
+    crossings and the first without.
+    """
+    below, step = gamma, 10.0 * rtol
+    above = gamma * (1.0 + step)
+    if not _crossings(A, B, C, D, above):
+        return above
+    while _crossings(A, B, C, D, above):
+        if above > 2.0 * lower:
+            raise SymsuspError(f"hinf_norm: the Hamiltonian has imaginary-axis eigenvalues up "
+                               f"to {above:.6g}, twice the largest singular value found "
+                               f"({lower:.6g}); the system is too ill-conditioned")
+        below, step = above, 2.0 * step
+        above = gamma * (1.0 + step)
+    for _ in range(refine):
+        mid = 0.5 * (below + above)
+        if _crossings(A, B, C, D, mid):
+            below = mid
+        else:
+            above = mid
+    return above
 
 
 def _crossings(A, B, C, D, gamma) -> list[float]:

@@ -250,8 +250,18 @@ def _attempt(P, data, nmeas, ncon, gamma, y_names, u_names, min_decay, b=None) -
         return _Attempt(gamma, "certified",
                         f"DGKF central controller (SB10AD: {att.reason}; {test.reason})",
                         own.K, own.rcond, own.cert)
+    kept = min((own, att), key=_measured_norm)  # the lower measured norm, for _close_bracket
     return _Attempt(gamma, "rejected", f"{att.reason}; DGKF feasible but its central "
-                    f"controller failed certification: {own.reason}", own.K, (), own.cert)
+                    f"controller failed certification: {own.reason}", kept.K, kept.rcond,
+                    kept.cert)
+
+
+def _measured_norm(att: _Attempt) -> float:
+    """The closed-loop norm an attempt's controller was measured at (inf: none, or an
+    unstable loop)."""
+    if att.K is None or att.cert is None or not att.cert.stable:
+        return math.inf
+    return att.cert.norm_linfnorm
 
 
 def _check(P, K, nmeas, ncon, gamma, min_decay, rcond, what) -> _Attempt:
@@ -415,8 +425,49 @@ def synthesize(P: control.StateSpace, nmeas: int | None = None, ncon: int | None
             else:
                 notes.append(f"backoff gamma {att.gamma:.6g} did not certify ({att.reason}); "
                              "returned the bisection controller")
+        if chosen is best:
+            chosen, gamma_bisection = _close_bracket(run, attempts, best, gamma_tol, notes)
         return _result(P, nmeas, ncon, chosen, attempts, gamma_bisection, gamma_tol, notes,
                        min_decay, started)
+
+
+def _close_bracket(run, attempts, best: _Attempt, gamma_tol: float, notes: list,
+                   max_extra: int = 8):
+    """``(controller, its gamma)``: the bisection's, or, where the bracket between the last
+    proven-infeasible gamma and its measured norm is wider than ``gamma_tol``, one found by
+    bisecting that bracket further.
+
+    Just above the optimal gamma, SB10AD's controller (and our DGKF central one) can miss
+    the gamma it was built for by more than NORM_ROUNDOFF (measured 1.6e-8 .. 5e-7 on the
+    default full-active design with one OpenBLAS kernel, 1.3e-9 .. 1.7e-9 with another;
+    the Riccati rcond is ~1e-11), so the bisection took those gammas as failures.  A
+    stable loop still certifies its own measured norm (:func:`certify`); a bracket
+    that is already within ``gamma_tol`` is left as it is.
+    """
+    high = _measured_norm(best)
+
+    def proven():
+        return max([a.gamma for a in attempts if a.status == "infeasible" and a.gamma < high],
+                   default=0.0)
+
+    low, chosen = proven(), best
+    for _ in range(max_extra):
+        if low == 0.0 or high <= (1.0 + gamma_tol) * (1.0 + NORM_ROUNDOFF) * low:
+            break
+        att = run(math.sqrt(low * high))
+        if att.status == "infeasible":
+            low = att.gamma
+        elif _measured_norm(att) < high:
+            chosen, high = att, _measured_norm(att)
+            low = proven()
+        else:
+            break
+    if chosen is best:
+        return best, best.gamma
+    notes.append(f"the bracket was closed by a controller built for gamma {chosen.gamma:.9g}, "
+                 f"which it missed by more than NORM_ROUNDOFF ({chosen.reason}); certified at "
+                 f"its measured norm {high:.9g}")
+    return chosen, high
 
 
 def _regularized_plant(P, nmeas, ncon, eps):

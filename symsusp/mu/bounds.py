@@ -56,8 +56,17 @@ def _bounds_one(struct, M, polish, lower, warm: _Warm, dual=False, first=None):
     if first is not None:
         D, G, method, beta = first
     elif not struct.has_real and struct.diagonal_d:
+        started_warm = warm.logd is not None
         D, G, warm.logd = _upper_osborne(struct, Mp, warm.logd)
         method = "osborne"
+        if started_warm:
+            # BFGS stalls where the largest singular value is multiple (the optimum, as a
+            # rule), at a point that depends on the start: measured on Skogestad &
+            # Postlethwaite's Table 8.1 (RP) 5.77674 from the previous frequency's
+            # scalings, 5.77262 from this one's Osborne balancing; keep the better
+            D2, G2, logd2 = _upper_osborne(struct, Mp)
+            if _certified_beta(Mp, D2, G2) < _certified_beta(Mp, D, G):
+                D, G, warm.logd = D2, G2, logd2
     elif struct.ab13md_ok:
         D, G = _upper_ab13md(struct, Mp)
         method = "ab13md"

@@ -260,6 +260,12 @@ def _lmi_step(basis, Mp, beta2, eps, dual=False):
     q[-1] = 1.0
     settings = clarabel.DefaultSettings()
     settings.verbose = False
+    # Near the optimum the step's t is ~1e-10 (a singular optimal D, G at infinity:
+    # rank-one M), below Clarabel's default 1e-8 tolerances, and the proposals it returns
+    # there depend on the BLAS kernel's rounding: issue 12's rank-one case ended 1.1e-6 ..
+    # 2.8e-6 above mu with the defaults, 1.9e-7 .. 3.3e-7 at 1e-9, over three OpenBLAS
+    # kernels (SkylakeX, Haswell, Sandybridge)
+    settings.tol_gap_abs = settings.tol_gap_rel = settings.tol_feas = LMI_SOLVER_TOL
     sol = clarabel.DefaultSolver(scipy.sparse.csc_matrix((nz, nz)), q, A,
                                  np.concatenate(b_blocks), cones, settings).solve()
     x = np.asarray(sol.x, dtype=float)
@@ -275,6 +281,9 @@ def _lmi_step(basis, Mp, beta2, eps, dual=False):
     Z = (Y[:n, :n] + Y[n:, n:]) + 1j * (Y[n:, :n] - Y[:n, n:])
     return x, 0.5 * (Z + Z.conj().T)
 
+
+#: Clarabel's gap and feasibility tolerances in the LMI steps (see :func:`_lmi_step`).
+LMI_SOLVER_TOL = 1e-9
 
 #: Floor of the D scalings in the LMI steps, relative to the normalisation tr D = n.  With
 #: eps = 0 the interior-point solver returns a singular D on problems whose optimum is at

@@ -245,8 +245,12 @@ def match_eigenvalues(a: np.ndarray, b: np.ndarray) -> tuple[np.ndarray, np.ndar
 
     cost = np.abs(a[:, None] - b[None, :])
     i, j = linear_sum_assignment(cost)
-    order = np.argsort([(abs(b[k]), b[k].imag) for k in j], axis=0)[:, 0]
-    return a[i][order], b[j][order]
+    # ties (a repeated eigenvalue, a conjugate pair) broken by the partner, all keys rounded
+    # to 9 digits: the order must not depend on the last bits of the eigenvalue solver
+    pa, pb = a[i], b[j]
+    keys = [np.round(v, 9) for v in (pa.imag, np.abs(pa), pb.imag, np.abs(pb))]
+    order = np.lexsort(keys)
+    return pa[order], pb[order]
 
 
 def _frequency_response(m: dict[str, np.ndarray], omegas: np.ndarray) -> np.ndarray:

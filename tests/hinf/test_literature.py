@@ -13,6 +13,7 @@ import numpy as np
 import pytest
 
 from symsusp import hinf, mu
+from symsusp.hinf.norm import _crossings
 from symsusp.mu.structure import parse_blocks
 from tests.hinf.test_dgkf import near_full_information_plant
 from tests.numerics.test_hinf import dgkf_gamma, scalar_plant
@@ -40,15 +41,27 @@ NORM_CASES = {
 }
 
 
+#: Beside the AB13DD example's pole damped by 1e-6 (peak 5e5) the Hamiltonian test's
+#: tolerances (an eigenvalue within 1e-6 of the axis, a singular value within 1e-6 of the
+#: level) find crossings up to ~1e-6 above the peak, so the bisection stagnates and the
+#: certified upper bound is the first level clear of them: measured 9.9e-7 .. 1.0e-6 above
+#: the lower bound over three OpenBLAS kernels; 3e-6 leaves room for the last doubling step.
+NORM_BRACKET = {"slicot-ab13dd-doc": 3e-6}
+
+
 @pytest.mark.parametrize("name", sorted(NORM_CASES))
 def test_published_hinf_norms(name):
     # rtol: the published digits, or for closed forms hinf_norm's bracket (2e-9 wide);
     # wtol (absolute, rad/s): the printed digits of the peak frequency, or the accuracy of
     # a peak located by singular-value evaluations near a flat maximum (~sqrt(eps))
+    # bracket: hinf_norm's 1.2e-8 where the bisection converges (NORM_BRACKET otherwise)
     sys, value, peak, rtol, wtol = NORM_CASES[name]
+    bracket = NORM_BRACKET.get(name, 1.2e-8)
     lo, hi, w = hinf.hinf_norm(sys)
-    assert lo <= hi <= lo * (1 + 1e-8)
-    assert lo == pytest.approx(value, rel=rtol) and hi == pytest.approx(value, rel=rtol)
+    assert lo <= hi <= lo * (1 + bracket)
+    # the upper bound is certified: the Hamiltonian test finds no crossing at it
+    assert not _crossings(*(np.asarray(getattr(sys, m), float) for m in "ABCD"), hi)
+    assert lo == pytest.approx(value, rel=rtol) and hi == pytest.approx(value, rel=rtol + bracket)
     assert w == pytest.approx(peak, abs=wtol)
     # the certified bracket agrees with SLICOT AB13DD (an independent algorithm)
     assert float(control.linfnorm(sys)[0]) == pytest.approx(lo, rel=1e-7)

@@ -13,8 +13,10 @@ from symsusp.mu.structure import parse_blocks
 from symsusp.mu.upper import _lmi_step, _LmiBasis
 
 #: The LMI's D floor (symsusp.mu.upper.LMI_EPS = 1e-7 of tr D = n) costs ~1e-7 relative
-#: where the optimal D is singular (rank one), the interior-point tolerance ~1e-8: 2e-6
-#: bounds both with margin, and is 1e4 x smaller than the defect the issue reported.
+#: where the optimal D is singular (rank one), the solver's tolerance (LMI_SOLVER_TOL =
+#: 1e-9) ~1e-7 more: measured 1.9e-7 .. 3.3e-7 on the reproducer below over three OpenBLAS
+#: kernels; 2e-6 bounds both with margin, and is 1e4 x smaller than the defect the issue
+#: reported.
 RANK_ONE_RTOL = 2e-6
 
 

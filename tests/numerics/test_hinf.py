@@ -228,7 +228,10 @@ def test_random_plants_gamma_never_below_achieved_norm(seed):
     assert np.all(np.linalg.eigvals(P.lft(r.K, 1, 1).A).real < 0)
     peak = r.diagnostics.peak_frequency
     freqs = np.concatenate([FREQS, [peak] if math.isfinite(peak) else []])
-    assert grid_norm(P, r.K, 1, 1, freqs) <= r.gamma
+    # the grid's singular values are a second floating-point evaluation of the same loop
+    # (built here by P.lft): with a controller whose A reaches ~3e6 (seed 3) the two agree
+    # to rounding, measured 1.3e-9 apart with one OpenBLAS kernel, within NORM_ROUNDOFF
+    assert grid_norm(P, r.K, 1, 1, freqs) <= r.gamma * (1 + hinf.NORM_ROUNDOFF)
     assert r.closed_loop_norm <= r.gamma
     # linfnorm (AB13DD) and our Hamiltonian bisection agree (both ~1e-9 accurate)
     assert r.diagnostics.norm_hamiltonian[1] == pytest.approx(r.closed_loop_norm, rel=1e-7)
@@ -301,7 +304,8 @@ def test_hamiltonian_norm_matches_linfnorm(seed):
     sys = control.ss(sys.A - 0.05 * np.eye(6), sys.B, sys.C, rng.standard_normal((2, 3)) * 0.1)
     lo, hi, _ = hinf.hinf_norm(sys)
     ref = float(control.linfnorm(sys)[0])
-    # the documented guarantee: hi <= (1 + 2 rtol)(1 + 10 rtol) lo (stagnation branch), rtol 1e-9
+    # hi <= (1 + 2 rtol)(1 + 10 rtol) lo, rtol 1e-9: where the bisection stagnates the level
+    # (1 + 10 rtol) above the crossings is clear of crossings on these well-damped systems
     assert lo <= hi <= lo * (1 + 2e-9) * (1 + 1e-8) * (1 + 1e-15)
     assert lo == pytest.approx(ref, rel=1e-7)  # both algorithms target ~1e-9
 
@@ -525,3 +529,20 @@ def test_near_optimal_controllers_missing_gamma_by_solver_error_are_kept():
     # never below the norm recomputed here, independently of synthesize
     assert float(control.linfnorm(P.lft(r.K, ncon, nmeas))[0]) <= r.gamma
     assert hinf.NORM_ROUNDOFF <= 1e-8  # slack stays at solver-error level, not a tolerance
+
+
+def test_bracket_is_closed_by_controllers_that_miss_their_gamma(monkeypatch):
+    # With no slack for solver error, the controllers just above gamma_opt all miss their
+    # gamma (by 1e-9 .. 5e-7, by OpenBLAS kernel), so the bisection stops short; their
+    # stable loops still certify their measured norms, and the bracket must close on them
+    from symsusp.design import genplant
+    from symsusp.hinf import synthesis
+    from symsusp.study import designs as design
+    monkeypatch.setattr(synthesis, "NORM_ROUNDOFF", 0.0)
+    P = genplant.generalized_plant("full-active", design.load_designs()["full-active"]["spec"])
+    nmeas, ncon = genplant.sizes("full-active")
+    tol = 1e-6
+    r = hinf.synthesize(P, nmeas, ncon, gamma_tol=tol)
+    assert 0 < r.gamma_lower and r.gamma <= r.gamma_lower * (1 + tol)
+    assert any("the bracket was closed" in n for n in r.diagnostics.notes)
+    assert float(control.linfnorm(P.lft(r.K, ncon, nmeas))[0]) <= r.gamma * (1 + 1e-9)
