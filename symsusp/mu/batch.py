@@ -33,6 +33,14 @@ quasi-convex, solved here without SLICOT:
   zero rows or columns of M); the floor keeps every step's congruence finite.  (At 1e-10
   the bound was 1e-6 looser than AB13MD's where the scalings span ~1e12; at 1e-14 the
   steps stalled at more points of the slow-active loop.)
+* **Level probe.** After the steps, one SDP per point at the level ``lambda (1 - PROBE)``
+  (:func:`_level_probe`): a primal iterate with ``t < 0`` is a point below that level, so
+  the gain is at least PROBE however far the point lies in ``d``; from there the steps run
+  again.  The Dinkelbach steps weigh a gain by the new ``d`` relative to the current one
+  and stop short of optima whose ``d`` is smaller by 1e4 .. 1e6 in some blocks (measured
+  up to 1.5e-5 above AB13MD's bound at 7 points of the slow-active loop); the probe's
+  sign does not depend on that weighting.  Its SDP stops a point once the sign of ``t``
+  is known, after PROBE_STEPS at most.
 * **Continuation.** Every STRIDE-th frequency starts from its Osborne balancing, the others
   from the better of theirs and their two nearest such neighbours' optima
   (:func:`_continued`); where a neighbouring frequency's final scalings give a lower bound,
@@ -67,6 +75,12 @@ STRIDE = 8
 STEPS = (1.0, 0.5, 0.2, 0.05)
 #: A Dinkelbach step that lowers lambda by less than this is a stall.
 STALL = 1e-9
+#: Level of the probe after the steps, relative to the bound (:func:`_level_probe`): at
+#: 1e-6 and 1e-7 it found the lower points on all five loops' 600-point grids, at 1e-8 and
+#: 1e-9 none (there the probe's optimum stays by the current point, which still offers
+#: such small gains); from one point's own start (no neighbours) 1e-6 found them at
+#: slow-active's points 347-354, 1e-7 left 352 and 353.
+PROBE = 1e-6
 #: A full step that lowers lambda by less than this is followed by a half-balanced one
 #: (where the full steps have converged, the next full one would only confirm it).
 HALF_AFTER = 1e-7
@@ -87,6 +101,13 @@ MAX_PD = 50
 #: project's loops: 23-40 % fewer vectorized steps, the same tightness against AB13MD).
 TAIL = 0.05
 TAIL_AFTER = 10
+#: Primal-dual steps of the probe's SDP (:func:`_level_probe`), which stops a point once
+#: the sign of its t is known: a point below the level (t < 0), or a proof that there is
+#: none (t above the duality gap, the dual residual within DUAL_TOL).  Measured on the
+#: five loops' 600-point grids: 12 steps found every lower point that 50 found, at 9-17 %
+#: more primal-dual point-steps than the steps without the probe (50 steps: 16-30 %);
+#: 8 steps left one point of passive 2e-8 above AB13MD's bound.
+PROBE_STEPS = 12
 #: Centring of the primal-dual steps (target gap SIGMA times the current one) and their
 #: fraction of the way to the cones' boundary.
 SIGMA = 0.25
@@ -285,8 +306,11 @@ def _to_boundary_lin(s, ds):
     return r.min(axis=1)
 
 
-def _pd_sdp(lay, M, lam, d0, g0, floor, t_scale):
+def _pd_sdp(lay, M, lam, d0, g0, floor, t_scale, sign_only=False, max_steps=MAX_PD):
     """``min t s.t. tI + lam D - A >= 0, d >= floor, |g| <= G_BOUND d, tr D = n`` per point.
+
+    With ``sign_only`` a point stops as soon as the sign of ``t*`` is known (the probe of
+    :func:`_level_probe`).
 
     Primal-dual path following in the HKM direction (the dual step
     ``dZ = sigma mu S^-1 - Z - sym(S^-1 dS Z)``, Schur complement :func:`_schur`): a
@@ -314,15 +338,18 @@ def _pd_sdp(lay, M, lam, d0, g0, floor, t_scale):
     zl = (np.real(np.einsum("fij,fji->f", S, Z)) / n)[:, None] / sl
     y = np.zeros(N)
     live &= np.all(sl > 0, axis=1)
-    for step in range(MAX_PD):
+    for step in range(max_steps):
         i = np.flatnonzero(live)
         if i.size == 0 or (step >= TAIL_AFTER and i.size <= max(2, TAIL * N)):
             break  # the stragglers' x are feasible: the Dinkelbach step measures them
         Mi, lami, Si, Zi, sli, zli = M[i], lam[i], S[i], Z[i], sl[i], zl[i]
         mu = (np.real(np.einsum("fij,fji->f", Si, Zi)) + (sli * zli).sum(axis=1)) / degree
         rd = c - _traces(lay, Mi, Zi, lami) - zli @ L - a * y[i, None]
-        done = ((degree * mu <= REL_GAP * np.abs(x[i, 0])) & (np.abs(rd).max(axis=1) <= DUAL_TOL)
+        dual_ok = np.abs(rd).max(axis=1) <= DUAL_TOL
+        done = ((degree * mu <= REL_GAP * np.abs(x[i, 0])) & dual_ok
                 | (degree * mu <= GAP_FLOOR * lami))
+        if sign_only:  # a point below the level, or a proof that none is
+            done |= (x[i, 0] < 0) | ((x[i, 0] > degree * mu) & dual_ok)
         live[i[done]] = False
         keep = np.flatnonzero(~done)
         if keep.size == 0:
@@ -402,15 +429,8 @@ def _dinkelbach(lay, M, d, g, max_steps=30):
         x_c = np.concatenate([np.ones((Na, nb)), ga / da[:, rb]], axis=1)
         x_s = np.concatenate([x[:, 1:1 + nb] * da ** (pa - 1),
                               x[:, 1 + nb:] * da[:, rb] ** (pa - 1)], axis=1)
-        C = np.concatenate([x_c + alpha * (x_s - x_c) for alpha in STEPS])
-        lc = lay.lam_max(np.tile(P1, (len(STEPS), 1, 1, 1)), np.tile(Q1, (len(STEPS), 1, 1, 1)),
-                         C[:, :nb], C[:, nb:]).reshape(len(STEPS), Na)
-        best = np.argmin(lc, axis=0)
-        lbest = lc[best, np.arange(Na)]
-        xb = C.reshape(len(STEPS), Na, -1)[best, np.arange(Na)]
+        lbest, dn, gn = _best_of_segment(lay, P1, Q1, x_c, x_s, da)
         better = lbest < ua
-        dn = xb[:, :nb] * da
-        gn = xb[:, nb:] * da[:, rb]
         c = (dn @ lay.size / n)[:, None]
         gain = np.where(better, 1.0 - lbest / ua, 0.0)
         upd = ia[better]
@@ -423,6 +443,55 @@ def _dinkelbach(lay, M, d, g, max_steps=30):
         active[ia[stalled & (p[ia] != 1.0)]] = False
         p[ia] = np.where(stalled | ((gain < HALF_AFTER) & (p[ia] == 1.0)), HALF, 1.0)
     return up
+
+
+def _best_of_segment(lay, P1, Q1, x_c, x_s, d):
+    """The lowest lambda on the segment from ``x_c`` towards ``x_s`` (the points STEPS of
+    the way; both in the frame of the congruence by ``D(x_c)^1/2``, bases ``P1, Q1``), and
+    its scalings back in the frame of ``d``: ``(lambda, d, g)`` per point."""
+    N, nb = x_c.shape[0], lay.nb
+    C = np.concatenate([x_c + alpha * (x_s - x_c) for alpha in STEPS])
+    lc = lay.lam_max(np.tile(P1, (len(STEPS), 1, 1, 1)), np.tile(Q1, (len(STEPS), 1, 1, 1)),
+                     C[:, :nb], C[:, nb:]).reshape(len(STEPS), N)
+    best = np.argmin(lc, axis=0)
+    xb = C.reshape(len(STEPS), N, -1)[best, np.arange(N)]
+    return lc[best, np.arange(N)], xb[:, :nb] * d, xb[:, nb:] * d[:, lay.real_block]
+
+
+def _level_probe(lay, M, d, g, up):
+    """Where a point lower by PROBE exists, move there and take the Dinkelbach steps again.
+
+    The Dinkelbach SDP at the level ``lambda (1 - PROBE)`` instead of ``lambda`` (full
+    congruence): a primal iterate with ``t < 0`` has ``A - lambda' D < 0``, so its bound is
+    below ``lambda'`` -- a gain of at least PROBE however far the point lies in ``d``.  The
+    sign of ``t`` does not depend on the normalization, where the gain of a Dinkelbach
+    step is weighted by the ratio of the new ``d`` to the current one, so that optima whose
+    scalings are smaller by 1e4 .. 1e6 in some blocks count for ~1e-10 and the steps stop
+    short of them (measured: 7 points of the slow-active loop up to 1.5e-5 above AB13MD's
+    bound, one of slow-active + unmodelled 1.2e-6, one of passive 2e-8; none after this).
+    Updates ``d``, ``g``, ``up`` in place.
+    """
+    i = np.flatnonzero(np.isfinite(up))
+    if i.size == 0:
+        return
+    Mi, di, gi, ui = M[i], d[i], g[i], up[i]
+    N, rb = i.size, lay.real_block
+    s1 = np.sqrt(di @ lay.chi)
+    Mf = s1[:, :, None] * Mi / s1[:, None, :]
+    P1, Q1 = lay.bases(Mf)
+    x_c = np.concatenate([np.ones((N, lay.nb)), gi / di[:, rb]], axis=1)
+    x = _pd_sdp(lay, Mf, ui * (1 - PROBE), np.ones_like(di), x_c[:, lay.nb:],
+                np.minimum(D_FLOOR / di, 0.5), PROBE * ui, sign_only=True,
+                max_steps=PROBE_STEPS)
+    lbest, dn, gn = _best_of_segment(lay, P1, Q1, x_c, x[:, 1:], di)
+    moved = np.flatnonzero(lbest < ui * (1 - STALL))
+    if moved.size == 0:
+        return
+    c = (dn[moved] @ lay.size / lay.n)[:, None]
+    dm, gm = dn[moved] / c, gn[moved] / c
+    j = i[moved]
+    up[j] = _dinkelbach(lay, M[j], dm, gm)
+    d[j], g[j] = dm, gm
 
 
 def _expected_gain(last, previous):
@@ -528,6 +597,7 @@ def upper_batch(struct, Mp):
     M = Mp[nz] / scale[nz, None, None]
     d, g, up = _continued(lay, M)
     _neighbour_restarts(lay, M, d, g, up)
+    _level_probe(lay, M, d, g, up)
     beta[nz], de, gp = _certified_steps(lay, Mp[nz], scale[nz], d, g)
     rows, idx = np.flatnonzero(nz)[:, None], np.arange(n)
     D[rows, idx, idx] = de
@@ -563,7 +633,9 @@ def polish_batch(struct, Mp, D, G):
     g = np.real(np.diag(G))[lay.real] / scale  # for M / scale, as upper_batch's steps
     c = d @ lay.size / lay.n  # tr D = n
     d, g = (d / c)[None], (g / c)[None]
-    _dinkelbach(lay, (Mp / scale)[None], d, g)
+    Mn = (Mp / scale)[None]
+    up = _dinkelbach(lay, Mn, d, g)
+    _level_probe(lay, Mn, d, g, up)
     beta, de, gp = _certified_steps(lay, Mp[None], np.array([scale]), d, g)
     return float(beta[0]), np.diag(de[0]).astype(complex), np.diag(gp[0]).astype(complex)
 

@@ -310,3 +310,36 @@ def test_grid_chunk_checks_every_certificate_as_the_pointwise_path_does():
     held = np.array([0, 1, 3, 4])
     assert _recheck(F[held], D[held], G[held], beta=beta[held]).all()
     assert not _recheck(F[held], D[held], G[held], beta=beta[held] * (1 - 1e-6)).any()
+
+
+def _slow_active_loop_response(indices):
+    """The slow-active robustness loop (default design, parametric blocks) at points of
+    the 600-point default grid, as benchmarks/bench_mu_sweep.py builds it."""
+    from symsusp import robustness as rob
+    from symsusp.models import uncertainty
+    from symsusp.models.model import as_model
+    from symsusp.mu.grid import _freqresp
+    from symsusp.study.designs import default_design
+    model = as_model("slow-active")
+    params = model.default_params()
+    loop = default_design(model, params).closed_loop
+    M = rob.perturbation_system(rob.uncertain_loop(loop))
+    lo, hi = np.log10(rob.DEFAULT_OMEGA[0]), np.log10(rob.DEFAULT_OMEGA[-1])
+    omega = np.logspace(lo, hi, 600)[indices]
+    return _freqresp(M, omega), uncertainty.blocks(model, params)
+
+
+def test_level_probe_finds_optima_far_away_in_d(monkeypatch):
+    # Slow-active's grid points 347-351 (~83 rad/s): from each point's own start the
+    # Dinkelbach steps stop 8e-6 .. 1.5e-5 above the bound AB13MD's own scalings certify,
+    # whose D is smaller by 1e4 .. 1e6 in some blocks; the probe a level 1e-6 lower finds it
+    from symsusp.mu.upper import _certified_beta, _upper_ab13md
+    F, blocks = _slow_active_loop_response(np.arange(347, 352))
+    s = parse_blocks(blocks, F.shape[1:])
+    Mp = np.array([s.pad(f) for f in F])
+    cert = np.array([_certified_beta(M, *_upper_ab13md(s, M)) for M in Mp])
+    alone = np.array([batch.upper_batch(s, M[None])[0][0] for M in Mp])
+    assert np.all(alone <= cert * (1 + 1e-9))
+    monkeypatch.setattr(batch, "_level_probe", lambda *args: None)
+    without = np.array([batch.upper_batch(s, M[None])[0][0] for M in Mp])
+    assert np.all(without > cert * (1 + 5e-6))  # what the probe is for
