@@ -100,17 +100,17 @@ def _clear_level(A, B, C, D, lower, gamma, rtol, refine=6):
     if it had to be raised further, bisected ``refine`` times between the last level with
     crossings and the first without.
     """
-    below, step = gamma, 10.0 * rtol
+    below, step, raised = gamma, 10.0 * rtol, False
     above = gamma * (1.0 + step)
-    if not _crossings(A, B, C, D, above):
-        return above
     while _crossings(A, B, C, D, above):
         if above > 2.0 * lower:
             raise SymsuspError(f"hinf_norm: the Hamiltonian has imaginary-axis eigenvalues up "
                                f"to {above:.6g}, twice the largest singular value found "
                                f"({lower:.6g}); the system is too ill-conditioned")
-        below, step = above, 2.0 * step
+        below, step, raised = above, 2.0 * step, True
         above = gamma * (1.0 + step)
+    if not raised:
+        return above
     for _ in range(refine):
         mid = 0.5 * (below + above)
         if _crossings(A, B, C, D, mid):

@@ -445,12 +445,7 @@ def _close_bracket(run, attempts, best: _Attempt, gamma_tol: float, notes: list,
     that is already within ``gamma_tol`` is left as it is.
     """
     high = _measured_norm(best)
-
-    def proven():
-        return max([a.gamma for a in attempts if a.status == "infeasible" and a.gamma < high],
-                   default=0.0)
-
-    low, chosen = proven(), best
+    low, chosen = _proven_lower(attempts, high), best
     for _ in range(max_extra):
         if low == 0.0 or high <= (1.0 + gamma_tol) * (1.0 + NORM_ROUNDOFF) * low:
             break
@@ -459,7 +454,7 @@ def _close_bracket(run, attempts, best: _Attempt, gamma_tol: float, notes: list,
             low = att.gamma
         elif _measured_norm(att) < high:
             chosen, high = att, _measured_norm(att)
-            low = proven()
+            low = _proven_lower(attempts, high)
         else:
             break
     if chosen is best:
@@ -468,6 +463,13 @@ def _close_bracket(run, attempts, best: _Attempt, gamma_tol: float, notes: list,
                  f"which it missed by more than NORM_ROUNDOFF ({chosen.reason}); certified at "
                  f"its measured norm {high:.9g}")
     return chosen, high
+
+
+def _proven_lower(attempts, below: float) -> float:
+    """The largest gamma below ``below`` that SB10AD and our DGKF test both call
+    infeasible (0 if none)."""
+    return max([a.gamma for a in attempts if a.status == "infeasible" and a.gamma < below],
+               default=0.0)
 
 
 def _regularized_plant(P, nmeas, ncon, eps):
@@ -597,8 +599,7 @@ def _result(P, nmeas, ncon, chosen: _Attempt, attempts, gamma_bisection, gamma_t
     # gamma_lower: the largest gamma that SB10AD *and* our DGKF test call infeasible,
     # below the certified norm (a certified controller is a proof; an infeasibility
     # answer above it would be a contradiction, and is not used)
-    lower = max([a.gamma for a in attempts if a.status == "infeasible"
-                 and a.gamma < min(gamma_bisection, cert.gamma)], default=0.0)
+    lower = _proven_lower(attempts, min(gamma_bisection, cert.gamma))
     if lower > 0 and cert.gamma > (1.0 + gamma_tol) * (1.0 + NORM_ROUNDOFF) * lower \
             and chosen.gamma <= gamma_bisection:
         undecided = [f"{a.gamma:.6g} ({a.reason})" for a in attempts

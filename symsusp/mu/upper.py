@@ -211,6 +211,9 @@ def _smat(v, m):
 #: where the optimum is at infinity, approached within ~1/G_BOUND).
 G_BOUND = 1e4
 
+#: Clarabel's gap and feasibility tolerances in the LMI steps (see :func:`_lmi_step`).
+LMI_SOLVER_TOL = 1e-9
+
 
 def _lmi_step(basis, Mp, beta2, eps, dual=False):
     """One Dinkelbach step: min t s.t. A(D,G) - beta2 D <= t I, tr D = n, D >= eps I.
@@ -281,9 +284,6 @@ def _lmi_step(basis, Mp, beta2, eps, dual=False):
     Z = (Y[:n, :n] + Y[n:, n:]) + 1j * (Y[n:, :n] - Y[:n, n:])
     return x, 0.5 * (Z + Z.conj().T)
 
-
-#: Clarabel's gap and feasibility tolerances in the LMI steps (see :func:`_lmi_step`).
-LMI_SOLVER_TOL = 1e-9
 
 #: Floor of the D scalings in the LMI steps, relative to the normalisation tr D = n.  With
 #: eps = 0 the interior-point solver returns a singular D on problems whose optimum is at
