@@ -7,7 +7,7 @@ exist where a caller would want to tell the cases apart.
 """
 
 __all__ = ["SymsuspError", "ParameterError", "ModelError", "ArtefactError",
-           "SynthesisError", "OutputError"]
+           "SynthesisError", "OutputError", "DesignError"]
 
 
 class SymsuspError(ValueError):
@@ -32,3 +32,7 @@ class SynthesisError(SymsuspError):
 
 class OutputError(SymsuspError):
     """An output folder or file cannot be written (not a folder, not writable, in use)."""
+
+
+class DesignError(SymsuspError):
+    """A design declaration is not allowed (the message names the file and the field)."""

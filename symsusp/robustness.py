@@ -92,24 +92,44 @@ def _check_loop(loop) -> ClosedLoop:
     return loop
 
 
-def unmodelled_weight(model, params: Parameters | None = None) -> control.StateSpace:
-    """The unmodelled-dynamics weight (3.9) times ``params.unmodelled_gain``, per control."""
+def unmodelled_weight(model, params: Parameters | None = None, problem=None
+                      ) -> control.StateSpace:
+    """The weight of the actuators' multiplicative uncertainty, per control: a design
+    problem's declared ``[[uncertainty.dynamic]]`` weights (an actuator it does not name
+    gets weight 0), else the thesis' (3.9) times ``params.unmodelled_gain``."""
     model = as_model(model)
     params = model.default_params() if params is None else params
-    return weights.unmodelled(params.unmodelled_gain, list(model.controls))
+    declared = None if problem is None else problem.dynamic
+    if declared is None:
+        return weights.unmodelled(params.unmodelled_gain, list(model.controls))
+    by_actuator = {b.actuator: b.weight for b in declared}
+    parts = []
+    for a in model.actuators:
+        if a.name in by_actuator:
+            parts.append(by_actuator[a.name].system(a.control, f"d_{a.control}"))
+        else:
+            parts.append(control.ss([], [], [], [[0.0]], dt=0, inputs=[a.control],
+                                    outputs=[f"d_{a.control}"], name=f"W_d_{a.control}"))
+    order = [a.control for a in model.actuators]
+    W = weights.diag(*parts, name="W_unmodelled")
+    if order != list(model.controls):  # one channel per control, in the controls' order
+        W = weights.diag(*[parts[order.index(c)] for c in model.controls], name="W_unmodelled")
+    return W
 
 
 def uncertain_plant(model, params: Parameters | None = None, *,
-                    unmodelled: bool = False, monitor: bool = True) -> control.StateSpace:
+                    unmodelled: bool = False, monitor: bool = True, problem=None
+                    ) -> control.StateSpace:
     """:func:`symsusp.models.uncertainty.uncertain_plant`, with the complex actuator blocks of
-    eq. (3.8) weighted by :func:`unmodelled_weight` if ``unmodelled``."""
+    eq. (3.8) weighted by :func:`unmodelled_weight` (of ``problem``) if ``unmodelled``."""
     model = as_model(model)
     params = model.default_params() if params is None else params
     P = uncertainty.uncertain_plant(model, params, monitor=monitor)
     if not unmodelled:
         return P
     uncertainty.require_actuators(model)
-    return uncertainty.with_input_uncertainty(P, model, unmodelled_weight(model, params))
+    return uncertainty.with_input_uncertainty(P, model,
+                                              unmodelled_weight(model, params, problem))
 
 
 def uncertain_loop(loop: ClosedLoop, *, unmodelled: bool = False) -> control.StateSpace:
@@ -117,7 +137,8 @@ def uncertain_loop(loop: ClosedLoop, *, unmodelled: bool = False) -> control.Sta
     tracks, outputs ``unc_out_*``, ``z`` and the (clean) measurements ``y``."""
     loop = _check_loop(loop)
     model, K = loop.model, loop.K
-    P = uncertain_plant(model, loop.parameters, unmodelled=unmodelled, monitor=False)
+    P = uncertain_plant(model, loop.parameters, unmodelled=unmodelled, monitor=False,
+                        problem=getattr(loop, "problem", None))
     if K is None:
         return P
     n_y, n_u = genplant.sizes(model)
@@ -351,8 +372,9 @@ def verify_worst_case(rs: RobustStability) -> dict:
         method = "re-derived plant (CasADi linear)" + ("" if K is None else " closed with K")
     else:
         vector, bad = perturbed_vector(model, real, params)
-        P = uncertainty.with_input_uncertainty(_plant_at(model, vector), model,
-                                               unmodelled_weight(model, params))
+        P = uncertainty.with_input_uncertainty(
+            _plant_at(model, vector), model,
+            unmodelled_weight(model, params, getattr(closed, "problem", None)))
         n_y, n_u = genplant.sizes(model)
         n_a = len(acts)
         L = hinf.closed_loop(P, K, n_y, n_u)
@@ -472,22 +494,22 @@ def worst_case_rms(loop: ClosedLoop, road: str = "smooth") -> dict:
 
 
 # --------------------------------------------------------------------------- performance
-def uncertain_generalized_plant(model, spec: genplant.WeightSpec,
-                                params: Parameters | None = None, *,
+def uncertain_generalized_plant(model, spec, params: Parameters | None = None, *,
                                 unmodelled: bool = False) -> control.StateSpace:
     """:func:`symsusp.design.genplant.generalized_plant` built around the uncertain plant:
     inputs ``unc_in_*``, ``w`` (road and sensor noise), ``u``; outputs ``unc_out_*``,
     ``e_*``, ``y``.  With every ``delta = 0`` it is the generalized plant."""
     model = as_model(model)
     params = model.default_params() if params is None else params
-    G = uncertain_plant(model, params, unmodelled=unmodelled, monitor=False)
+    problem = None if isinstance(spec, genplant.WeightSpec) else spec
+    G = uncertain_plant(model, params, unmodelled=unmodelled, monitor=False, problem=problem)
     measured = list(model.measured)
     clean = [f"clean_{n}" for n in measured]
     outs = [f"clean_{n}" if n in measured else n for n in G.output_labels]
     G = control.ss(G.A, G.B, G.C, G.D, states=list(G.state_labels),
                    inputs=list(G.input_labels), outputs=outs, name="G_unc")
     road = genplant.road_input(spec, model, params)
-    noise = weights.noise(params, measured)
+    noise = genplant.noise_weights(model, spec, params)
     W = genplant.performance_weights(model, spec)
     sums = [control.summing_junction(inputs=[c, f"noise_{m}"], output=m, name=f"sum_{m}")
             for c, m in zip(clean, measured)]
@@ -527,7 +549,8 @@ def robust_performance(design, *, omega=None, unmodelled: bool = False, refine: 
                            "passive car has none")
     loop = _check_loop(design.closed_loop)
     model, params = loop.model, loop.parameters
-    P = uncertain_generalized_plant(model, design.spec, params, unmodelled=unmodelled)
+    P = uncertain_generalized_plant(model, getattr(design, "problem", design.spec), params,
+                                    unmodelled=unmodelled)
     n_y, n_u = genplant.sizes(model)
     N = hinf.closed_loop(P, design.K, n_y, n_u)
     gamma = float(design.result.gamma)

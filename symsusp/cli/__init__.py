@@ -68,9 +68,11 @@ def build_parser(command: str | None = None, argv: list[str] | None = None
         # repeated after the command too; SUPPRESS keeps a value given before it
         _verbosity_options(p, argparse.SUPPRESS)
         if name == command:
-            from .options import context_from
+            from .options import add_workspace, context_from
 
             importlib.import_module(module).configure(p, context_from(argv or []))
+            if not any("--workspace" in a.option_strings for a in p._actions):
+                add_workspace(p)
     return parser
 
 
@@ -101,6 +103,9 @@ def main(argv: list[str] | None = None) -> int:
         return int(exc.code or 0)
     _configure_logging(args.log_level)
     try:
+        from .options import apply_workspace
+
+        apply_workspace(args)
         return int(args.func(args) or 0)
     except SymsuspError as exc:
         print(f"symsusp: error: {exc}", file=sys.stderr)

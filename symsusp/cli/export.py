@@ -14,7 +14,14 @@ import argparse
 import math
 
 from ..sim import SAMPLE_TIME
-from .options import add_generated, add_model_option, add_params, params_for
+from .options import (
+    add_design_option,
+    add_generated,
+    add_model_option,
+    add_params,
+    add_workspace,
+    params_for,
+)
 
 
 def _seconds(text: str) -> float:
@@ -28,12 +35,6 @@ def _seconds(text: str) -> float:
     return value
 
 
-def _design_names() -> list[str]:
-    from ..study.designs import load_designs
-
-    return sorted(load_designs())
-
-
 def configure(p, context) -> None:
     sub = p.add_subparsers(dest="export_kind", metavar="KIND", required=True)
     fmu = sub.add_parser("fmu", help="an FMI 2.0 FMU (model exchange and co-simulation)",
@@ -42,9 +43,8 @@ def configure(p, context) -> None:
                                      "with a stored H-infinity design inside.")
     add_model_option(fmu, context, positional=True)
     fmu.add_argument("--out", required=True, metavar="FILE.fmu", help="the FMU file to write")
-    fmu.add_argument("--controller", metavar="DESIGN", default=None, choices=_design_names(),
-                     help="a stored design of MODEL to put inside (closed loop), one of: "
-                          + ", ".join(_design_names()))
+    add_design_option(fmu, context, name="--controller",
+                      help_text="a declared design of MODEL to put inside (closed loop)")
     fmu.add_argument("--dt", type=_seconds, default=SAMPLE_TIME, metavar="T",
                      help=f"controller sample time [s] (default {SAMPLE_TIME})")
     from ..export.fmu import DEFAULT_STEP
@@ -57,16 +57,18 @@ def configure(p, context) -> None:
                           "actuators' declared command range, as Limits.typical)")
     add_params(fmu)
     add_generated(fmu)
+    add_workspace(fmu)
     c = sub.add_parser("c", help="a stored design's discrete controller as C99",
                        description="Write a stored design's discrete-time controller as "
                                    "dependency-free C99 (header, fixed-step step(), no "
                                    "dynamic allocation) with a test harness.")
-    c.add_argument("design", choices=_design_names(), metavar="DESIGN",
-                   help="one of: " + ", ".join(_design_names()))
+    add_design_option(c, context, positional=True, help_text="a declared design")
     c.add_argument("--dt", type=_seconds, default=SAMPLE_TIME, metavar="T",
                    help=f"sample time [s] (default {SAMPLE_TIME})")
     c.add_argument("--out", required=True, metavar="DIR", help="folder to write")
     add_params(c)
+    add_generated(c)
+    add_workspace(c)
     p.set_defaults(func=run)
 
 
@@ -89,11 +91,12 @@ def run_fmu(args) -> int:
 
 
 def run_c(args) -> int:
+    from ..design import catalog
     from ..export.ccode import export_controller
     from ..models.model import model as load_model
-    from ..study.designs import load_designs
 
-    model = load_model(load_designs()[args.design]["record"].get("model", args.design))
+    model = load_model(catalog.design(args.design, args.generated).model, args.generated)
     params = params_for(args, model)
-    print(export_controller(args.design, args.out, dt=args.dt, params=params))
+    print(export_controller(args.design, args.out, dt=args.dt, params=params,
+                            generated=args.generated))
     return 0

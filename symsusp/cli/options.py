@@ -10,7 +10,7 @@ from pathlib import Path
 from ..sim import SAMPLE_TIME
 
 __all__ = ["Context", "context_from", "add_params", "params_for", "add_generated",
-           "add_model_option",
+           "add_model_option", "add_workspace", "apply_workspace", "add_design_option",
            "add_run_options", "seed", "duration", "integer_at_least", "MAX_DURATION"]
 
 #: Longest record a command simulates [s] (a day); longer ones are refused up front.
@@ -19,19 +19,85 @@ MAX_DURATION = 86400.0
 
 @dataclass(frozen=True)
 class Context:
-    """What a command's parser depends on before parsing: the generated folder in use."""
+    """What a command's parser depends on before parsing: the generated folder in use (from
+    ``--generated``, else the ``--workspace``'s)."""
 
     generated: str | None = None
+    workspace: str | None = None
+
+
+def _option(argv: list[str], name: str) -> str | None:
+    for i, arg in enumerate(argv):
+        if arg == name and i + 1 < len(argv):
+            return argv[i + 1]
+        if arg.startswith(name + "="):
+            return arg.split("=", 1)[1]
+    return None
 
 
 def context_from(argv: list[str]) -> Context:
-    """The :class:`Context` of a command line (``--generated DIR`` or ``--generated=DIR``)."""
-    for i, arg in enumerate(argv):
-        if arg == "--generated" and i + 1 < len(argv):
-            return Context(argv[i + 1])
-        if arg.startswith("--generated="):
-            return Context(arg.split("=", 1)[1])
-    return Context()
+    """The :class:`Context` of a command line (``--generated DIR``, ``--workspace DIR``)."""
+    generated, ws = _option(argv, "--generated"), _option(argv, "--workspace")
+    if generated is None and ws is not None:
+        from ..errors import SymsuspError
+        from ..workspace import open_workspace
+
+        try:
+            generated = str(open_workspace(ws).generated)
+        except SymsuspError:  # reported when the option is applied, before any work
+            generated = None
+    return Context(generated, ws)
+
+
+def add_workspace(parser: argparse.ArgumentParser) -> None:
+    """``--workspace DIR``: a folder with models/, generated/ and designs/ (every command)."""
+    parser.add_argument("--workspace", metavar="DIR", default=None,
+                        help="a workspace: your models/, generated/ and designs/ folders "
+                             "(stands for --models DIR/models and --generated DIR/generated; "
+                             "its designs are the designs this command knows)")
+
+
+def apply_workspace(args) -> None:
+    """Fill ``--generated`` and ``--models`` from ``--workspace`` where they were not given;
+    a command that works on the built-in study only refuses a workspace."""
+    root = getattr(args, "workspace", None)
+    if root is None:
+        return
+    from ..errors import SymsuspError
+    from ..workspace import open_workspace
+
+    ws = open_workspace(root)
+    if not hasattr(args, "generated") and not hasattr(args, "models"):
+        raise SymsuspError(f"`symsusp {args.command}` works on the built-in thesis models "
+                           "only; --workspace does not apply to it")
+    if getattr(args, "generated", None) is None and hasattr(args, "generated"):
+        args.generated = str(ws.generated)
+    if getattr(args, "models", None) is None and hasattr(args, "models"):
+        args.models = str(ws.models)
+    if args.command != "generate" and hasattr(args, "generated") \
+            and not (ws.generated / "manifest.json").is_file() and \
+            args.generated == str(ws.generated):
+        raise SymsuspError(f"workspace {str(ws.root)!r} has no generated models yet; run "
+                           f"`symsusp generate --workspace {root}` first")
+
+
+def add_design_option(parser: argparse.ArgumentParser, context: Context, *,
+                      positional: bool = False, name: str = "--design",
+                      help_text: str = "a declared design") -> None:
+    """A design of the generated folder in use (:mod:`symsusp.design.catalog`): choices are
+    its declarations, so an unknown name is refused before any work."""
+    from ..design.catalog import designs
+    from ..errors import SymsuspError
+
+    try:
+        names = list(designs(context.generated))
+    except SymsuspError:  # a bad declaration: the command reports it when it reads designs
+        names = None
+    text = f"{help_text}, one of: {', '.join(names or []) or '(none declared)'}"
+    if positional:
+        parser.add_argument("design", choices=names, metavar="DESIGN", help=text)
+    else:
+        parser.add_argument(name, default=None, choices=names, metavar="DESIGN", help=text)
 
 
 def add_generated(parser: argparse.ArgumentParser) -> None:
@@ -42,9 +108,13 @@ def add_generated(parser: argparse.ArgumentParser) -> None:
 
 
 def add_model_option(parser: argparse.ArgumentParser, context: Context, *, default=None,
-                     capability: str | None = None, positional: bool = False) -> None:
+                     capability: str | None = None, positional: bool = False,
+                     optional: bool = False) -> None:
     """``--model NAME`` (or a positional ``MODEL``) with the models of the generated folder
-    as choices, optionally only those with a capability (``linear_control``, ``uncertain``)."""
+    as choices, optionally only those with a capability (``linear_control``, ``uncertain``).
+
+    With ``optional`` the option defaults to None and is not required (the command picks
+    ``default`` itself, e.g. after ``--design`` named the model)."""
     from ..errors import SymsuspError
     from ..models.model import model as load_model
     from ..models.model import model_names
@@ -63,8 +133,10 @@ def add_model_option(parser: argparse.ArgumentParser, context: Context, *, defau
     if positional:
         parser.add_argument("model", choices=names, metavar="MODEL", help=text)
     else:
-        parser.add_argument("--model", default=default, choices=names, metavar="MODEL",
-                            required=default is None, help=text)
+        parser.add_argument("--model", default=None if optional else default, choices=names,
+                            metavar="MODEL", required=default is None and not optional,
+                            help=text)
+        parser.set_defaults(default_model=default)
 
 
 def add_params(parser: argparse.ArgumentParser) -> None:

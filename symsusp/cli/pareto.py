@@ -3,8 +3,9 @@
 Reads a sweep's ``points.parquet`` (:mod:`symsusp.sweep.runner`), computes the
 non-dominated set of the feasible points over the objectives, writes one scatter per pair
 of objectives (PNG + SVG) and a self-contained ``pareto.html`` into ``--out``, and lists the
-front.  ``--export-point ID --save FILE`` writes that point's design as a record of the
-stored-designs format (``symsusp/data/designs.json``; other records of FILE are kept).
+front.  ``--export-point ID`` writes that point's design as a design declaration: into the
+workspace's ``designs/`` (``--workspace DIR``; ``--name NAME``, default
+``<model>-<point_id>``), or to ``--save FILE.toml`` / ``--save FOLDER``.
 """
 
 from __future__ import annotations
@@ -13,6 +14,7 @@ from pathlib import Path
 
 from .. import files
 from ..errors import SymsuspError
+from .options import add_generated
 
 
 def configure(p, context) -> None:
@@ -22,9 +24,14 @@ def configure(p, context) -> None:
     p.add_argument("--out", metavar="DIR", default=None,
                    help="folder for the figures and pareto.html (default: RESULTS/pareto)")
     p.add_argument("--export-point", metavar="ID", default=None,
-                   help="write the design of this point_id (needs --save FILE)")
-    p.add_argument("--save", metavar="FILE", default=None,
-                   help="designs file the exported record is written to")
+                   help="write the design of this point_id as a design declaration (into "
+                        "the workspace's designs/, or --save)")
+    p.add_argument("--save", metavar="FILE.toml|FOLDER", default=None,
+                   help="where the exported declaration goes (default: the workspace's "
+                        "designs/)")
+    p.add_argument("--name", metavar="NAME", default=None,
+                   help="the exported design's name (default: <model>-<point_id>)")
+    add_generated(p)
     p.add_argument("--no-plots", action="store_true", help="only list the front")
     p.set_defaults(func=run)
 
@@ -32,8 +39,19 @@ def configure(p, context) -> None:
 def run(args) -> int:
     from ..sweep import pareto, runner
 
-    if (args.export_point is None) != (args.save is None):
-        raise SymsuspError("--export-point ID and --save FILE go together; give both")
+    target = None
+    if args.export_point is None and (args.save is not None or args.name is not None):
+        raise SymsuspError("--save and --name go with --export-point ID")
+    if args.export_point is not None:
+        target = args.save
+        if target is None:
+            from ..workspace import of_generated
+
+            ws = None if args.generated is None else of_generated(args.generated)
+            if ws is None:
+                raise SymsuspError("--export-point ID writes into a workspace's designs/: give "
+                                   "--workspace DIR, or --save FILE.toml|FOLDER")
+            target = str(ws.designs)
     rows, info = runner.read_rows(args.results)
     objectives = (args.objectives.split(",") if args.objectives
                   else list(info["spec"].get("objectives", [])))
@@ -45,9 +63,10 @@ def run(args) -> int:
         files.check_output_folder(out)
     result = pareto.analyze(rows, objectives)  # checks the objectives before any drawing
     if args.export_point is not None:
-        record = pareto.export_point(rows, args.export_point, args.save,
-                                     spec_sha256=info["spec_sha256"])
-        print(f"wrote the design of {args.export_point} ({record['model']}) to {args.save}")
+        path = pareto.export_point(rows, args.export_point, target,
+                                   spec_sha256=info["spec_sha256"], generated=args.generated,
+                                   name=args.name)
+        print(f"wrote the design of {args.export_point} as the declaration {path}")
     print(f"{len(result['front'])} non-dominated of {len(result['feasible'])} feasible points "
           f"({len(result['others'])} infeasible or failed) over {', '.join(objectives)}:")
     for r in result["front"]:

@@ -11,7 +11,15 @@ from .. import files, robustness
 from ..errors import SymsuspError
 from ..models.model import model as symsusp_model
 from ..study import margins, plots
-from .options import add_generated, add_model_option, add_params, integer_at_least, params_for, seed
+from .options import (
+    add_design_option,
+    add_generated,
+    add_model_option,
+    add_params,
+    integer_at_least,
+    params_for,
+    seed,
+)
 
 #: Largest frequency grid accepted (100x the default).
 MAX_POINTS = 60000
@@ -23,7 +31,10 @@ def configure(p, context) -> None:
                      "margin, bounds, critical frequency, tolerated deviation per parameter, "
                      "re-derived worst case, Monte-Carlo check, worst-case RMS, robust "
                      "performance. Writes the mu plot to --out.")
-    add_model_option(p, context, capability="uncertain")
+    add_model_option(p, context, capability="uncertain", optional=True)
+    add_design_option(p, context, help_text="analyse this declared design (its declared "
+                                            "actuator uncertainty; default: the default "
+                                            "design of --model)")
     p.add_argument("--json", action="store_true", help="print everything as JSON")
     p.add_argument("--out", metavar="DIR", default="out/robustness",
                    help="folder of the mu plot (default: out/robustness)")
@@ -49,13 +60,32 @@ def _grid(points: int) -> np.ndarray:
 
 
 def run(args) -> int:
-    model = symsusp_model(args.model, args.generated)
+    from ..design import catalog
+    from ..study import designs
+
+    problem = None if args.design is None else catalog.design(args.design, args.generated)
+    if problem is not None and args.model is not None and args.model != problem.model:
+        raise SymsuspError(f"--design {args.design!r} is a design of {problem.model!r}, not of "
+                           f"--model {args.model!r}; give one of them")
+    name = problem.model if problem is not None else args.model
+    if name is None:
+        raise SymsuspError("give --model or --design")
+    model = symsusp_model(name, args.generated)
     params = params_for(args, model)
     files.check_output_folder(args.out)  # before the analysis: a bad --out costs nothing
+    _grid(args.points)
+    if not robustness.analysable(model):
+        raise SymsuspError(f"model {model.name!r} declares no uncertain parameter; the "
+                           "robustness analysis needs its parametric uncertainty (declare "
+                           "ranges with Model.uncertain)")
+    design = margins.DEFAULT if problem is None else designs.synthesize(model, problem, params)
     result = margins.analyze(model, params, omega=_grid(args.points),
                              samples=args.samples, seed=args.seed,
-                             lower=True if args.lower_everywhere else "peak")
-    written = plots.mu_plot(result, Path(args.out) / f"mu_{args.model}")
+                             lower=True if args.lower_everywhere else "peak", design=design)
+    if problem is not None:
+        result["design"] = problem.name
+        result["declared_dynamic"] = problem.dynamic is not None
+    written = plots.mu_plot(result, Path(args.out) / f"mu_{model.name}")
     result["figures"] = [str(f) for f in written]
     if args.json:
         print(files.dumps_json(result), end="")
@@ -116,6 +146,8 @@ def text(result: dict) -> str:
     if "parametric_unmodelled" in result:
         gain = result.get("unmodelled_gain", 1.0)
         title = "parametric + unmodelled" + ("" if gain == 1.0 else f" (weight 3.9 x {gain:g})")
+        if result.get("declared_dynamic"):
+            title = f"parametric + the actuator uncertainty declared by {result['design']}"
         lines += _stability_lines(title, result["parametric_unmodelled"])
     rp = result.get("robust_performance")
     if rp:

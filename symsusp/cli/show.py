@@ -37,6 +37,25 @@ def _resolve(label: str, token: str, candidates: tuple[str, ...]) -> int:
     return index
 
 
+def _models_folder(args, model):
+    """The folder of ``model``'s declaration: ``--models``, the workspace's, or built-in."""
+    from pathlib import Path
+
+    from ..models.generated import folder
+    from ..workspace import of_generated
+
+    if args.models is not None:
+        return args.models
+    if Path(model.folder).resolve() == folder(None).resolve():
+        return None
+    ws = of_generated(model.folder)
+    if ws is not None:
+        return str(ws.models)
+    raise SymsuspError(f"model {model.name!r} of {str(model.folder)!r} was generated from model "
+                       "files outside the package; give --models DIR (the folder given to "
+                       "`symsusp generate --models`) or --workspace")
+
+
 def run(args) -> int:
     import sympy as sp
 
@@ -52,8 +71,8 @@ def run(args) -> int:
             raise SymsuspError(f"--entry {args.entry!r} must be ROW,COLUMN")
         i = _resolve("row", parts[0], rows)
         j = _resolve("column", parts[1], cols)
-    symbolic = lagrange.jacobians(lagrange.derive(registry.declaration(model.name,
-                                                                       args.models)))[block]
+    symbolic = lagrange.jacobians(lagrange.derive(registry.declaration(
+        model.name, _models_folder(args, model))))[block]
     numeric = model.matrices(params)[block]
     render = sp.latex if args.latex else str
     if args.entry is not None:

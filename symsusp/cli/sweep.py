@@ -10,7 +10,7 @@ points; ``--scheduler`` uses an existing cluster; ``--serial`` runs without Dask
 from __future__ import annotations
 
 from .. import files
-from .options import integer_at_least
+from .options import add_generated, integer_at_least
 
 
 def configure(p, context) -> None:
@@ -30,6 +30,7 @@ def configure(p, context) -> None:
                    help="checkpoint the new results at most every S seconds while points "
                         "arrive (default 10)")
     p.add_argument("--json", action="store_true", help="print the run summary as JSON")
+    add_generated(p)
     p.set_defaults(func=run)
 
 
@@ -37,7 +38,7 @@ def run(args) -> int:
     from ..sweep import runner
     from ..sweep import spec as spec_mod
 
-    spec = spec_mod.load(args.spec)
+    spec = spec_mod.load(args.spec, generated=args.generated)
     files.check_output_folder(args.out)
     runner.require("pyarrow", *(() if args.serial else ("dask", "distributed")))
     summary = runner.run(spec, args.out, serial=args.serial, scheduler=args.scheduler,

@@ -1,18 +1,23 @@
 """CLI: ``symsusp synthesize`` -- design an H-infinity controller and evaluate it like the thesis.
 
-The command designs ``--model`` with the stored weights (``symsusp/data/designs.json``),
-reports the certified γ, the lower bracket, the closed-loop norm, the controller order
-and the synthesis time, then simulates passive, slow-active and full-active (both
-active models are designed: it is fast, and the thesis compares all three) on the
-smooth, rough and bump roads with Table 3.1 sensor noise, and prints, per quantity,
-the RMS and PSD-maximum tables (one row per road, a column per model), the per-cent
-change against passive and the effort comparison by every effort measure.
+The command designs ``--design NAME`` (a declaration of the generated folder in use, see
+:mod:`symsusp.design.catalog`) or the default design of ``--model``, reports the certified
+γ, the lower bracket, the closed-loop norm, the controller order and the synthesis time,
+then simulates the design's reference (the passive car, or what the declaration names), the
+design and the default designs of the family's other active models (the thesis: passive,
+slow-active and full-active) on the smooth, rough and bump roads with the declared sensor
+noise, and prints, per quantity, the RMS and PSD-maximum tables (one row per road, a column
+per model), the per-cent change against the reference (none where there is no reference)
+and the effort comparison by every effort measure.
 
-``--tune`` first re-runs :func:`symsusp.study.designs.tune` for ``--model`` as the committed
-tuning spec ``symsusp/data/tuning.toml`` declares it, its trials on a dask LocalCluster
-(``--scheduler ADDRESS``: an existing cluster; ``--tune-serial``: in this process); with ``--save`` it
-stores the record (in a source checkout: ``symsusp/data/designs.json``, the other records
-kept; elsewhere ``--save FILE``).  Nothing is written unless ``--save`` is given.
+``--tune`` first re-runs :func:`symsusp.study.designs.tune` for the design as its
+declaration's ``[search]`` declares it, its trials on a dask LocalCluster (``--scheduler
+ADDRESS``: an existing cluster; ``--tune-serial``: in this process); with ``--save`` it
+stores the tuned declaration: in a workspace, ``designs/NAME.toml`` with the search record
+``designs/NAME.search.json``; for a built-in design in a source checkout, the built-in
+declaration and ``symsusp/data/designs.json``; ``--save FOLDER`` writes NAME.toml and
+NAME.search.json there.  Nothing is written unless ``--save`` is given, and the target is
+checked before the search starts.
 """
 
 from __future__ import annotations
@@ -31,7 +36,14 @@ from ..study import evaluation as ev
 from ..study import tables as tb
 from ..study.designs import default_design
 from ..study.spectra import command_fractions_exact, command_spectrum_vs_lpf, singular_values
-from .options import add_generated, add_model_option, add_params, add_run_options, params_for
+from .options import (
+    add_design_option,
+    add_generated,
+    add_model_option,
+    add_params,
+    add_run_options,
+    params_for,
+)
 
 DEFAULT_OUT = Path("out") / "synthesize"
 
@@ -42,16 +54,21 @@ def configure(p, context) -> None:
                      "against the passive car and the other active model, and print the "
                      "thesis' H-infinity result tables; write overlays, sigma-plots and the "
                      "slow-active command spectrum.")
-    add_model_option(p, context, default="slow-active", capability="linear_control")
+    add_model_option(p, context, default="slow-active", capability="linear_control",
+                     optional=True)
+    add_design_option(p, context, help_text="the declared design to synthesize (default: "
+                                            "the default design of --model)")
     p.add_argument("--tune", action="store_true",
-                   help="re-run the weight search for --model first (print it; --save stores it)")
+                   help="re-run the weight search of the design first (print it; --save "
+                        "stores it)")
     p.add_argument("--tune-variant", metavar="NAME", default=None,
                    choices=tuple(design_mod.VARIANTS),
                    help="re-run the weight search of a design beyond the thesis ("
                         + ", ".join(design_mod.VARIANTS) + ")")
-    p.add_argument("--save", nargs="?", const="", default=None, metavar="FILE",
-                   help="with --tune/--tune-variant: store the tuned record in FILE (default: "
-                        "the stored designs of a source checkout, symsusp/data/designs.json)")
+    p.add_argument("--save", nargs="?", const="", default=None, metavar="FOLDER",
+                   help="with --tune/--tune-variant: store the tuned declaration (default: "
+                        "the workspace's designs/, or the built-in designs of a source "
+                        "checkout; FOLDER: NAME.toml and NAME.search.json there)")
     engine = p.add_mutually_exclusive_group()
     engine.add_argument("--tune-serial", action="store_true",
                         help="with --tune/--tune-variant: run the trials in this process "
@@ -64,32 +81,49 @@ def configure(p, context) -> None:
     p.set_defaults(func=run)
 
 
-def _designs_target(save: str) -> Path:
-    """Where ``--save`` writes: FILE, or the stored designs of a source checkout."""
+def _designs_target(save: str, generated) -> Path:
+    """Where ``--save`` writes: FOLDER, the workspace's designs, or the built-in designs of a
+    source checkout; checked before any work."""
+    from ..design import catalog
+    from ..workspace import of_generated
+
     if save:
-        return Path(save)
-    if resources.source_checkout() is None:
-        raise SymsuspError("--save without FILE writes the stored designs of a source "
-                           "checkout; this symsusp is installed (not a checkout), so give "
-                           "--save FILE")
-    return resources.designs_file()
+        return files.check_output_folder(save)
+    ws = of_generated(catalog._folder(generated))
+    if ws is not None:
+        return files.check_output_folder(ws.designs)
+    if catalog.designs_folder(generated) == catalog.builtin_folder():
+        if resources.source_checkout() is None:
+            raise SymsuspError("--save without FOLDER writes the built-in designs of a source "
+                               "checkout; this symsusp is installed (not a checkout), so give "
+                               "--save FOLDER (or use a --workspace)")
+        return files.check_output_folder(catalog.builtin_folder())
+    raise SymsuspError("--save without FOLDER needs a workspace (--workspace DIR) or the "
+                       "built-in models; give --save FOLDER")
 
 
 def retune(name: str, params, save: Path | None, *, serial: bool = True,
-           scheduler: str | None = None) -> dict:
-    """Re-run the weight search of ``name`` (a model or a :data:`design.VARIANTS` key) as the
-    committed tuning spec declares it (``symsusp/data/tuning.toml``, run by
-    :func:`symsusp.sweep.tuning.tune_named`, serially or on dask); with ``save``, store it
-    there next to the other records of the stored designs."""
+           scheduler: str | None = None, generated=None) -> dict:
+    """Re-run the weight search of design ``name`` (a declaration, or a model's default
+    design) as its declaration's ``[search]`` declares it (run by
+    :func:`symsusp.sweep.tuning.tune_named`, serially or on dask); with ``save`` (a folder),
+    store the tuned declaration there (:func:`symsusp.study.designs.save_tuned`)."""
+    from ..design import catalog
     from ..sweep import tuning
 
     with stage(f"tuning the weights of {name}"):
-        record = tuning.tune_named(name, params, serial=serial, scheduler=scheduler)
+        record = tuning.tune_named(name, params, serial=serial, scheduler=scheduler,
+                                   generated=generated)
     if save is not None:
-        records = {m: r["record"] for m, r in design_mod.load_designs().items()}
-        records[name] = record
-        design_mod.save_designs(records, save)
-        logger.info(f"wrote {save}")
+        problem = tuning.search_problem(name, generated)
+        if Path(save).resolve() == catalog.builtin_folder().resolve():
+            records = {m: r["record"] for m, r in design_mod.load_designs().items()}
+            records[problem.name] = record
+            design_mod.save_designs(records, resources.designs_file())
+            path = design_mod.save_tuned(problem, record, save, record_file=False)
+        else:
+            path = design_mod.save_tuned(problem, record, save)
+        logger.info(f"wrote {path}")
     else:
         logger.info(f"tuned {name}: weights {record['weights']} (not stored; add --save)")
     return record
@@ -107,10 +141,10 @@ def result_tables(data: dict) -> list[tb.Table]:
                    tb.table(data, q, "psd_max")]
     for q in weighted:
         tables += [tb.table(data, q, "wk_rms"), tb.table(data, q, "vdv")]
-    for q in names:
+    for q in names if data.get("reference", "passive") is not None else ():
         if tb.percent_table(data, q, "rms").header[1:]:
             tables += [tb.percent_table(data, q, "rms"), tb.percent_table(data, q, "psd_max")]
-    for q in weighted:
+    for q in weighted if data.get("reference", "passive") is not None else ():
         tables += [tb.percent_table(data, q, "wk_rms"), tb.percent_table(data, q, "vdv")]
     tables += [tb.effort_table(data, m) for m in ev.EFFORT_MEASURES
                if m != "spring_force_rms" or _has(data, m)]
@@ -138,25 +172,29 @@ def _figures(results, loops, spectra, out_dir: Path, params, seed=None) -> list[
     return written
 
 
-def compared_models(model) -> list:
-    """The designed model, the passive reference of its family and every other model of the
-    family with a stored design of its own (the thesis: passive, slow- and full-active)."""
-    stored = design_mod.load_designs()
+def compared_models(model, problem=None) -> list:
+    """The reference of the design (if any), the designed model, and every other model of
+    the family with a default design declared under its own name (the thesis: passive,
+    slow- and full-active)."""
+    from ..design import catalog
+
+    declared = catalog.designs(model.folder)
     family = model.default_params().family
     others = [m for m in family.models if m.has_linear_control and m.name != model.name
-              and stored.get(m.name, {}).get("record", {}).get("model", m.name) == m.name
-              and m.name in stored]
-    ref = design_mod.reference(model)
-    ordered = [ref] + [m for m in family.models if m is model or m in others]
+              and m.name in declared and declared[m.name].model == m.name]
+    ref = design_mod.reference(model, problem)
+    ordered = ([ref] if ref is not None else []) + [m for m in family.models
+                                                     if m is model or m in others]
     return list(dict.fromkeys(ordered))
 
 
-def _print_design(info: dict, main: bool) -> None:
+def _print_design(info: dict, main: bool, problem=None) -> None:
     if not main:
         print(f"(for comparison) {info['model']}: gamma = {info['gamma']:.5g}, order "
               f"{info['controller_order']}")
         return
-    print(f"H-infinity design of {info['model']} (stored weights)")
+    where = f" {problem.source}" if problem is not None and problem.source else ""
+    print(f"H-infinity design {info['design']} of {info['model']} (declaration{where})")
     print(f"  certified gamma          {info['gamma']:.6g}")
     print(f"  gamma lower bracket      {info['gamma_lower']:.6g}")
     print(f"  closed-loop H-inf norm   {info['closed_loop_norm']:.6g}")
@@ -164,30 +202,55 @@ def _print_design(info: dict, main: bool) -> None:
     print(f"  synthesis time           {info['synthesis_time_s']:.3f} s "
           f"({info['iterations']} bisection steps)")
     w = info["weights"]
-    print(f"  weights                  heave {w['heave']:g}, pitch {w['pitch']:g}, roll "
+    print(f"  role gains               heave {w['heave']:g}, pitch {w['pitch']:g}, roll "
           f"{w['roll']:g}, tyre {w['tyre']:.4g}, travel {w['travel']:.4g}, effort "
           f"{w['effort']:.4g}")
+    if problem is not None and not problem.is_default:
+        declared = [f"{k}: {'dropped' if v is None else 'declared'}"
+                    for k, v in problem.performance.items()]
+        declared += [f"{k}: declared" for k in (*problem.disturbance, *problem.noise)]
+        print(f"  declared weights         {', '.join(declared) or '(role shapes)'}")
+
+
+def _chosen(args):
+    """The model and the design problem the command line names."""
+    from ..design import catalog
+
+    problem = None if args.design is None else catalog.design(args.design, args.generated)
+    if problem is not None and args.model is not None and args.model != problem.model:
+        raise SymsuspError(f"--design {args.design!r} is a design of {problem.model!r}, not of "
+                           f"--model {args.model!r}; give one of them")
+    name = problem.model if problem is not None else args.model or args.default_model
+    if name is None:
+        raise SymsuspError("give --model or --design (no model with linear actuators here)")
+    model = symsusp_model(name, args.generated)
+    return model, problem or catalog.default_problem(model)
 
 
 def run(args) -> int:
     duration, seed = args.duration, args.seed
-    model = symsusp_model(args.model, args.generated)
+    model, problem = _chosen(args)
     params = params_for(args, model)
     if not args.no_plots:
         files.check_output_folder(args.out)  # before any work: a bad --out costs nothing
     out_dir = Path(args.out)
     if args.save is not None and not (args.tune or args.tune_variant):
         raise SymsuspError("--save stores a tuned record; give it with --tune or --tune-variant")
-    save = None if args.save is None else _designs_target(args.save)
-    engine = {"serial": args.tune_serial, "scheduler": args.scheduler}
-    tuned = retune(model.name, params, save, **engine) if args.tune else None
+    save = None if args.save is None else _designs_target(args.save, args.generated)
+    engine = {"serial": args.tune_serial, "scheduler": args.scheduler,
+              "generated": args.generated}
+    tuned = retune(problem.name, params, save, **engine) if args.tune else None
+    if tuned is not None:
+        problem = design_mod.tuned_problem(problem, tuned)
     if args.tune_variant is not None:
         retune(args.tune_variant, params, save, **engine)
-    compared = compared_models(model)
+    compared = compared_models(model, problem)
+    reference = design_mod.reference(model, problem)
     designs, loops = {}, {}
     for m in compared:
         with stage(f"synthesizing {m.name}" if m.has_linear_control else f"preparing {m.name}"):
-            d = default_design(m, params)
+            d = design_mod.synthesize(m, problem, params) if m is model else \
+                default_design(m, params)
         if d is not None:
             designs[m.name] = d
         loops[m.name] = closed_loop(m, None, params) if d is None else d.closed_loop
@@ -198,7 +261,8 @@ def run(args) -> int:
     with stage("evaluating"):
         data = ev.evaluate_study(loops, results, duration=duration,
                                  seeds=ev.mc_seeds(seed, args.mc_seeds),
-                                 reference=compared[0].name)
+                                 reference=None if reference is None else reference.name)
+        data["reference"] = None if reference is None else reference.name
         low_pass = [m for m in compared if any(a.dynamics == "low-pass" for a in m.actuators)]
         spectra = {r: command_spectrum_vs_lpf(results[low_pass[0].name][r]) for r in roads} \
             if low_pass else {}
@@ -215,6 +279,7 @@ def run(args) -> int:
     passed = {r: s["fraction_passed"] for r, s in spectra.items()}
     if args.json:
         doc = {"command": "synthesize", "model": model.name, "design": info[model.name],
+               "reference": data["reference"],
                "designs": info, "roads": roads, "duration": duration, "dt": SAMPLE_TIME,
                "seed": seed, "noise_seed": ev.noise_seed(seed), "tuned": tuned is not None,
                "metrics": data["metrics"],
@@ -225,7 +290,13 @@ def run(args) -> int:
                "figures": [str(p) for p in figures]}
         sys.stdout.write(files.dumps_json(doc))
         return 0
-    _print_design(info[model.name], True)
+    _print_design(info[model.name], True, problem)
+    if reference is None:
+        print(f"  reference                none: {problem.name} declares no reference and "
+              f"the family {model.family!r} has no model without actuators, so no per-cent "
+              "comparison is printed")
+    else:
+        print(f"  reference                {reference.name}")
     for m, d in info.items():
         if m != model.name:
             _print_design(d, False)

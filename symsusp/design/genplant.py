@@ -52,7 +52,8 @@ from ..sim import roads
 from . import weights
 
 __all__ = ["WeightSpec", "GeneralizedPlant", "ClosedLoop", "generalized_plant", "closed_loop",
-           "road_input", "performance_weights", "noise_inputs", "sizes", "closed_loop_poles"]
+           "road_input", "performance_weights", "performance_outputs", "noise_weights",
+           "role_gain", "noise_inputs", "sizes", "closed_loop_poles"]
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -143,7 +144,7 @@ class GeneralizedPlant(control.StateSpace):
     ``ncon``, the ``model``, the weights ``spec`` and the ``parameters`` it was built from
     (not ``params``: python-control keeps its own ``params`` dict on every system)."""
 
-    def __init__(self, system, *, nmeas: int, ncon: int, model: Model, spec: WeightSpec,
+    def __init__(self, system, *, nmeas: int, ncon: int, model: Model, spec,
                  params: Parameters):
         super().__init__(system)
         self.nmeas, self.ncon = int(nmeas), int(ncon)
@@ -158,9 +159,12 @@ class ClosedLoop(control.StateSpace):
     ``y``, monitor).  It carries the ``model``, ``K`` (or None) and ``parameters``.
     """
 
-    def __init__(self, system, *, model: Model, K, params: Parameters):
+    def __init__(self, system, *, model: Model, K, params: Parameters, problem=None):
         super().__init__(system)
         self.model, self.K, self.parameters = model, K, params
+        #: The design problem ``K`` solves (its declared uncertainty is what the robustness
+        #: analysis takes), or None.
+        self.problem = problem
 
     @property
     def noise_inputs(self) -> list[str]:
@@ -203,15 +207,24 @@ def _lanes(model: Model, delays: dict[str, float]) -> dict[str, list[str]]:
     return {lane: out[lane] for lane in dict.fromkeys(model.tracks[n] for n in model.disturbances)}
 
 
-def road_input(spec: WeightSpec, model, params: Parameters | None = None) -> control.StateSpace:
-    """Shaped road: unit-intensity noise -> the model's road tracks, per ``spec.road``."""
+def road_input(spec, model, params: Parameters | None = None) -> control.StateSpace:
+    """Shaped road: unit-intensity noise -> the model's road tracks, per ``spec.road``.
+
+    ``spec`` is a :class:`WeightSpec` or a :class:`~symsusp.design.problem.DesignProblem`,
+    whose declared disturbance weights replace the shaping filter of their tracks."""
     model = as_model(model)
     params = _params(model, params)
+    declared = {} if isinstance(spec, WeightSpec) else spec.disturbance
+    spec = _weight_spec(spec)
     base = roads.shaping_filter(spec.design_road)
     if spec.road == "independent":
-        parts = [control.ss(base.A, base.B, base.C, base.D, inputs=[f"xi_{t}"], outputs=[t],
+        parts = [declared[t].system(f"xi_{t}", t) if t in declared else
+                 control.ss(base.A, base.B, base.C, base.D, inputs=[f"xi_{t}"], outputs=[t],
                             states=[f"road_{t}.h"], name=f"road_{t}") for t in model.disturbances]
         return weights.diag(*parts, name="road")
+    if declared:
+        raise SymsuspError("declared disturbance weights need weights.road = 'independent' "
+                           "(the Pade road shapes every track from its lane's first)")
     speed = roads.default_speed(spec.design_road)
     delays = model.track_delays(params)
     systems, inputs = [], []
@@ -232,39 +245,101 @@ def road_input(spec: WeightSpec, model, params: Parameters | None = None) -> con
                                 inputs=inputs, outputs=list(model.disturbances), name="road")
 
 
-def performance_weights(model, spec: WeightSpec) -> control.StateSpace:
-    """Diagonal weights on the performance outputs by their role, outputs named ``e_<z>``."""
-    model = as_model(model)
+def _weight_spec(spec) -> WeightSpec:
+    """The role gains of a :class:`WeightSpec` or a design problem."""
+    if isinstance(spec, WeightSpec):
+        return spec
+    return spec.spec
+
+
+def _role_weight(sig, spec: WeightSpec) -> control.StateSpace:
+    """The role's shape of the thesis (section 3.5) times the role's gain."""
+    name = sig.name
     iso = weights.iso2631_second if spec.iso_order == 2 else weights.iso2631_fifth
+    if sig.role == "comfort":
+        return iso(getattr(spec, sig.comfort), name)
+    if sig.role == "road-holding":
+        return weights.tyre(spec.tyre, name)
+    if sig.role == "travel":
+        return weights.travel(spec.travel, name)
+    if sig.role == "effort":
+        return weights.effort(spec.effort, name, corner_hz=spec.effort_corner_hz,
+                              rolloff_hz=spec.effort_rolloff_hz)
+    raise ModelError(f"performance output {name!r} has role {sig.role!r}, which no design "
+                     "weight covers")
+
+
+def role_gain(sig, spec: WeightSpec) -> float:
+    """The gain of ``spec`` for the role of output ``sig``."""
+    return float({"comfort": getattr(spec, sig.comfort or "heave"),
+                  "road-holding": spec.tyre, "travel": spec.travel,
+                  "effort": spec.effort}[sig.role])
+
+
+def performance_outputs(model, spec) -> list[str]:
+    """The performance outputs of ``model`` that ``spec`` weights (a design problem may drop
+    some)."""
+    model = as_model(model)
+    declared = {} if isinstance(spec, WeightSpec) else spec.performance
+    return [n for n in model.performance if not (n in declared and declared[n] is None)]
+
+
+def performance_weights(model, spec) -> control.StateSpace:
+    """Diagonal weights on the performance outputs by their role, outputs named ``e_<z>``.
+
+    ``spec`` is a :class:`WeightSpec` (the thesis' shapes, gains by role) or a
+    :class:`~symsusp.design.problem.DesignProblem`, whose declared weight of an output
+    replaces its role's shape (times the role's gain)."""
+    model = as_model(model)
+    declared = {} if isinstance(spec, WeightSpec) else spec.performance
+    gains = _weight_spec(spec)
     parts = []
-    for name in model.performance:
+    for name in performance_outputs(model, spec):
         sig = model.signal(name)
-        if sig.role == "comfort":
-            parts.append(iso(getattr(spec, sig.comfort), name))
-        elif sig.role == "road-holding":
-            parts.append(weights.tyre(spec.tyre, name))
-        elif sig.role == "travel":
-            parts.append(weights.travel(spec.travel, name))
-        elif sig.role == "effort":
-            parts.append(weights.effort(spec.effort, name, corner_hz=spec.effort_corner_hz,
-                                        rolloff_hz=spec.effort_rolloff_hz))
-        else:
-            raise ModelError(f"performance output {name!r} of {model.name!r} has role "
-                             f"{sig.role!r}, which no design weight covers")
+        if name not in declared:
+            parts.append(_role_weight(sig, gains))
+            continue
+        W = declared[name].system(name, f"e_{name}")
+        g = role_gain(sig, gains)
+        parts.append(control.ss(W.A, W.B, g * W.C, g * W.D, dt=W.dt, inputs=W.input_labels,
+                                outputs=W.output_labels,
+                                states=W.state_labels if W.nstates else None, name=W.name))
     return weights.diag(*parts, name="W_perf")
 
 
-def generalized_plant(model, spec: WeightSpec, params: Parameters | None = None
-                      ) -> GeneralizedPlant:
-    """The generalized plant of ``model`` with weights ``spec`` (see module docs)."""
+def noise_weights(model, spec, params: Parameters) -> control.StateSpace:
+    """Sensor-noise weights: the declared noise levels, or a design problem's weights."""
+    model = as_model(model)
+    measured = list(model.measured)
+    declared = {} if isinstance(spec, WeightSpec) else spec.noise
+    if not declared:
+        return weights.noise(params, measured)
+    parts = [declared[m].system(f"n_{m}", f"noise_{m}") if m in declared
+             else weights.noise(params, [m]) for m in measured]
+    return weights.diag(*parts, name="noise")
+
+
+def generalized_plant(model, spec, params: Parameters | None = None) -> GeneralizedPlant:
+    """The generalized plant of ``model`` with weights ``spec`` (see module docs).
+
+    ``spec`` is a :class:`WeightSpec` (the thesis' weights, gains by role) or a
+    :class:`~symsusp.design.problem.DesignProblem` (any declared weights)."""
     model = _check_active(as_model(model))
+    if not isinstance(spec, WeightSpec) and spec.model != model.name:
+        raise SymsuspError(f"design {spec.name!r} is a design of {spec.model!r}, not of "
+                           f"{model.name!r}")
     params = _params(model, params)
     G = model.plant(params, monitor=False)
     measured = list(model.measured)
     clean = [f"clean_{n}" for n in measured]
     G = _renamed(G, outputs=list(model.performance) + clean)
+    kept = performance_outputs(model, spec)
+    if len(kept) < len(model.performance):
+        rows = [G.output_labels.index(n) for n in kept + clean]
+        G = control.ss(G.A, G.B, G.C[rows], G.D[rows], dt=0, inputs=G.input_labels,
+                       outputs=kept + clean, states=G.state_labels, name=G.name)
     road = road_input(spec, model, params)
-    noise = weights.noise(params, measured)
+    noise = noise_weights(model, spec, params)
     W = performance_weights(model, spec)
     sums = [control.summing_junction(inputs=[c, f"noise_{m}"], output=m, name=f"sum_{m}")
             for c, m in zip(clean, measured)]
@@ -292,12 +367,14 @@ def sizes(model) -> tuple[int, int]:
     return len(model.measured), len(model.controls)
 
 
-def closed_loop(model, K: control.StateSpace | None = None, params: Parameters | None = None
-                ) -> ClosedLoop:
+def closed_loop(model, K: control.StateSpace | None = None, params: Parameters | None = None,
+                problem=None) -> ClosedLoop:
     """The physical closed loop of ``model`` with controller ``K`` (see :class:`ClosedLoop`).
 
     ``K`` maps the measurements (the model's ``y_*``) to its controls; without ``K`` the
     loop is the open-loop plant (the passive car, or an active model at zero command).
+    ``problem`` is the design problem ``K`` solves (kept on the loop for the robustness
+    analysis).
     """
     model = as_model(model)
     params = _params(model, params)
@@ -342,7 +419,7 @@ def closed_loop(model, K: control.StateSpace | None = None, params: Parameters |
               + [f"{K.name}{delim}{x}" for x in K.state_labels])
     system = control.ss(CL.A, CL.B, CL.C, CL.D, inputs=inputs, outputs=outs, states=states,
                         name=f"CL_{model.name}")
-    return ClosedLoop(system, model=model, K=K, params=params)
+    return ClosedLoop(system, model=model, K=K, params=params, problem=problem)
 
 
 def closed_loop_poles(model, K, params: Parameters | None = None) -> np.ndarray:

@@ -36,7 +36,6 @@ from pathlib import Path
 import numpy as np
 
 from .. import files
-from ..errors import SymsuspError
 from ..log import logger
 from ..models.model import as_model
 from ..sim import SAMPLE_TIME
@@ -137,33 +136,34 @@ def controller_sources(loop: DiscreteLoop, ident: str, inputs, outputs) -> dict[
     return {f"{ident}_controller.h": header, f"{ident}_controller.c": body, HARNESS: harness}
 
 
-def export_controller(design: str, out, *, dt: float = SAMPLE_TIME, params=None) -> Path:
-    """Write the C99 controller of the stored ``design`` at ``dt`` into folder ``out``.
+def export_controller(design: str, out, *, dt: float = SAMPLE_TIME, params=None,
+                      generated=None) -> Path:
+    """Write the C99 controller of the declared ``design`` at ``dt`` into folder ``out``.
 
     Parameters
     ----------
     design : str
-        A stored design (``symsusp.study.designs.load_designs``).
+        A declared design of the generated folder ``generated``
+        (:func:`symsusp.design.catalog.designs`).
     out : path
         The folder to write (created; files in it are replaced atomically one by one).
     dt : float
         Sample time [s] (default :data:`symsusp.sim.SAMPLE_TIME`).
     params : Parameters, optional
         Parameters of the design (default: the family's defaults).
+    generated : path, optional
+        The generated folder of the design's model (default: the built-in one).
 
     Returns
     -------
     Path
         ``out``.
     """
-    from ..study.designs import load_designs
+    from ..design import catalog
 
-    stored = load_designs()
-    if design not in stored:
-        raise SymsuspError(f"design = {design!r} is not a stored design; stored designs: "
-                           f"{', '.join(sorted(stored))}")
+    problem = catalog.design(design, generated)
     out = files.check_output_folder(out)
-    model = as_model(stored[design]["record"].get("model", design))
+    model = as_model(problem.model, generated)
     loop = discrete_controller(model, design, dt=dt, params=params)
     ident = desc.identifier(design)
     sources = controller_sources(loop, ident, model.measured, model.controls)

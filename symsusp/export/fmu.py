@@ -156,31 +156,28 @@ class DiscreteLoop:
 
 def discrete_controller(model, design: str, *, dt: float = SAMPLE_TIME, params=None
                         ) -> DiscreteLoop:
-    """The stored design ``design`` for ``model``, discretized (Tustin) at ``dt``.
+    """The declared design ``design`` of ``model``, discretized (Tustin) at ``dt``.
 
     The sampled loop with the ZOH generalized plant is checked stable (else
     :class:`~symsusp.errors.SymsuspError`).
     """
+    from ..design import catalog
     from ..design.genplant import generalized_plant
     from ..hinf.postprocess import discretize
     from ..study import designs
 
     model = as_model(model)
-    stored = designs.load_designs()
-    if design not in stored:
-        raise SymsuspError(f"design = {design!r} is not a stored design; stored designs: "
-                           f"{', '.join(sorted(stored))}")
-    owner = stored[design]["record"].get("model", design)
-    if owner != model.name:
-        raise SymsuspError(f"design {design!r} is a controller of model {owner!r}, not of "
-                           f"{model.name!r}; give --controller a design of {model.name!r}")
+    problem = catalog.design(design, model.folder)
+    if problem.model != model.name:
+        raise SymsuspError(f"design {design!r} is a controller of model {problem.model!r}, not "
+                           f"of {model.name!r}; give --controller a design of {model.name!r}")
     if isinstance(dt, bool) or not isinstance(dt, (int, float)) or not (math.isfinite(dt)
                                                                          and dt > 0):
         raise SymsuspError(f"dt = {dt!r} is not allowed; the sample time must be > 0 seconds")
     params = model.default_params() if params is None else params
-    logger.info(f"{design}: synthesizing the stored H-infinity design")
-    d = designs.synthesize_named(design, params)
-    P = generalized_plant(model, d.spec, params)
+    logger.info(f"{design}: synthesizing the declared H-infinity design")
+    d = designs.synthesize(model, problem, params)
+    P = generalized_plant(model, d.problem, params)
     Kd = discretize(d.K, float(dt), "tustin", P=P, nmeas=P.nmeas, ncon=P.ncon).K
     blocks = [np.atleast_2d(np.asarray(M, dtype=float)) for M in (Kd.A, Kd.B, Kd.C, Kd.D)]
     nk, ny, nu = Kd.nstates, len(model.measured), len(model.controls)
@@ -282,8 +279,9 @@ def build_fmu(model, out, *, design: str | None = None, params=None,
     out : path
         The ``.fmu`` file to write (atomically; its folder is created).
     design : str, optional
-        A stored design of ``model`` (``symsusp.study.designs.load_designs``): the closed
-        loop with its controller discretized at ``dt``.
+        A declared design of ``model`` (:func:`symsusp.design.catalog.designs` of the
+        model's generated folder): the closed loop with its controller discretized at
+        ``dt``.
     params : Parameters, optional
         Start values of the FMU's parameters (default: the family's defaults).
     step : float

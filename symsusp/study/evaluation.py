@@ -940,7 +940,7 @@ def evaluate_study(loops: Mapping[str, ClosedLoop], records: Mapping[str, Mappin
 def design_summary(design) -> dict:
     """JSON-ready facts of a :class:`symsusp.study.designs.Design` (γ, bracket, order, time)."""
     r = design.result
-    return {"model": design.model, "gamma": float(r.gamma),
+    return {"model": design.model, "design": design.name, "gamma": float(r.gamma),
             "gamma_lower": float(r.gamma_lower), "closed_loop_norm": float(r.closed_loop_norm),
             "controller_order": int(r.K.nstates), "iterations": int(r.iterations),
             "synthesis_time_s": float(r.time), "stable": bool(r.stable),

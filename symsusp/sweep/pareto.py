@@ -9,7 +9,7 @@
   ratio to it (comfort, tyre, travel: 1) or its power (0); it is not marked for ``mu_margin``.
 * :func:`parallel_coordinates` -- every feasible design as a line across the objectives.
 * :func:`html_page` -- one self-contained page (figures embedded as PNG data).
-* :func:`export_point` -- a design record in the format of ``symsusp/data/designs.json``.
+* :func:`export_point` -- a point's design as a design declaration (``NAME.toml``).
 
 Examples
 --------
@@ -246,19 +246,21 @@ def _cell(v) -> str:
     return html.escape("" if v is None else str(v))
 
 
-def export_point(rows: list[dict], point_id: str, path: str | Path, *, spec_sha256: str = ""
-                 ) -> dict:
-    """Write the design of ``point_id`` as a record of ``symsusp/data/designs.json``.
+def export_point(rows: list[dict], point_id: str, path: str | Path, *, spec_sha256: str = "",
+                 generated=None, name: str | None = None) -> Path:
+    """Write the design of ``point_id`` as a design declaration, and return its path.
 
-    The record (named after its model) carries the point's ``weights``, which
-    :func:`symsusp.study.designs.load_designs` reads; if ``path`` already holds a designs
-    file, its other records are kept (as ``symsusp synthesize --tune --save FILE`` does).
-    A point whose vehicle parameters differ from the defaults also gets a parameter file
-    ``<path stem>.params.toml`` beside it, for ``--params``.  Returns the record.
+    The declaration is the point's design (the swept declaration, or its model's default
+    design) with the point's role gains; ``path`` is the ``.toml`` file to write or a folder
+    (then ``NAME.toml`` in it; ``name`` defaults to ``<model>-<point_id>``).  A point whose
+    vehicle parameters differ from the defaults also gets the parameter file
+    ``NAME.params.toml`` beside it, for ``--params``.  The target is checked, and the
+    declaration read back, before anything is written.
     """
+    from ..design import catalog
+    from ..design import problem as problem_mod
     from ..design.genplant import WeightSpec
     from ..models.model import as_model
-    from ..study import designs
 
     matches = [r for r in rows if r["point_id"] == point_id]
     if not matches:
@@ -268,30 +270,32 @@ def export_point(rows: list[dict], point_id: str, path: str | Path, *, spec_sha2
     if row["status"] == "failed":
         raise SymsuspError(f"point {point_id} failed ({row['reason']}); export a point whose "
                            "design exists (status ok or infeasible)")
-    model = as_model(row["model"])
-    base = designs.stored_spec(model).as_dict()
-    weights = {k: row.get(f"weight.{k}", base[k]) for k in base}
-    weights = {k: (int(v) if isinstance(base[k], int) and not isinstance(base[k], bool)
+    model = as_model(row["model"], generated)
+    design = row.get("design") or None
+    base = (catalog.design(design, generated) if design else catalog.default_problem(model))
+    defaults = base.spec.as_dict()
+    weights = {k: row.get(f"weight.{k}", defaults[k]) for k in defaults}
+    weights = {k: (int(v) if isinstance(defaults[k], int) and not isinstance(defaults[k], bool)
                    else v) for k, v in weights.items()}
-    spec = WeightSpec.from_dict(weights)  # checks the record before writing it
+    spec = WeightSpec.from_dict(weights)  # checks the gains before writing anything
     params = {k[2:]: v for k, v in row.items() if k.startswith("p.") and v is not None}
-    record = {"model": model.name, "weights": spec.as_dict(),
-              "chosen": {"gamma": row.get("gamma"), "feasible": row["status"] == "ok",
-                         **{o: row.get(o) for o in OBJECTIVES if _finite(row.get(o))}},
-              "source": {"sweep_point_id": point_id, "sweep_spec_sha256": spec_sha256,
-                         "status": row["status"], "reason": row["reason"],
-                         "params": params}}
     path = Path(path)
-    records = {}
-    if path.exists():
-        try:
-            records = {n: e["record"] for n, e in designs.load_designs(path).items()}
-        except (SymsuspError, ValueError, KeyError) as exc:
-            raise SymsuspError(f"--save {str(path)!r} exists and is not a designs file "
-                               f"({exc}); give a new file or a designs.json") from None
-    records[model.name] = record
-    designs.save_designs(records, path)
+    stem = name or f"{model.name}-{point_id}"
+    target = path if path.suffix == ".toml" else path / f"{stem}.toml"
+    files.check_output_folder(target.parent)
+    if target.is_dir():
+        raise SymsuspError(f"--save {str(target)!r} is a folder; give a .toml file or a "
+                           "folder to write NAME.toml into")
+    exported = base.with_gains(**spec.as_dict())
+    from dataclasses import replace
+
+    exported = replace(exported, name=target.stem, description=(
+        f"exported from sweep point {point_id} (spec {spec_sha256 or 'unknown'}, status "
+        f"{row['status']}{', parameters in ' + target.stem + '.params.toml' if params else ''})"))
+    text = exported.to_toml()
+    problem_mod.from_toml(text, name=target.stem, generated=generated)  # reads back whole
     if params:
         values = model.default_params().replace(**params)
-        files.write_text(path.with_name(path.stem + ".params.toml"), values.to_toml())
-    return record
+        files.write_text(target.with_name(target.stem + ".params.toml"), values.to_toml())
+    files.write_text(target, text)
+    return target

@@ -191,25 +191,29 @@ def _constraint_reason(spec: Spec, row: dict) -> str:
 def evaluate(spec: Spec, index: int) -> dict:
     """One row of the results table for point ``index`` of ``spec`` (never raises for a
     bad design; see the module docstring)."""
+    from ..design import catalog
     from ..design.genplant import WeightSpec, closed_loop, generalized_plant
     from ..study.designs import reference
 
     started = time.perf_counter(), time.process_time()
     point = spec.point(index)
     row: dict = {"point_id": point.point_id, "index": point.index, "kind": point.kind,
-                 "model": point.model, **point.coordinates,
+                 "model": point.model, "design": point.design or "", **point.coordinates,
                  **{f"weight.{k}": v for k, v in point.weights.items()
                     if isinstance(v, (int, float)) and not isinstance(v, bool)},
                  "status": "failed", "reason": "", "seed": spec.seed,
                  "spec_sha256": spec.sha256()[:16], "versions": versions()}
     timing = {"t_synthesis": 0.0, "t_metrics": 0.0, "t_mu": 0.0}
     try:
-        model = as_model(point.model)
+        model = as_model(point.model, spec.generated)
         params = model.default_params().replace(**point.params)
         row["params_sha256"] = hashlib.sha256(params.to_toml().encode()).hexdigest()[:16]
+        weights = WeightSpec.from_dict(point.weights)
+        problem = (catalog.problem_of(model, weights) if point.design is None else
+                   catalog.design(point.design, spec.generated).with_gains(**weights.as_dict()))
         with blas.single_threaded():  # deterministic bits, and faster on small matrices
             t = time.perf_counter()
-            P = generalized_plant(model, WeightSpec.from_dict(point.weights), params)
+            P = generalized_plant(model, problem, params)
             try:
                 result = hinf.synthesize(P, gamma_tol=spec.gamma_tol)
             except SymsuspError as exc:
@@ -228,8 +232,8 @@ def evaluate(spec: Spec, index: int) -> dict:
                        closed_loop_norm=float(result.closed_loop_norm),
                        sb10ad_calls=int(result.iterations), controller_order=int(result.K.nstates))
             t = time.perf_counter()
-            loop = closed_loop(model, result.K, params)
-            passive = closed_loop(reference(model), None, params)
+            loop = closed_loop(model, result.K, params, problem=problem)
+            passive = closed_loop(reference(model, problem), None, params)
             row.update(metrics(model, loop, passive, params, spec.cases, spec.case_labels()))
             timing["t_metrics"] = time.perf_counter() - t
             if "mu_margin" in spec.objectives:

@@ -261,6 +261,7 @@ def run(spec: Spec, out: str | os.PathLike, *, serial: bool = False,
 def _failed_row(spec: Spec, index: int, reason: str) -> dict:
     p = spec.point(index)
     return {"point_id": p.point_id, "index": p.index, "kind": p.kind, "model": p.model,
+            "design": p.design or "",
             **p.coordinates, "status": "failed", "reason": reason, "seed": spec.seed,
             "spec_sha256": spec.sha256()[:16], "versions": point_mod.versions()}
 

@@ -90,7 +90,7 @@ COLUMNS = tuple(OBJECTIVES) + ("command",)
 #: Bumped when the evaluation of a point changes meaning (part of every point id).
 EVALUATION_VERSION = 1
 
-_TOP = ("name", "models", "seed", "roads", "speeds", "objectives", "defaults", "sampling",
+_TOP = ("name", "models", "designs", "seed", "roads", "speeds", "objectives", "defaults", "sampling",
         "parameters", "weights", "constraints", "synthesis", "mu")
 _WEIGHT_GAINS = ("tyre", "travel", "effort", "heave", "pitch", "roll", "effort_corner_hz")
 _METHODS = ("lhs", "grid")
@@ -197,6 +197,7 @@ class Point:
     weights: dict  # the complete WeightSpec as a dict
     point_id: str
     coordinates: dict = field(default_factory=dict)  # varied inputs: column -> value
+    design: str | None = None  # a declared design (None: the model's default design)
 
 
 @dataclass(frozen=True)
@@ -221,6 +222,10 @@ class Spec:
     mu_points: int
     mu_unmodelled: bool
     raw: dict = field(repr=False, compare=False, default_factory=dict)
+    #: Declared designs swept besides the models' default designs (their own weights).
+    designs: tuple[str, ...] = ()
+    #: The generated folder of the models and designs (None: the built-in one).
+    generated: str | None = None
 
     # ------------------------------------------------------------------ points
     @property
@@ -258,12 +263,21 @@ class Spec:
     def __len__(self) -> int:
         return len(self._layout())
 
-    def _layout(self) -> list[tuple[str, str, dict]]:
+    def _targets(self) -> list[tuple[str, str | None]]:
+        """``(model, design)`` of every swept target: the models' default designs, then the
+        declared designs (``design`` None for a model's default design)."""
+        from ..design.catalog import design
+
+        return [(m, None) for m in self.models] + [
+            (design(d, self.generated).model, d) for d in self.designs]
+
+    def _layout(self) -> list[tuple[str, str, str | None, dict]]:
         cached = self.__dict__.get("_layout_cache")
         if cached is None:
             samples = self._samples()
-            cached = [("default", m, {}) for m in self.models] if self.defaults else []
-            cached += [("sample", m, s) for m in self.models for s in samples]
+            targets = self._targets()
+            cached = [("default", m, d, {}) for m, d in targets] if self.defaults else []
+            cached += [("sample", m, d, s) for m, d in targets for s in samples]
             object.__setattr__(self, "_layout_cache", cached)
         return cached
 
@@ -274,8 +288,8 @@ class Spec:
                 or not 0 <= index < len(layout):
             raise SymsuspError(f"point index {index!r} is not allowed; the sweep has "
                                f"{len(layout)} points (0..{len(layout) - 1})")
-        kind, model_name, sample = layout[int(index)]
-        weights = dict(_stored_weights(model_name))
+        kind, model_name, design, sample = layout[int(index)]
+        weights = dict(_stored_weights(model_name, design, self.generated))
         params: dict = {}
         coords: dict = {}
         if kind == "sample":
@@ -285,20 +299,27 @@ class Spec:
                 (weights if d.section == "weights" else params)[d.name] = float(v)
                 coords[f"{'w' if d.section == 'weights' else 'p'}.{d.name}"] = float(v)
         return Point(int(index), kind, model_name, params, weights,
-                     self.point_id(model_name, params, weights), coords)
+                     self.point_id(model_name, params, weights, design), coords, design)
 
     def points(self) -> list[Point]:
         """Every point, in index order."""
         return [self.point(i) for i in range(len(self))]
 
-    def point_id(self, model: str, params: dict, weights: dict) -> str:
-        """SHA-256 (first 16 hex digits) of a point's inputs and the evaluation settings."""
-        full = dict(_default_values(model)) | {k: float(v) for k, v in params.items()}
+    def point_id(self, model: str, params: dict, weights: dict, design: str | None = None
+                 ) -> str:
+        """SHA-256 (first 16 hex digits) of a point's inputs and the evaluation settings (a
+        declared design's point includes its declaration)."""
+        full = dict(_default_values(model, self.generated)) | {k: float(v)
+                                                               for k, v in params.items()}
         inputs = {"model": model, "params": full, "weights": weights,
                   "cases": [[r, s] for r, s in self.cases], "objectives": sorted(self.objectives),
                   "gamma_tol": self.gamma_tol,
                   "mu": [self.mu_points, self.mu_unmodelled] if "mu_margin" in self.objectives
                   else None, "evaluation": EVALUATION_VERSION}
+        if design is not None:
+            from ..design.catalog import design as declared
+
+            inputs["design"] = [design, declared(design, self.generated).to_toml()]
         return hashlib.sha256(_canonical(inputs).encode()).hexdigest()[:16]
 
     def sha256(self) -> str:
@@ -307,33 +328,45 @@ class Spec:
 
 
 @functools.lru_cache(maxsize=64)
-def _stored_weights(model: str) -> tuple:
-    """The stored design's weights of ``model`` (read once per process)."""
-    from ..study.designs import stored_spec
+def _stored_weights(model: str, design: str | None = None, generated: str | None = None
+                    ) -> tuple:
+    """The role gains of the declared ``design``, else of the default design of ``model``
+    (read once per process)."""
+    from ..design import catalog
+    from ..models.model import as_model
 
-    return tuple(stored_spec(model).as_dict().items())
+    if design is not None:
+        return tuple(catalog.design(design, generated).spec.as_dict().items())
+    return tuple(catalog.default_problem(as_model(model, generated)).spec.as_dict().items())
 
 
 @functools.lru_cache(maxsize=64)
-def _default_values(model: str) -> tuple:
+def _default_values(model: str, generated: str | None = None) -> tuple:
     from ..models.model import as_model
 
-    return tuple(as_model(model).default_params().values.items())
+    return tuple(as_model(model, generated).default_params().values.items())
 
 
-def from_mapping(data: Mapping, *, where: str = "") -> Spec:
-    """A checked :class:`Spec` from a parsed TOML mapping (errors name the field)."""
+def from_mapping(data: Mapping, *, where: str = "", generated=None) -> Spec:
+    """A checked :class:`Spec` from a parsed TOML mapping (errors name the field);
+    ``generated`` is the folder of the models and designs it names (default: built-in)."""
     try:
-        return _from_mapping(data)
+        return _from_mapping(data, None if generated is None else str(generated))
     except SymsuspError as exc:
         if where:
             raise SymsuspError(f"{where}: {exc}") from None
         raise
 
 
-def _from_mapping(data: Mapping) -> Spec:
-    from ..models.model import as_model, model_names
+def _from_mapping(data: Mapping, generated: str | None = None) -> Spec:
+    from ..design import catalog
+    from ..design.problem import NO_REFERENCE
+    from ..models.model import as_model as _as_model
+    from ..models.model import model_names
     from ..sim import roads as roads_mod
+
+    def as_model(name):
+        return _as_model(name, generated)
 
     if not isinstance(data, Mapping):
         raise SymsuspError("a sweep spec must be a TOML table")
@@ -343,11 +376,20 @@ def _from_mapping(data: Mapping) -> Spec:
     name = data.get("name", "sweep")
     if not isinstance(name, str):
         _fail("name", name, "give a string")
-    if "models" not in data:
+    if "models" not in data and "designs" not in data:
         raise SymsuspError("spec field models is missing; give a list of models with linear "
-                           "actuators, e.g. models = [\"quarter-car-active\"]")
-    active = [m for m in model_names() if as_model(m).has_linear_control]
-    models = _names("models", data["models"], active)
+                           "actuators, e.g. models = [\"quarter-car-active\"], and/or a list "
+                           "of declared designs, designs = [...]")
+    active = [m for m in model_names(generated) if as_model(m).has_linear_control]
+    models = _names("models", data["models"], active) if "models" in data else ()
+    declared = catalog.designs(generated)
+    designs = _names("designs", data["designs"], declared) if "designs" in data else ()
+    for d in designs:
+        if declared[d].reference == NO_REFERENCE or declared[d].reference_name is None:
+            _fail("designs", list(designs), f"design {d!r} has no reference model, and the "
+                                            "sweep's objectives are ratios to one")
+    models_and_designs = tuple(dict.fromkeys(models + tuple(declared[d].model
+                                                             for d in designs)))
     seed = data.get("seed", 0)
     if isinstance(seed, bool) or not isinstance(seed, int) or not 0 <= seed < 2**32:
         _fail("seed", seed, "give an integer 0 <= seed < 2**32")
@@ -376,8 +418,9 @@ def _from_mapping(data: Mapping) -> Spec:
     samples = _integer("sampling.samples", sampling.get("samples", 8), 1)
     levels = _integer("sampling.levels", sampling.get("levels", 3), 1)
 
-    families = {as_model(m).family for m in models}
-    allowed_params = set.intersection(*(set(as_model(m).parameter_names) for m in models))
+    families = {as_model(m).family for m in models_and_designs}
+    allowed_params = set.intersection(*(set(as_model(m).parameter_names)
+                                        for m in models_and_designs))
     dims: list[Dimension] = []
     fixed_params, fixed_weights = {}, {}
     for section, allowed, fixed in (("parameters", allowed_params, fixed_params),
@@ -407,7 +450,7 @@ def _from_mapping(data: Mapping) -> Spec:
     # (sign rules, geometric constraints): checked here, before any work
     ends = [{}] + [{d.name: v} for d in dims if d.section == "parameters"
                    for v in ((d.low, d.high) if d.kind == "linear" else d.values)]
-    for m in models:
+    for m in models_and_designs:
         for end in ends:
             try:
                 as_model(m).default_params().replace(**(fixed_params | end))
@@ -443,7 +486,7 @@ def _from_mapping(data: Mapping) -> Spec:
     if not isinstance(mu_unmodelled, bool):
         _fail("mu.unmodelled", mu_unmodelled, "give true or false")
     if "mu_margin" in objectives:
-        for m in models:
+        for m in models_and_designs:
             if not as_model(m).capabilities.get("uncertain", False):
                 _fail("objectives", list(objectives), f"model {m!r} declares no uncertainty, "
                                                       "so it has no mu margin")
@@ -457,7 +500,8 @@ def _from_mapping(data: Mapping) -> Spec:
                 objectives=objectives, defaults=defaults, method=method, samples=samples,
                 levels=levels, dimensions=tuple(dims), fixed_params=fixed_params,
                 fixed_weights=fixed_weights, constraints=constraints, gamma_tol=gamma_tol,
-                mu_points=mu_points, mu_unmodelled=mu_unmodelled, raw=_plain(data))
+                mu_points=mu_points, mu_unmodelled=mu_unmodelled, raw=_plain(data),
+                designs=designs, generated=generated)
 
 
 def _plain(obj):
@@ -468,7 +512,7 @@ def _plain(obj):
     return obj
 
 
-def load(path: str | Path) -> Spec:
+def load(path: str | Path, generated=None) -> Spec:
     """Read and check a ``SPEC.toml`` (errors name the file and the field)."""
     path = Path(path)
     try:
@@ -483,4 +527,4 @@ def load(path: str | Path) -> Spec:
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
         raise SymsuspError(f"sweep spec {str(path)!r} is not valid TOML: {exc}") from None
-    return from_mapping(data, where=str(path))
+    return from_mapping(data, where=str(path), generated=generated)

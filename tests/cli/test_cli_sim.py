@@ -90,26 +90,36 @@ def test_synthesize_json_tables_and_figures(tmp_path, capsys):
         assert (out / f"{name}.png").exists() and (out / f"{name}.svg").exists()
 
 
-def test_synthesize_tune_keeps_other_records(monkeypatch, tmp_path):
-    from symsusp.cli import synthesize as cli_synthesize
+def _fake_record(problem, params=None, **search):
+    weights = problem.spec.as_dict() | {"effort": 12.5, "tyre": 250.0, "travel": 40.0}
+    return {"model": problem.model, "weights": weights, "evaluations": 1, "chosen": {},
+            "trials": []}
 
-    stored = design.load_designs()
-    monkeypatch.setattr(design, "tune",
-                        lambda model, params, **search: {"weights": {"marker": model}})
-    target = tmp_path / "designs.json"
-    record = cli_synthesize.retune("slow-active", None, target)
-    assert record == {"weights": {"marker": "slow-active"}}
-    saved = json.loads(target.read_text())["designs"]
-    assert saved["slow-active"] == record
-    assert saved["full-active"] == stored["full-active"]["record"]
+
+def test_synthesize_tune_saves_the_tuned_declaration(monkeypatch, tmp_path):
+    from symsusp.cli import synthesize as cli_synthesize
+    from symsusp.design import catalog, problem
+
+    monkeypatch.setattr(design, "tune", _fake_record)
+    record = cli_synthesize.retune("slow-active", None, tmp_path)
+    saved = problem.load(tmp_path / "slow-active.toml")
+    built_in = catalog.design("slow-active")
+    # the search's gains, everything else of the built-in declaration
+    assert (saved.spec.effort, saved.spec.tyre, saved.spec.travel) == (12.5, 250.0, 40.0)
+    assert saved.with_gains(effort=built_in.spec.effort, tyre=built_in.spec.tyre,
+                            travel=built_in.spec.travel) == built_in
+    assert json.loads((tmp_path / "slow-active.search.json").read_text()) == record
 
 
 def test_tune_without_save_writes_nothing(monkeypatch, tmp_path):
     from symsusp import resources
     from symsusp.cli import synthesize as cli_synthesize
+    from symsusp.design import catalog
 
-    before = resources.designs_file().read_bytes()
-    monkeypatch.setattr(design, "tune",
-                        lambda model, params, **search: {"weights": {"marker": model}})
-    assert cli_synthesize.retune("slow-active", None, None) == {"weights": {"marker": "slow-active"}}
-    assert resources.designs_file().read_bytes() == before
+    folder = catalog.builtin_folder()
+    before = resources.designs_file().read_bytes(), {p.name: p.read_bytes()
+                                                     for p in folder.iterdir()}
+    monkeypatch.setattr(design, "tune", _fake_record)
+    assert cli_synthesize.retune("slow-active", None, None)["weights"]["effort"] == 12.5
+    assert (resources.designs_file().read_bytes(),
+            {p.name: p.read_bytes() for p in folder.iterdir()}) == before

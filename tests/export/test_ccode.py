@@ -74,7 +74,7 @@ def test_c_controller_equals_the_python_discrete_controller(exported, tmp_path, 
 
 
 def test_unknown_design_is_refused(tmp_path):
-    with pytest.raises(SymsuspError, match="design = 'nope' is not a stored design"):
+    with pytest.raises(SymsuspError, match="unknown design 'nope'; the designs of "):
         ccode.export_controller("nope", tmp_path / "x")
 
 

@@ -113,7 +113,7 @@ def test_a_design_of_another_model_is_refused(tmp_path):
     with pytest.raises(SymsuspError, match="design 'slow-active' is a controller of model "
                                            "'slow-active', not of 'full-active'"):
         discrete_controller(symsusp.model("full-active"), "slow-active")
-    with pytest.raises(SymsuspError, match="design = 'nope' is not a stored design"):
+    with pytest.raises(SymsuspError, match="unknown design 'nope'; the designs of "):
         discrete_controller(symsusp.model("full-active"), "nope")
 
 

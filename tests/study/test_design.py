@@ -5,7 +5,7 @@ import pytest
 
 import symsusp
 from symsusp import SymsuspError, VehicleParams
-from symsusp.design import genplant, weights
+from symsusp.design import catalog, genplant, weights
 from symsusp.study import designs as design
 from tests.registry import SLOW_STATES
 
@@ -45,11 +45,12 @@ def test_every_model_and_variant_has_a_stored_record():
 
 @pytest.mark.parametrize("name", _by_model_cost(STORED))
 def test_stored_record_is_reproduced_and_feasible(name):
-    stored = design.load_designs()[name]
-    record, spec = stored["record"], stored["spec"]
+    record = design.load_designs()[name]["record"]
+    spec = catalog.design(name)  # the declaration holds the chosen gains
     model = record.get("model", name)
+    assert spec.model == model
     for field, value in record.get("fixed", {}).items():
-        assert getattr(spec, field) == value  # fixed fields really reached the spec
+        assert getattr(spec.spec, field) == value  # fixed fields really reached the spec
     car = symsusp.model(model)
     params = car.default_params()
     d = design.synthesize(model, spec, params, gamma_tol=design.SEARCH_GAMMA_TOL)
@@ -83,7 +84,7 @@ def test_lpf_effort_variant_weight_rises_at_the_actuator_bandwidth():
     corner = fixed["effort_corner_hz"]
     # the corner is the slow-active low-pass natural frequency (Table 2.1: 5.8 rad/s)
     assert corner == pytest.approx(params.omega_lpf_f / (2 * np.pi), abs=5e-5)
-    spec = design.load_designs()["slow-active-lpf-effort"]["spec"]
+    spec = catalog.design("slow-active-lpf-effort").spec
     assert spec.effort_rolloff_hz == pytest.approx(corner * 200 / 30, rel=1e-12)
     W = genplant.performance_weights(model, spec)
     i, j = W.output_labels.index("e_cmd_f"), W.input_labels.index("cmd_f")
@@ -98,7 +99,8 @@ def test_lpf_effort_variant_weight_rises_at_the_actuator_bandwidth():
 def test_synthesize_named():
     d = design.synthesize_named("slow-active-lpf-effort", gamma_tol=1e-2)
     assert d.model == "slow-active" and d.spec.effort_corner_hz == pytest.approx(0.9231)
-    with pytest.raises(SymsuspError, match="no stored design 'bogus'; stored: "):
+    with pytest.raises(SymsuspError, match="unknown design 'bogus'; the designs of .* are: "
+                                           "full-active, full-car-active"):
         design.synthesize_named("bogus")
 
 
