@@ -3,8 +3,8 @@
 Every name, unit and description comes from the model's metadata (``model.json``); the
 value references are positions in one fixed order -- states, their derivatives, road
 inputs, actuator commands (absent when a controller is inside the FMU), outputs
-(performance, measured, monitor), parameters -- which the C wrapper
-(``symsusp/export/c/symsusp_fmu.c``) shares.  The XML is deterministic: no date, units
+(performance, measured, monitor), parameters (in an FMU, those its equations use) -- which
+the C wrapper (``symsusp/export/c/symsusp_fmu.c``) shares.  The XML is deterministic: no date, units
 sorted by name, variables in value-reference order, and a GUID that is a hash of the
 content (:func:`guid`).
 
@@ -62,14 +62,24 @@ def identifier(name: str) -> str:
     return out if out and not out[0].isdigit() else f"m_{out}"
 
 
-def variables(model: Model, params=None, *, controlled: bool = False) -> list[Variable]:
+def variables(model: Model, params=None, *, controlled: bool = False,
+              parameters=None) -> list[Variable]:
     """The FMI variables of ``model`` in value-reference order (see the module docstring).
 
     ``params`` gives the parameters' start values (default: the family's defaults);
     ``controlled`` drops the actuator commands from the inputs (a controller inside sets
-    them; they stay visible as the ``cmd_*`` outputs).
+    them; they stay visible as the ``cmd_*`` outputs); ``parameters`` names the parameters
+    to expose (default: every parameter of the model; the FMU exposes those its equations
+    use, :func:`symsusp.export.fmu.used_parameters`), kept in the model's order.
     """
     params = model.default_params() if params is None else params
+    if parameters is not None:
+        unknown = sorted(set(parameters) - set(model.parameter_names))
+        if unknown:
+            raise SymsuspError(f"parameters {', '.join(unknown)} are not parameters of model "
+                               f"{model.name!r}; its parameters: "
+                               f"{', '.join(model.parameter_names)}")
+        parameters = set(parameters)
     values = dict(zip(model.parameter_names, params.vector(model)))
     out: list[Variable] = []
     for s in model.meta["states"]:
@@ -93,6 +103,8 @@ def variables(model: Model, params=None, *, controlled: bool = False) -> list[Va
             out.append(Variable(o["name"], len(out), "output", "continuous", o["unit"],
                                 f"{o['label']} ({group} output)"))
     for p in model.parameters:
+        if parameters is not None and p.name not in parameters:
+            continue
         out.append(Variable(p.name, len(out), "parameter", "tunable", p.unit, p.description,
                             "exact", float(values[p.name])))
     names = [v.name for v in out]
@@ -175,8 +187,10 @@ def model_description(model: Model, variables_: list[Variable], *, identifier_: 
         lines.append(f"    <Unit name={q(unit)}><BaseUnit{exponents}/></Unit>")
     lines.append("  </UnitDefinitions>")
     lines.append("  <LogCategories>")
-    lines.append('    <Category name="logStatusError" description="errors of the FMU"/>')
-    lines.append('    <Category name="logAll" description="every message"/>')
+    lines.append('    <Category name="logStatusError" description="the message of every call '
+                 'that returns fmi2Error (on unless switched off)"/>')
+    lines.append('    <Category name="logAll" description="every message: errors, state '
+                 'changes and controller samples (on with loggingOn)"/>')
     lines.append("  </LogCategories>")
     lines.append(f'  <DefaultExperiment startTime="0.0" stopTime={q(_number(stop_time))} '
                  f'stepSize={q(_number(step))}/>')
