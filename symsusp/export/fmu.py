@@ -133,27 +133,66 @@ def model_function(model, name: str, limits=None):
                            ["x", "w", "u", "p"], ["xdot", "out"])
 
 
-def used_parameters(model, fn) -> list[str]:
-    """The names of the parameters the CasADi function ``fn(x, w, u, p)`` depends on
-    structurally (the sparsity of its Jacobians in ``p``), in the model's order.
+#: Relative size below which a parameter's effect is the rounding of a cancellation (see
+#: :func:`used_parameters`).  On the built-in models the largest relative effect of a
+#: cancelling parameter (gravity) is ~1e-16 (rounding), the smallest of a used one ~1e-3:
+#: 1e-9 lies six decades from either.
+CANCELLED = 1e-9
 
-    A parameter of the model family that this model's equations (with their limits) do not
-    contain -- e.g. the actuator bandwidths of the passive car -- changes nothing, so the
-    FMU does not expose it.
+
+def used_parameters(model, fn, *, smooth: bool = False) -> list[str]:
+    """The names of the parameters the CasADi function ``fn(x, w, u, p)`` uses, in the
+    model's order.
+
+    A parameter is used if ``fn`` depends on it structurally (the sparsity of its
+    Jacobians in ``p``).  With ``smooth`` (equations without kinks: no limits), a
+    structural dependence that cancels is dropped too: at three seeded random points
+    around the defaults, every partial derivative times the parameter is below
+    :data:`CANCELLED` of the size of each equation (an analytic function that vanishes at
+    random points vanishes everywhere, up to that rounding).  Gravity in the equations
+    about the static equilibrium is such a case: it enters the spring preload and the
+    weight, which cancel.  A parameter of the model family that this model's equations do
+    not contain -- e.g. the actuator bandwidths of the passive car -- changes nothing, so
+    the FMU does not expose it.
 
     Examples
     --------
     >>> import symsusp
     >>> model = symsusp.model("passive")
-    >>> used = used_parameters(model, model_function(model, "f"))
-    >>> "k_bf" in used, "omega_fa_f" in used
-    (True, False)
+    >>> used = used_parameters(model, model_function(model, "f"), smooth=True)
+    >>> "k_bf" in used, "omega_fa_f" in used, "g" in used
+    (True, False, False)
     """
+    import casadi
+
     model = as_model(model)
     columns: set[int] = set()
     for out in range(fn.n_out()):
         columns.update(int(c) for c in fn.sparsity_jac(3, out).get_col())
+    if smooth and columns:
+        columns -= _cancelled(model, fn, sorted(columns), casadi)
     return [name for i, name in enumerate(model.parameter_names) if i in columns]
+
+
+def _cancelled(model: Model, fn, columns: list[int], casadi) -> set[int]:
+    """The parameters among ``columns`` whose effect on ``fn`` is below CANCELLED."""
+    args = [casadi.SX.sym(n, fn.size1_in(i)) for i, n in enumerate("xwup")]
+    out = casadi.vertcat(*fn(*args))
+    jac = casadi.Function("sensitivity", args, [out, casadi.jacobian(out, args[3])])
+    rng = np.random.default_rng(0)
+    p0 = np.asarray(model.vector(), dtype=float)
+    scale = np.array([a.command_range or 1.0 for a in model.actuators])
+    effect = np.zeros(len(p0))
+    for _ in range(3):
+        x = rng.normal(0.0, 0.05, fn.size1_in(0))
+        w = rng.normal(0.0, 0.05, fn.size1_in(1))
+        u = rng.uniform(-0.5, 0.5, fn.size1_in(2)) * scale
+        p = p0 * rng.uniform(0.8, 1.2, len(p0))
+        value, J = (np.asarray(v, dtype=float) for v in jac(x, w, u, p))
+        terms = np.abs(J * p)  # each parameter's first-order effect on each equation
+        size = np.abs(value).ravel() + terms.sum(axis=1) + np.finfo(float).tiny
+        effect = np.maximum(effect, np.max(terms / size[:, None], axis=0))
+    return {c for c in columns if effect[c] < CANCELLED}
 
 
 def fmu_identifier(model, design: str | None = None, limits=None) -> str:
@@ -388,7 +427,8 @@ def build_fmu(model, out, *, design: str | None = None, params=None,
     generated = _generate_model_c(fn, ident)
     package = importlib_resources.files("symsusp.export") / "c"
     fixed = {n: (package / n).read_text(encoding="utf-8") for n in FMI_HEADERS + (WRAPPER,)}
-    exposed = used_parameters(model, fn)
+    smooth = limits is None or limits == type(limits)()
+    exposed = used_parameters(model, fn, smooth=smooth)
     variables = desc.variables(model, params, controlled=loop is not None, parameters=exposed)
     c_sources = sorted([f"{ident}_model.c", WRAPPER])
     what = model.description or model.name

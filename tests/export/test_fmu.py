@@ -1,6 +1,7 @@
 """FMI 2.0 export: the model description from the metadata, the FMU checked by FMPy (an
 independent FMI implementation) and simulated by it against symsusp's own simulation."""
 
+import os
 import xml.etree.ElementTree as ET
 import zipfile
 
@@ -329,11 +330,41 @@ def test_command_inputs_drive_the_fmu_as_the_models_equations_say(built, name):
     assert _worst(states, free) > 1e2 * TOL["CoSimulation"]
 
 
+def _docs_rebuild_command():
+    """The command of docs/fmi.md that builds the binary from sources/ (split into words)."""
+    import re
+    import shlex
+    from pathlib import Path
+
+    text = (Path(__file__).resolve().parents[2] / "docs" / "fmi.md").read_text()
+    found = re.findall(r"`(cc [^`\n]*symsusp_fmu\.c[^`\n]*)`", text)
+    assert len(found) == 1, found
+    return shlex.split(found[0])
+
+
+def _exported(binary):
+    """The names of the functions a shared library exports (its dynamic symbol table)."""
+    import shutil
+    import subprocess
+
+    nm = shutil.which("nm")
+    if nm is None:
+        message = "no nm (binutils, installed with gcc) to list a binary's exported symbols"
+        if os.environ.get("SYMSUSP_REQUIRE_CC"):
+            pytest.fail(message)
+        pytest.skip(message)
+    out = subprocess.run([nm, "-D", "--defined-only", str(binary)], check=True,
+                         capture_output=True, text=True).stdout
+    return {line.split()[-1] for line in out.splitlines() if line.strip()}
+
+
 @needs_cc
 @pytest.mark.slow
 def test_the_sources_inside_build_the_fmu_again(built, tmp_path, c_compiler):
     """What another platform would do: build the binary from sources/ with the command of
-    docs/fmi.md alone, and get the same simulation."""
+    docs/fmi.md alone, and get the same simulation; the binary exports the FMI 2.0
+    functions and nothing else."""
+    import re
     import subprocess
 
     model = symsusp.model("slow-active")
@@ -345,10 +376,20 @@ def test_the_sources_inside_build_the_fmu_again(built, tmp_path, c_compiler):
     for name, data in entries.items():
         if name.startswith("sources/"):
             (src / name.split("/", 1)[1]).write_bytes(data)
+    command = [c_compiler] + [w.replace("<id>", ident) for w in _docs_rebuild_command()[1:]]
+    assert "-fvisibility=hidden" in command and "-o" in command
+    subprocess.run(command, check=True, capture_output=True, cwd=tmp_path)
     binary = tmp_path / f"{ident}.so"
-    subprocess.run([c_compiler, "-shared", "-fPIC", "-O2", "-std=c99",
-                    str(src / f"{ident}_model.c"), str(src / "symsusp_fmu.c"), "-lm",
-                    "-o", str(binary)], check=True, capture_output=True)
+    # exactly the functions the FMI 2.0 header declares
+    header = (src / "fmi2Functions.h").read_text()
+    declared = set(re.findall(r"^FMI2_DECLARE\((fmi2\w+)\)", header, re.MULTILINE))
+    assert len(declared) == 44  # the FMI 2.0 API: common, model exchange, co-simulation
+    assert _exported(binary) == declared
+    # the check can fail: without -fvisibility=hidden the CasADi functions are exported too
+    leaky = [w for w in command if w != "-fvisibility=hidden"]
+    leaky[leaky.index("-o") + 1] = "leaky.so"
+    subprocess.run(leaky, check=True, capture_output=True, cwd=tmp_path)
+    assert {s for s in _exported(tmp_path / "leaky.so") if not s.startswith("fmi2")}
     rebuilt = tmp_path / "rebuilt.fmu"
     with zipfile.ZipFile(rebuilt, "w") as z:
         for name, data in entries.items():
@@ -376,6 +417,12 @@ def test_limits_inside_the_fmu_act_as_in_symsusp(tmp_path):
     limits = Limits.typical(model)
     road = make_road("bump", duration=2.0, model=model)
     road = dataclasses.replace(road, profiles={k: 4.0 * v for k, v in road.profiles.items()})
+    # other equations, so another identifier (and binary name) than the plain passive FMU's
+    from fmpy import read_model_description
+
+    ident = read_model_description(str(path)).coSimulation.modelIdentifier
+    assert ident == fmu_mod.fmu_identifier(model, limits=limits) != "passive"
+    assert f"binaries/{fmu_mod.platform_folder()}/{ident}.so" in zipfile.ZipFile(path).namelist()
     reference = simulate_nonlinear(model, road, limits=limits)
     assert np.max(np.abs(reference["F_stop_f"])) > 100.0  # the stop is hit
     assert np.min(reference["tyre_f_force"]) == 0.0  # the wheel leaves the ground

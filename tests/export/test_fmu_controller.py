@@ -13,19 +13,10 @@ from symsusp.export import description as desc
 from symsusp.export.fmu import build_fmu, discrete_controller
 from symsusp.sim.roads import make_road
 
-from .compiler import compiler
 from .test_fmu import RTOL_ME, TOL, _fmpy, _fmpy_inputs, _worst
 
 needs_cc = pytest.mark.usefixtures("c_compiler")
 MODEL, DESIGN = "full-active", "full-active"
-
-
-@pytest.fixture(scope="module")
-def controlled(tmp_path_factory):
-    compiler()
-    model = symsusp.model(MODEL)
-    path = build_fmu(model, tmp_path_factory.mktemp("ctrl") / "loop.fmu", design=DESIGN)
-    return model, path, discrete_controller(model, DESIGN)
 
 
 def sampled_loop(model, loop, road):

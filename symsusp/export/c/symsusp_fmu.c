@@ -166,7 +166,7 @@ static int allowed(Instance* inst, const char* fn, unsigned mask) {
 
 static void set_state(Instance* inst, unsigned state) {
     inst->state = state;
-    info(inst, "state %s at t = %.17g s", state_name(state), inst->time);
+    info(inst, "state %s at t = %.16g s", state_name(state), inst->time);
 }
 
 /* dx = f(x, w, u, p) and out = g(x, w, u, p) at the instance's inputs and parameters */
@@ -202,7 +202,7 @@ static int sample(Instance* inst) {
         xk_next[i] = v;
     }
     for (i = 0; i < SF_NK; i++) inst->xk[i] = xk_next[i];
-    info(inst, "controller sample %ld at t = %.17g s", inst->sample_index, inst->time);
+    info(inst, "controller sample %ld at t = %.16g s", inst->sample_index, inst->time);
     inst->sample_index += 1;
 #else
     (void)inst;
@@ -644,11 +644,11 @@ fmi2Status fmi2DoStep(fmi2Component c, fmi2Real t, fmi2Real h, fmi2Boolean no_se
     (void)no_set_state;
     if (!allowed(inst, "fmi2DoStep", SF_STEP)) return fmi2Error;
     if (!(h > 0.0) || !isfinite(h))
-        return fail(inst, "fmi2DoStep: communicationStepSize = %.17g is not allowed; it must "
+        return fail(inst, "fmi2DoStep: communicationStepSize = %.16g is not allowed; it must "
                     "be > 0", h);
     if (!isfinite(t) || !is_current_time(inst, t))
-        return fail(inst, "fmi2DoStep: currentCommunicationPoint = %.17g is not the FMU's time "
-                    "%.17g (the start time, or the end of the last step)", t, inst->time);
+        return fail(inst, "fmi2DoStep: currentCommunicationPoint = %.16g is not the FMU's time "
+                    "%.16g (the start time, or the end of the last step)", t, inst->time);
     inst->time = t;
     while (inst->time < t_end - SF_TIME_EPS) {
         double stop = t_end;
