@@ -47,7 +47,7 @@ from dataclasses import dataclass, field
 import control
 import numpy as np
 
-from ..errors import SymsuspError
+from ..errors import DesignError
 
 __all__ = ["Weight", "SHAPES", "makeweight"]
 
@@ -67,7 +67,7 @@ _KEYS = {"num", "den", "zeros", "poles", "makeweight", "A", "B", "C", "D", "shap
 
 
 def _fail(where: str, value, allowed: str):
-    raise SymsuspError(f"{where} = {value!r} is not allowed; {allowed}")
+    raise DesignError(f"{where} = {value!r} is not allowed; {allowed}")
 
 
 def _real(where: str, value, *, positive: bool = False, nonnegative: bool = False) -> float:
@@ -290,8 +290,8 @@ def _coefficients(where: str, value: Mapping, form: str):
                                          "hfgain]")
     try:
         return makeweight(*mw)
-    except SymsuspError as exc:
-        raise SymsuspError(f"{where}.{exc}") from None
+    except DesignError as exc:
+        raise DesignError(f"{where}.{exc}") from None
 
 
 def _inverse(where: str, value: Mapping, num, den):

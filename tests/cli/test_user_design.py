@@ -83,13 +83,15 @@ def test_matlabs_designs_from_their_declarations(workspace, capsys, beta):
     # independent: MATLAB's plant built by hand has the same optimum, and the declared
     # design's controller (u in N there, in kN here: K / 1000) achieves gamma on it
     P = _matlab_plant(float(beta))
-    reference = hinf.synthesize(P, 2, 1)
-    assert gamma == pytest.approx(reference.gamma, rel=1e-5)  # both bisections to 1e-5
+    reference = hinf.synthesize(P, 2, 1, gamma_tol=designs.FINAL_GAMMA_TOL)
+    # two certified bisections to the same relative tolerance bracket the same optimum
+    assert gamma == pytest.approx(reference.gamma, rel=2 * designs.FINAL_GAMMA_TOL)
     d = designs.synthesize_named(f"beta-{beta}", generated=workspace / "generated")
     K = d.K * (1.0 / 1000.0)
-    norm = hinf.hinf_norm(P.lft(K, 1, 2))
-    # the norm's certified upper bound, and the same loop evaluated twice: round-off only
-    assert norm.upper <= d.result.gamma * (1 + 1e-6)
+    lower, upper, _ = hinf.hinf_norm(P.lft(K, 1, 2))
+    # the same controller on MATLAB's own plant: its certified norm is the design's gamma
+    # (two evaluations of one loop: round-off only)
+    assert upper <= d.result.gamma * (1 + 1e-6) and lower >= d.result.gamma * (1 - 1e-4)
 
 
 def test_declared_weights_reach_the_generalized_plant(workspace):
@@ -142,7 +144,7 @@ def test_unknown_names_list_the_workspaces_own(workspace, capsys):
 
 def test_show_and_plant_take_the_workspace(workspace, capsys):
     assert cli.main(["show", "matlab-qcar-active", "--workspace", str(workspace), "--matrix",
-                     "A", "--entry", "x_b',x_b"]) == 0
+                     "A", "--entry", "dx_b,x_b"]) == 0
     out = capsys.readouterr().out
     assert "-k_s/m_b" in out.replace(" ", "") and "-53.33333333" in out
     # --generated alone finds the model files through the workspace it belongs to
@@ -167,9 +169,9 @@ def test_export_sweep_and_pareto_of_a_declared_design(workspace, capsys, tmp_pat
     fmu = tmp_path / "beta.fmu"
     assert cli.main(["export", "fmu", "matlab-qcar-active", "--controller", "beta-0.5",
                      "--workspace", ws, "--out", str(fmu)]) == 0
-    import fmpy
+    from fmpy.validation import validate_fmu
 
-    assert fmpy.validate_fmu(str(fmu)) == []
+    assert validate_fmu(str(fmu)) == []
     assert cli.main(["export", "c", "beta-0.5", "--workspace", ws, "--out",
                      str(tmp_path / "c")]) == 0
     controller = json.loads((tmp_path / "c" / "controller.json").read_text())
@@ -183,7 +185,9 @@ def test_export_sweep_and_pareto_of_a_declared_design(workspace, capsys, tmp_pat
 
     rows = pq.read_table(out / "points.parquet").to_pylist()
     assert {r["status"] for r in rows} == {"ok"} and {r["design"] for r in rows} == {"beta-0.5"}
-    ks = sorted((r["p.k_s"], r["gamma"]) for r in rows if r["kind"] == "sample")
+    # the grid point at the default k_s is the default point (same inputs, same point id:
+    # computed once), whose row has no varied coordinate
+    ks = sorted((r.get("p.k_s") or 16000.0, r["gamma"]) for r in rows)
     assert [k for k, _ in ks] == [12000.0, 14000.0, 16000.0, 18000.0, 20000.0]
     # the grid point at the default k_s is the declared design itself (its gamma to the
     # sweep's bisection tolerance, 1e-3)
@@ -221,8 +225,9 @@ def test_tune_saves_into_the_workspace(workspace, capsys, tmp_path):
                      "--mc-seeds", "2"]) == 0
     tuned = problem.load(declaration, generated=root / "generated")
     record = json.loads((root / "designs" / "beta-0.5.search.json").read_text())
-    assert record["evaluations"] == 7
-    assert tuned.spec.effort == pytest.approx(record["weights"]["effort"])
+    assert record["evaluations"] == len(record["trials"]) > 6  # at least one ring
+    for key in designs.SEARCHED:
+        assert getattr(tuned.spec, key) == pytest.approx(record["weights"][key], rel=1e-11)
     assert tuned.performance == catalog.design("beta-0.5", workspace / "generated").performance
 
 
