@@ -57,3 +57,8 @@ def test_own_model_page_shows_the_model_files_as_they_are():
     for name in ("quarter_car.py", "full_car.py"):
         source = (ROOT / "derivations" / "models" / name).read_text()
         assert f"```python\n{source}```" in page, name
+    example = ROOT / "docs" / "examples" / "matlab-qcar"
+    for path, kind in ((example / "models" / "matlab_qcar.py", "python"),
+                       (example / "designs" / "beta-0.5.toml", "toml"),
+                       (example / "sweep-ks.toml", "toml")):
+        assert f"```{kind}\n{path.read_text()}```" in page, path.name
