@@ -287,3 +287,64 @@ def _escape(text: str) -> str:
     import re
 
     return re.escape(text)
+
+
+@pytest.mark.slow
+def test_robustness_analyses_the_declared_actuator_uncertainty(tmp_path, capsys):
+    """A workspace copy of the quarter car with a design whose actuator uncertainty is
+    MATLAB's makeweight(0.40, 15, 3): the analysis' actuator block carries that weight."""
+    import slycot
+
+    from symsusp import robustness
+    from symsusp.models import uncertainty
+
+    root = tmp_path / "qc"
+    (root / "models").mkdir(parents=True)
+    (root / "designs").mkdir()
+    source = Path(__file__).resolve().parents[2] / "derivations" / "models" / "quarter_car.py"
+    (root / "models" / "qc.py").write_text(source.read_text())
+    (root / "designs" / "qc-act.toml").write_text(textwrap.dedent('''
+        model = "quarter-car-active"
+        [weights]
+        tyre = 100.0
+        travel = 17.7827941004
+        effort = 0.001
+        [[uncertainty.dynamic]]
+        actuator = "a"
+        weight = { makeweight = [0.40, 15.0, 3.0] }
+    '''))
+    assert cli.main(["generate", "--workspace", str(root)]) == 0
+    capsys.readouterr()
+    doc = _json(capsys, "robustness", "--workspace", str(root), "--design", "qc-act",
+                "--points", "60", "--samples", "0", "--out", str(tmp_path / "out"), "--json")
+    both = doc["parametric_unmodelled"]
+    assert doc["declared_dynamic"] and both["blocks"][-1] == "act_a"
+    # independently: the weight written by hand from makeweight's definition (W(0) = 0.4,
+    # W(inf) = 3, |W(15j)| = 1), the uncertain loop closed with the design's K, and the
+    # mu upper bound of SLICOT's AB13MD at the reported critical frequency
+    w0 = 15.0 * np.sqrt((1 - 9.0) / (0.16 - 1.0))
+    W = control.ss(control.tf([3.0, 0.4 * w0], [1.0, w0]))
+    gen = root / "generated"
+    d = designs.synthesize_named("qc-act", generated=gen)
+    model = designs.as_model("quarter-car-active", gen)
+    P = uncertainty.uncertain_plant(model, d.closed_loop.parameters, monitor=False)
+    W = control.ss(W.A, W.B, W.C, W.D, inputs=["u"], outputs=["d_u"])
+    P = uncertainty.with_input_uncertainty(P, model, W)
+    n_unc = len(both["blocks"])
+    L = hinf.closed_loop(P, d.K, len(model.measured), len(model.controls))
+    w = both["critical_frequency"]
+    M = np.asarray(L(1j * w))[:n_unc, :n_unc]
+    blocks = uncertainty.blocks(model, d.closed_loop.parameters, unmodelled=True)
+    nblock = np.ones(len(blocks), dtype=int)
+    itype = np.array([1 if b[0] < 0 else 2 for b in blocks])
+    bound = slycot.ab13md(M, nblock, itype)[0]
+    # two upper bounds of the same mu at the same frequency by different scaling searches
+    # (the project's polish is certified no looser than AB13MD): they agree to 1e-3
+    assert both["peak_upper"] == pytest.approx(bound, rel=1e-3)
+    # and without the declared block the thesis' (3.9) weight is analysed: another margin
+    from dataclasses import replace
+
+    thesis = robustness.stability(designs.synthesize(model, replace(d.problem, dynamic=None)
+                                                     ).closed_loop, unmodelled=True,
+                                  omega=np.logspace(-1, 4, 60))
+    assert thesis.margin != pytest.approx(both["margin"], rel=1e-3)
