@@ -10,7 +10,7 @@ of the slow-active and full-active car, on the same generalized plant
 * ``control.hinfsyn``: median time of 3 runs, its reported gamma, the norm its controller
   achieves (``control.linfnorm`` of ``P.lft(K)``) and whether that loop is stable.
   It runs only if the plant passes ``hinf.check_assumptions`` (it hangs on a
-  rank-deficient D12, pitfalls.md), each run in a child process killed after
+  rank-deficient D12: it did not return within 10 minutes), each run in a child process killed after
   ``--timeout`` seconds (default 120), so the benchmark never hangs.
 
 Targets: certified synthesis within 1 s per design on this machine, and its achieved
@@ -116,7 +116,7 @@ def bench_model(model: str, runs: int, timeout: float, gamma_tol: float) -> dict
 
     try:
         hinf.check_assumptions(P, nmeas, ncon)
-    except SymsuspError as exc:  # hinfsyn would hang (pitfalls.md): do not call it
+    except SymsuspError as exc:  # hinfsyn would hang (rank-deficient D12): do not call it
         print(f"  control.hinfsyn skipped: {exc}")
         return {**row, "base_error": "assumptions fail"}
     base = [run_hinfsyn(model, spec, timeout) for _ in range(runs)]

@@ -9,15 +9,15 @@ On the same grid (``symsusp.robustness.DEFAULT_OMEGA``, or ``--points`` points o
 same range) it times
 
 * AB13MD alone: ``slycot.ab13md`` at every point, cold start (slycot 0.7.1's warm start
-  looped forever on one of these loops, pitfalls.md / symsusp.mu.upper);
+  looped forever on one of these loops, see symsusp.mu.upper);
 * ours, BLAS on one thread as for AB13MD (and as ``symsusp reproduce`` runs):
   ``symsusp.mu.sweep(..., refine=False, polish_peak=False, lower=False)``, the grid
   pass (certified upper bound at every point), with ``grid_upper='batch'`` (the default
   for these structures: :func:`symsusp.mu.batch.upper_batch`, all frequencies at once) and
   with ``grid_upper='pointwise'`` (AB13MD per point plus the previous frequency's scalings
-  where they are tighter, the grid pass before issue 12's batch solver);
+  where they are tighter, the grid pass before the batch solver);
 * the robustness study's sweep (``refine=True, lower='peak'``) for reference,
-* with ``--local``, the experimental certified continuation (issue 12 item 5's route):
+* with ``--local``, the experimental certified continuation:
   at each frequency :func:`symsusp.mu.dual._local_dg` (Newton-type steps from the previous
   frequency's scalings, then the weak-duality certificate of
   :func:`symsusp.mu.dual.dual_lower_bound`); where its bound is certified within 5e-8 of

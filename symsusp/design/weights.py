@@ -182,8 +182,8 @@ def _siso(num: Sequence[float], den: Sequence[float], gain: float, inp: str, out
     d = num[0]
     rest = num[1:] - d * den[1:]
     if n == 0:
-        # dt=0 explicitly: a static ss defaults to dt=None, which append/feedback
-        # then refuse to combine with continuous systems (pitfalls.md).
+        # dt=0 explicitly: a static ss defaults to dt=None, which control.append and
+        # feedback (python-control 0.10) refuse to combine with continuous systems.
         return control.ss([], [], [], [[gain * d]], dt=0, inputs=[inp], outputs=[out],
                           name=f"W_{out}")
     a = np.zeros((n, n))

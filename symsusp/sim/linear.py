@@ -4,7 +4,8 @@ All simulations here are *exact* for inputs held piecewise constant over each
 sample (zero-order hold): ``x[k+1] = Ad x[k] + Bd u[k]``, ``y[k] = C x[k] + D u[k]``
 with ``Ad, Bd`` from the matrix exponential (:func:`discretize_zoh`).  Note
 ``control.forced_response`` on a continuous system uses first-order hold
-instead (see shared/notes/pitfalls.md).
+instead (it interpolates the input linearly between samples: on a piecewise-constant road
+its peaks differ from the exact ZOH result by several per cent).
 
 The nonlinear (CasADi) simulation lives in :mod:`symsusp.sim.nonlinear`;
 nothing here assumes linearity beyond this module.

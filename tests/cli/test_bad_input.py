@@ -1,4 +1,4 @@
-"""Every bad input of issue 13's list: a clear one-line error before any work, the API
+"""Every bad input of the list a new user tried: a clear one-line error before any work, the API
 included (parametrized over the whole list; each case must fail with its message)."""
 
 from __future__ import annotations

@@ -1,4 +1,4 @@
-"""Physics guards of the simulation (issue 13, item 3): modes the step cannot resolve are
+"""Physics guards of the simulation: modes the step cannot resolve are
 reported with what to change; allocations that cannot fit are refused before any work."""
 
 import logging

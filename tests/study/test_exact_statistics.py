@@ -1,4 +1,4 @@
-"""Exact random-road statistics with their Monte-Carlo check (issue 13, item 1)."""
+"""Exact random-road statistics with their Monte-Carlo check."""
 
 import math
 

@@ -17,7 +17,7 @@ from symsusp.study import fidelity
 from symsusp.study import thesis_tables as tt
 
 RESULTS = Path(__file__).parent / "data" / "thesis-results.md"
-#: sha256 of the copy of /work/shared/reference/thesis-results.md (the printed chapter).
+#: sha256 of tests/study/data/thesis-results.md, the printed chapter as transcribed.
 RESULTS_SHA256 = "55286f40a9a51cda73e80fe07fcb97189e8c32d0018c91fbece7fb4cbb8e0159"
 
 

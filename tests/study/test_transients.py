@@ -1,4 +1,4 @@
-"""The bump as a transient (issue 13, item 2): one event definition everywhere, statistics
+"""The bump as a transient: one event definition everywhere, statistics
 over the stated window, no PSD maximum."""
 
 import json
