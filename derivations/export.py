@@ -81,7 +81,76 @@ def _casadi_printer_modules():
     import casadi
 
     return [{"ImmutableDenseMatrix": casadi.blockcat, "MutableDenseMatrix": casadi.blockcat,
-             "Abs": casadi.fabs}, casadi]
+             "Abs": casadi.fabs, "sign": casadi.sign, "if_else": casadi.if_else,
+             "fmax": casadi.fmax, "fmin": casadi.fmin, "logic_and": casadi.logic_and,
+             "logic_or": casadi.logic_or, "logic_not": casadi.logic_not,
+             "nan": float("nan")}, casadi]
+
+
+def _casadi_printer():
+    """A ``lambdify`` printer whose code runs on CasADi SX: the Python printer writes
+    ``Piecewise`` as ``a if c else b`` and ``Max``/``Min`` as ``max``/``min``, which ask a
+    symbolic SX for its truth value; this one writes CasADi's branch-free ``if_else``,
+    ``fmax``, ``fmin`` and logic functions (the same semantics as :func:`_sx_of`)."""
+    import functools
+
+    from sympy.printing.pycode import PythonCodePrinter
+
+    class CasadiPrinter(PythonCodePrinter):
+        def _call(self, name, args):
+            return f"{name}({', '.join(self._print(a) for a in args)})"
+
+        def _print_Piecewise(self, expr):
+            # undefined where no condition holds, as in sympy
+            out = "nan"
+            for value, cond in reversed(expr.args):
+                out = f"if_else({self._print(cond)}, {self._print(value)}, {out})"
+            return out
+
+        def _print_Max(self, expr):
+            return functools.reduce(lambda a, b: f"fmax({a}, {b})",
+                                    [self._print(a) for a in expr.args])
+
+        def _print_Min(self, expr):
+            return functools.reduce(lambda a, b: f"fmin({a}, {b})",
+                                    [self._print(a) for a in expr.args])
+
+        def _print_sign(self, expr):
+            return self._call("sign", expr.args)
+
+        def _print_Heaviside(self, expr):
+            x = self._print(expr.args[0])
+            return f"if_else({x} > 0, 1, if_else({x} < 0, 0, {self._print(_h0(expr))}))"
+
+        def _print_Relational(self, expr):
+            return f"({self._print(expr.lhs)} {expr.rel_op} {self._print(expr.rhs)})"
+
+        def _print_And(self, expr):
+            return functools.reduce(lambda a, b: f"logic_and({a}, {b})",
+                                    [self._print(a) for a in expr.args])
+
+        def _print_Or(self, expr):
+            return functools.reduce(lambda a, b: f"logic_or({a}, {b})",
+                                    [self._print(a) for a in expr.args])
+
+        def _print_Not(self, expr):
+            return self._call("logic_not", expr.args)
+
+        def _print_BooleanTrue(self, expr):
+            return "1"
+
+        def _print_BooleanFalse(self, expr):
+            return "0"
+
+    return CasadiPrinter({"fully_qualified_modules": False, "inline": True,
+                          "allow_unknown_functions": True, "user_functions": {}})
+
+
+def _h0(expr):
+    """The value of sympy's ``Heaviside(x, H0)`` at ``x = 0`` (sympy's default 1/2)."""
+    import sympy as sp
+
+    return expr.args[1] if len(expr.args) > 1 else sp.S.Half
 
 
 def _to_casadi(exprs, symbols, sx_args):
@@ -90,7 +159,8 @@ def _to_casadi(exprs, symbols, sx_args):
     The expression trees are walked once, each distinct subexpression converted once (so a
     shared subexpression is one SX node, which CasADi evaluates once); that is many times
     faster than printing them through ``lambdify``, which stays the fallback for node types
-    the walk does not know (a user's model may use any sympy function CasADi has).
+    the walk does not know (a user's model may use any sympy function CasADi has), with a
+    printer that writes branches as CasADi's ``if_else`` (:func:`_casadi_printer`).
     """
     import casadi
     import sympy as sp
@@ -100,7 +170,8 @@ def _to_casadi(exprs, symbols, sx_args):
     try:
         values = _sx_of(list(exprs), dict(zip(symbols, sx_args, strict=True)))
     except _Unsupported:
-        fn = sp.lambdify(symbols, list(exprs), modules=_casadi_printer_modules(), cse=True)
+        fn = sp.lambdify(symbols, list(exprs), modules=_casadi_printer_modules(), cse=True,
+                         printer=_casadi_printer())
         values = fn(*sx_args)
     # CasADi's own common-subexpression elimination: the walk shares only identical sympy
     # subtrees, so products and sums repeated inside larger terms are merged here
@@ -114,22 +185,37 @@ class _Unsupported(Exception):
 
 def _sx_of(exprs: list, memo: dict) -> list:
     """CasADi SX of each sympy expression; ``memo`` maps symbols (and, as it goes, every
-    converted subexpression) to SX."""
+    converted subexpression) to SX.
+
+    Non-smooth functions become branch-free CasADi expressions with sympy's values at the
+    switching points: ``Piecewise`` the nested ``if_else`` of its conditions in order (the
+    first that holds; ``nan`` where none does), ``Heaviside(x)`` 1/2 at ``x = 0`` (or its
+    declared ``H0``), ``sign(0) = 0``, ``Max``/``Min`` ``fmax``/``fmin``, ``Abs`` ``fabs``.
+    CasADi's derivatives at the switching points are then sympy's too: ``if_else`` that of
+    the branch taken, ``fabs`` ``sign(0) = 0``, ``fmax``/``fmin`` 1/2 on a tie.
+    """
     import functools
     import operator
 
     import casadi
     import sympy as sp
+    from sympy.core.relational import Relational
 
     functions = {sp.sin: casadi.sin, sp.cos: casadi.cos, sp.tan: casadi.tan,
                  sp.exp: casadi.exp, sp.log: casadi.log, sp.Abs: casadi.fabs,
-                 sp.atan: casadi.atan, sp.tanh: casadi.tanh}
+                 sp.atan: casadi.atan, sp.tanh: casadi.tanh, sp.sign: casadi.sign}
+    reduced = {sp.Max: casadi.fmax, sp.Min: casadi.fmin, sp.And: casadi.logic_and,
+               sp.Or: casadi.logic_or}
+    relations = {">": operator.gt, "<": operator.lt, ">=": operator.ge, "<=": operator.le,
+                 "==": operator.eq, "!=": operator.ne}
 
     def convert(e):
         if e in memo:
             return memo[e]
         if e.is_Number:
             value = casadi.SX(float(e))
+        elif e is sp.true or e is sp.false:
+            value = casadi.SX(1.0 if e is sp.true else 0.0)
         elif e.is_Symbol:
             raise _Unsupported(e)  # not an argument: lambdify names it in its error
         elif e.is_Add:
@@ -146,6 +232,19 @@ def _sx_of(exprs: list, memo: dict) -> list:
                 value = convert(base) ** convert(exponent)
         elif e.func in functions and len(e.args) == 1:
             value = functions[e.func](convert(e.args[0]))
+        elif e.func in reduced:
+            value = functools.reduce(reduced[e.func], [convert(a) for a in e.args])
+        elif isinstance(e, Relational) and e.rel_op in relations:
+            value = relations[e.rel_op](convert(e.lhs), convert(e.rhs))
+        elif isinstance(e, sp.Not):
+            value = casadi.logic_not(convert(e.args[0]))
+        elif isinstance(e, sp.Heaviside):
+            x = convert(e.args[0])
+            value = casadi.if_else(x > 0, 1.0, casadi.if_else(x < 0, 0.0, convert(_h0(e))))
+        elif isinstance(e, sp.Piecewise):
+            value = casadi.SX(float("nan"))  # undefined where no condition holds, as in sympy
+            for branch, cond in reversed(e.args):
+                value = casadi.if_else(convert(cond), convert(branch), value)
         else:
             raise _Unsupported(e.func)
         memo[e] = value
