@@ -36,7 +36,7 @@ from symsusp.errors import ArtefactError
 from symsusp.log import logger
 from symsusp.resources import generated_dir
 
-from . import lagrange, registry
+from . import lagrange, nonlinearity, registry
 from .lagrange import MATRIX_BLOCKS
 
 PACKAGE_ROOT = Path(__file__).resolve().parent
@@ -416,6 +416,11 @@ def metadata(d: lagrange.Derived) -> dict:
                    for c in model.coordinate_list}
     state_info |= {n: (unit, text) for a in model.actuators for n, unit, text, _ in a.states}
     springs = {s.name: s for s in model.springs}
+    nonlinear = nonlinearity.analyse(d)
+    for kink in nonlinear["kinks"]:
+        logger.warning(f"{model.name}: {kink['element']} has a kink at the operating point "
+                       f"(slope {kink['slope_below']} below, {kink['slope_above']} above in "
+                       f"{kink['signal']}); the linear model uses {kink['linearisation']}")
     return {
         "name": model.name, "family": model.family, "description": model.description,
         "parameters": [{"name": p.name, "unit": p.unit, "default": p.default, "sign": p.sign,
@@ -455,6 +460,7 @@ def metadata(d: lagrange.Derived) -> dict:
             "uncertain": bool(model.uncertain_parameters),
             "gravity": model.gravity_symbol is not None,
         },
+        "nonlinearity": nonlinear,
     }
 
 

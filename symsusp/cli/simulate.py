@@ -4,6 +4,15 @@ Examples
 --------
 ``symsusp simulate --model passive`` (thesis roads smooth, rough, bump; 60 s; seed 0),
 ``symsusp simulate --model slow-active --road rough --road iso-C --duration 20 --json``.
+
+Which dynamics
+--------------
+A model whose declaration has nonlinear elements (``model.json`` ``nonlinearity``, found by
+``symsusp generate``: a cubic spring, an asymmetric damper, ...) is simulated with its
+nonlinear equations (:func:`symsusp.sim.nonlinear.simulate_nonlinear`; statistics are then
+Monte-Carlo estimates of the one record); any other model with its linearisation at the
+operating point (exact ZOH, exact stationary statistics).  ``--linear`` forces the
+linearisation.  The output (and the JSON's ``dynamics``) says which was used and why.
 """
 
 from __future__ import annotations
@@ -17,7 +26,9 @@ from ..errors import SymsuspError
 from ..log import logger, stage
 from ..models.model import model as symsusp_model
 from ..sim import SAMPLE_TIME
-from ..sim.roads import ROAD_NAMES
+from ..sim.nonlinear import simulate_nonlinear
+from ..sim.roads import ROAD_NAMES, make_road
+from ..sim.stationary import sensor_noise
 from ..study import evaluation as ev
 from ..study import semiactive
 from ..study import tables as tb
@@ -41,6 +52,9 @@ def configure(p, context) -> None:
                    help=f"semi-active models: one of {', '.join(semiactive.LAWS)}; may be "
                         "repeated (default: both); the run compares them with the passive "
                         "and the full-active car (nonlinear simulation)")
+    p.add_argument("--linear", action="store_true",
+                   help="simulate the linearisation even if the model declares nonlinear "
+                        "elements (by default such a model runs its nonlinear equations)")
     add_run_options(p, DEFAULT_OUT, ev.DURATION)
     add_params(p)
     add_generated(p)
@@ -67,6 +81,38 @@ def tables_for_model(data: dict, model) -> list[tb.Table]:
     return out
 
 
+def dynamics(model, linear: bool = False) -> dict:
+    """Which dynamics ``simulate`` uses for ``model``, and why (JSON-ready).
+
+    ``{"used": "nonlinear" | "linear", "reason": str, "nonlinear_elements": [...],
+    "kinks": [...]}``; the elements and kinks are those of ``model.json``'s
+    ``nonlinearity`` (written by ``symsusp generate``).
+    """
+    info = model.meta.get("nonlinearity")
+    if info is None:
+        return {"used": "linear", "nonlinear_elements": [], "kinks": [],
+                "reason": "the generated folder predates the nonlinearity analysis; run "
+                          "`symsusp generate` to find declared nonlinear elements"}
+    elements = [e["element"] + (f" {e['term']}" if e["term"] else "")
+                for e in info["elements"]]
+    out = {"nonlinear_elements": elements, "kinks": info["kinks"]}
+    if not info["nonlinear"]:
+        geometry = " (exact kinematics linearised)" if info["exact_kinematics"] else ""
+        return out | {"used": "linear", "reason": "no declared nonlinear element: the "
+                      f"linearisation at the operating point{geometry}"}
+    if linear:
+        return out | {"used": "linear", "reason": "--linear: the linearisation at the "
+                      "operating point, although the model declares nonlinear elements"}
+    return out | {"used": "nonlinear", "reason": "the model declares nonlinear elements"}
+
+
+def _dynamics_line(info: dict) -> str:
+    text = f"dynamics: {info['used']} ({info['reason']})"
+    if info["nonlinear_elements"]:
+        text += "; nonlinear elements: " + "; ".join(info["nonlinear_elements"])
+    return text
+
+
 def run(args) -> int:
     duration, seed = args.duration, args.seed
     model = symsusp_model(args.model, args.generated)
@@ -76,10 +122,17 @@ def run(args) -> int:
         files.check_output_folder(args.out)  # before any work: a bad --out costs nothing
     out_dir = Path(args.out)
     if model.capabilities.get("semi_active"):
+        if args.linear:
+            raise SymsuspError(f"--linear is not for semi-active models: {model.name!r}'s "
+                               "commanded dampers have no linear authority (B2 = 0); their "
+                               "laws run on the nonlinear equations")
         return _semi_active(args, model, roads, params, out_dir)
     if args.law:
         raise SymsuspError(f"--law is for semi-active models; {model.name!r} has no "
                            "commanded damper")
+    used = dynamics(model, args.linear)
+    if used["used"] == "nonlinear":
+        return _nonlinear(args, model, roads, params, out_dir, used)
     design_info = None
     with stage(f"preparing {model.name}"):
         design = default_design(model, params)
@@ -106,6 +159,7 @@ def run(args) -> int:
         doc = {"command": "simulate", "model": model.name, "roads": roads, "duration": duration,
                "dt": SAMPLE_TIME, "seed": seed, "noise_seed": ev.noise_seed(seed),
                "mc_seeds": seeds, "statistics": ev.STATISTICS_NOTE, "design": design_info,
+               "dynamics": used,
                "metrics": data["metrics"][model.name],
                "tables": [t.as_dict() for t in tables],
                "figures": [str(p) for p in figures]}
@@ -124,10 +178,90 @@ def run(args) -> int:
     if design_info:
         print(f"default design: gamma = {design_info['gamma']:.4g}, controller order "
               f"{design_info['controller_order']}")
+    print(_dynamics_line(used))
     print()
     tb.print_tables(tables)
     print(f"wrote {len(figures)} figure files to {out_dir}")
     return 0
+
+
+def run_nonlinear(model, roads, *, duration: float, seed: int, params, K=None) -> dict:
+    """``{road: SimulationResult}`` of the nonlinear equations of ``model`` (with controller
+    ``K`` and the declared sensor noise, if given) on each road: the same road realization
+    (seed) and noise draw as the linear path, the bump over its event window."""
+    out = {}
+    for road_name in roads:
+        road = make_road(road_name, ev.record_duration(road_name, duration), dt=SAMPLE_TIME,
+                         seed=seed, params=params, model=model)
+        noise = None if K is None else sensor_noise(
+            model.measured, len(road.t), road.dt, params, seed=ev.noise_seed(seed),
+            order=model.measured)
+        logger.info(f"road {road_name}")
+        r = simulate_nonlinear(model, road, K=K, params=params, noise=noise)
+        r.meta.update({"road": road_name, "duration": float(road.t[-1]),
+                       "speed": road.speed, "noise": noise is not None})
+        out[road_name] = r
+    return out
+
+
+def _nonlinear(args, model, roads, params, out_dir: Path, used: dict) -> int:
+    """A model with declared nonlinear elements: its nonlinear equations on every road."""
+    design_info = None
+    with stage(f"preparing {model.name}"):
+        design = default_design(model, params)
+        if design is not None:
+            design_info = ev.design_summary(design)
+    with stage(f"simulating {len(roads)} road(s), {args.duration:g} s each (nonlinear)"):
+        runs = run_nonlinear(model, roads, duration=args.duration, seed=args.seed,
+                             params=params, K=None if design is None else design.K)
+    with stage("evaluating"):
+        data = ev.evaluate({model.name: runs})
+    random_roads = [r for r in roads if r in ev.RANDOM_ROADS]
+    tables = []
+    if random_roads:
+        tables += [tb.model_table(data, model.name, q.name,
+                                  ("rms_mc", "peak", "psd_max", "psd_max_freq"),
+                                  roads=random_roads) for q in ev.quantities(model)]
+    if "bump" in roads:
+        tables.append(tb.transient_table(data, model.name))
+    if model.actuators:
+        tables.append(tb.model_effort_table(data, model.name))
+    figures = []
+    if not args.no_plots:
+        with stage(f"writing plots to {out_dir}"):
+            for road in roads:
+                figures += ev_figures(runs, model.name, road, out_dir, args.seed, params)
+    if args.json:
+        doc = {"command": "simulate", "model": model.name, "roads": roads,
+               "duration": args.duration, "dt": SAMPLE_TIME, "seed": args.seed,
+               "noise_seed": ev.noise_seed(args.seed), "design": design_info,
+               "dynamics": used, "statistics": NONLINEAR_STATISTICS_NOTE,
+               "metrics": data["metrics"][model.name],
+               "tables": [t.as_dict() for t in tables],
+               "figures": [str(p) for p in figures]}
+        sys.stdout.write(files.dumps_json(doc))
+        return 0
+    noise = "no sensor noise" if design is None else \
+        f"sensor noise seed {ev.noise_seed(args.seed)}"
+    print(f"symsusp simulate: {model.name}, roads {', '.join(roads)}; {args.duration:g} s "
+          f"at dt = {SAMPLE_TIME:g} s (the bump over its {ev.BUMP_WINDOW:g} s event window), "
+          f"road seed {args.seed}, {noise}")
+    print(_dynamics_line(used))
+    print(NONLINEAR_STATISTICS_NOTE)
+    if design_info:
+        print(f"default design (on the linearisation): gamma = {design_info['gamma']:.4g}, "
+              f"controller order {design_info['controller_order']}")
+    print()
+    tb.print_tables(tables)
+    print(f"wrote {len(figures)} figure files to {out_dir}")
+    return 0
+
+
+#: How the statistics of a nonlinear run are obtained.
+NONLINEAR_STATISTICS_NOTE = (
+    "nonlinear simulation (CVODES, road and noise held over each sample): statistics are "
+    f"estimates of the one record; random roads with a {ev.CONFIDENCE:.0%} batch-means t "
+    f"interval over {ev.BATCH_LENGTH:g} s batches")
 
 
 def ev_figures(results_by_road: dict, model: str, road: str, out_dir: Path, seed=None,
