@@ -274,14 +274,17 @@ def casadi_functions(d: lagrange.Derived) -> dict:
     args, arg_names = [x, w, u, e, p], ["x", "w", "u", "e", "p"]
     dynamics = casadi.Function("dynamics", args, [xdot], arg_names, ["xdot"])
     outputs = casadi.Function("outputs", args, [z, y, m], arg_names, ["z", "y", "m"])
-    blocks = []
-    rows = {"states": xdot, "performance": z, "measured": y, "monitor": m}
-    cols = {"states": x, "disturbances": w, "controls": u}
-    for block in LINEAR_BLOCKS:
-        row_group, col_group = MATRIX_BLOCKS[block]
-        jac = casadi.jacobian(rows[row_group], cols[col_group])
-        blocks.append(casadi.substitute(jac, casadi.vertcat(x, w, u, e),
-                                        casadi.SX.zeros(casadi.vertcat(x, w, u, e).shape)))
+    if nonlinearity.analyse(d)["kinks"]:
+        blocks = _sympy_blocks(d, ps)
+    else:
+        blocks = []
+        rows = {"states": xdot, "performance": z, "measured": y, "monitor": m}
+        cols = {"states": x, "disturbances": w, "controls": u}
+        for block in LINEAR_BLOCKS:
+            row_group, col_group = MATRIX_BLOCKS[block]
+            jac = casadi.jacobian(rows[row_group], cols[col_group])
+            blocks.append(casadi.substitute(jac, casadi.vertcat(x, w, u, e),
+                                            casadi.SX.zeros(casadi.vertcat(x, w, u, e).shape)))
     linear = casadi.Function("linear", [p], blocks, ["p"], list(LINEAR_BLOCKS))
     preloads = _to_casadi(d.statics, d.p, ps)
     statics = casadi.Function("statics", [p], [preloads], ["p"], ["preloads"])
@@ -298,6 +301,29 @@ def casadi_functions(d: lagrange.Derived) -> dict:
            "geometry": geometry, "elements": elements_function(d)}
     if model.uncertain_parameters:
         out["uncertain"] = uncertain_function(d)
+    return out
+
+
+def _sympy_blocks(d: lagrange.Derived, ps) -> list:
+    """The linear blocks as SX of ``p`` from sympy's Jacobians at the operating point.
+
+    For a model with a kink at the operating point: CasADi's derivative of a switch (e.g. a
+    ``fmax`` of three equal arguments) need not be sympy's there, and sympy's is the one the
+    symbolic Jacobians, the LFT and ``symbolic.md`` show; a smooth model keeps CasADi's own
+    derivative (the same numbers).
+    """
+    import casadi
+    import sympy as sp
+
+    out = []
+    jac = lagrange.jacobians(d)
+    for block in LINEAR_BLOCKS:
+        matrix = jac[block]
+        if 0 in matrix.shape:
+            out.append(casadi.SX(*matrix.shape))
+            continue
+        flat = _to_casadi(sp.Matrix(list(matrix.T)), d.p, ps)
+        out.append(casadi.reshape(flat, matrix.rows, matrix.cols))  # column-major, as .T
     return out
 
 

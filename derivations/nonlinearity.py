@@ -18,13 +18,18 @@ nonlinear dynamics.
 Non-smooth elements (``Piecewise``, ``Abs``, ``sign``, ``Heaviside``, ``Max``, ``Min``) are
 checked at the operating point: a force that jumps there has no Jacobian, and generate refuses
 the model naming the element; a kink (one-sided derivatives that differ) is reported with
-both slopes and the value the linear model uses -- the derivative of the expression as sympy
-and CasADi evaluate it at the point (``Piecewise``: the branch whose condition holds there;
-``Abs``, ``Max``, ``Min``, ``Heaviside``: the mean of the two slopes, from ``sign(0) = 0`` and
-``Heaviside(0) = 1/2``).
+both slopes and the value the linear model uses -- sympy's derivative of the expression
+evaluated at the point (``Piecewise``: the branch whose condition holds there; ``Abs``,
+``Heaviside`` and a ``Max``/``Min`` of two arguments: the mean of the two slopes, from
+``sign(0) = 0`` and ``Heaviside(0) = 1/2``).  The linear CasADi function of a model with a
+kink is built from these sympy Jacobians (:func:`derivations.export.casadi_functions`), so
+``linear.casadi``, ``symbolic.md`` and the LFT agree.
 """
 
 from __future__ import annotations
+
+import copy
+import functools
 
 import sympy as sp
 
@@ -158,14 +163,13 @@ def _at_point(d, signals: set, point: dict, element: str, expr, kinks: list) -> 
                           "linearisation": str(slope.xreplace({s: at}))})
 
 
-def analyse(d, point: dict | None = None) -> dict:
+def analyse(d) -> dict:
     """The nonlinear elements of derived model ``d`` and the kinks at its operating point.
 
     Parameters
     ----------
     d : derivations.lagrange.Derived
-    point : dict, optional
-        Values of the signals at the operating point (``d.operating_point()`` by default).
+        The derived model (the result is cached per derivation).
 
     Returns
     -------
@@ -186,6 +190,11 @@ def analyse(d, point: dict | None = None) -> dict:
     >>> r["nonlinear"], r["exact_kinematics"]
     (False, True)
     """
+    return copy.deepcopy(_analyse(d))
+
+
+@functools.lru_cache(maxsize=32)
+def _analyse(d) -> dict:
     model = d.model
     mapping = _plain_map(model)
 
@@ -193,7 +202,7 @@ def analyse(d, point: dict | None = None) -> dict:
         return sp.sympify(expr).xreplace(mapping)
 
     signals = _signals(d, model)
-    point = {s: v for s, v in (d.operating_point() if point is None else point).items()}
+    point = d.operating_point()
     memo: dict = {}
     elements, kinks = [], []
     for element, term, exprs in _contributions(d, plain):
