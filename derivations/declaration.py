@@ -242,6 +242,7 @@ class Model:
         self.constraints: list[tuple[sp.Expr, str]] = []
         self.uncertain_parameters: list[str] = []
         self.lane_width_value: str | float | None = None
+        self.operating: dict[str, sp.Expr] = {}
         self._names: set[str] = set()
 
     # -------------------------------------------------------------------------- naming
@@ -474,6 +475,21 @@ class Model:
         if q not in coords:
             raise ModelError(f"{q} is not a declared coordinate")
         self.extra_forces.append((coords[q], sp.sympify(force)))
+
+    def operating_point(self, positions: dict) -> None:
+        """Linearise at a static operating point other than the origin, e.g. a laden car.
+
+        ``positions`` maps coordinates (``q`` or its name) to their values there,
+        expressions in the parameters; velocities, actuator states, road and commands are
+        zero.  The point must be an equilibrium (generate checks ``f = 0`` there for every
+        parameter set); the linear model's signals are then deviations from it.
+        """
+        coords = {c.q: c.name for c in self.coordinate_list}
+        for q, value in positions.items():
+            name = coords.get(q, q if q in coords.values() else None)
+            if name is None:
+                raise ModelError(f"operating_point: {q} is not a declared coordinate")
+            self.operating[name] = sp.sympify(value)
 
     # -------------------------------------------------------------------------- outputs
     def output(self, name: str, expr, *, role: str, unit: str, label: str = "",

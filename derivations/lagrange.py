@@ -81,9 +81,11 @@ class Derived:
         """The declared outputs of ``group`` (performance, measured, monitor)."""
         return [o for o in self.model.outputs if o.group == group]
 
-    def operating_point(self) -> dict[sp.Symbol, int]:
-        """The static equilibrium ``x = 0, w = 0, u = 0, e = 0``."""
-        return {s: 0 for s in self.x + self.w + self.u + self.e}
+    def operating_point(self) -> dict[sp.Symbol, sp.Expr]:
+        """The point of the linearisation: the static equilibrium ``x = 0, w = 0, u = 0,
+        e = 0``, or the coordinates a declaration gives (``Model.operating_point``)."""
+        declared = self.model.operating
+        return {s: declared.get(s.name, 0) for s in self.x + self.w + self.u + self.e}
 
 
 def _signal(name: str) -> sp.Symbol:
@@ -193,6 +195,8 @@ def derive(model: Model) -> Derived:
     derived = Derived(model, x, w, u, e, p, f, _column(z), _column(y), _column(m), energy,
                       statics, names, plain(T), tuple(acc))
     _check_symbols(derived)
+    if model.operating:
+        _check_operating_point(derived)
     return derived
 
 
@@ -249,6 +253,21 @@ def _check_symbols(d: Derived) -> None:
         if stray:
             raise ModelError(f"{d.model.name}: {name} contain symbols that are not declared "
                              f"parameters, states or inputs: {', '.join(map(str, stray))}")
+
+
+def _check_operating_point(d: Derived) -> None:
+    """A declared operating point: values in the parameters only, and an equilibrium."""
+    params = set(d.p)
+    for name, value in d.model.operating.items():
+        stray = sorted((str(s) for s in value.free_symbols if s not in params))
+        if stray:
+            raise ModelError(f"{d.model.name}: operating_point {name} = {value} contains "
+                             f"{', '.join(stray)}; give an expression in the parameters")
+    residual = equilibrium_residual(d)
+    rows = [f"{n}' = {r}" for n, r in zip(d.state_names, residual) if r != 0]
+    if rows:
+        raise ModelError(f"{d.model.name}: the declared operating point is not an equilibrium "
+                         f"({'; '.join(rows)}); give the positions where the forces balance")
 
 
 def equilibrium_residual(d: Derived) -> sp.Matrix:

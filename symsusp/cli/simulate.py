@@ -85,8 +85,9 @@ def dynamics(model, linear: bool = False) -> dict:
     """Which dynamics ``simulate`` uses for ``model``, and why (JSON-ready).
 
     ``{"used": "nonlinear" | "linear", "reason": str, "nonlinear_elements": [...],
-    "kinks": [...]}``; the elements and kinks are those of ``model.json``'s
-    ``nonlinearity`` (written by ``symsusp generate``).
+    "kinks": [...], "operating_point": {...}}``; the elements and kinks are those of
+    ``model.json``'s ``nonlinearity``, the operating point its ``operating_point`` (both
+    written by ``symsusp generate``; an empty point is the static equilibrium).
     """
     info = model.meta.get("nonlinearity")
     if info is None:
@@ -95,15 +96,20 @@ def dynamics(model, linear: bool = False) -> dict:
                           "`symsusp generate` to find declared nonlinear elements"}
     elements = [e["element"] + (f" {e['term']}" if e["term"] else "")
                 for e in info["elements"]]
-    out = {"nonlinear_elements": elements, "kinks": info["kinks"]}
+    declared = model.meta.get("operating_point") or {}
+    point = ("the declared operating point " + ", ".join(f"{n} = {v}" for n, v in declared.items())
+             if declared else "the static equilibrium")
+    out = {"nonlinear_elements": elements, "kinks": info["kinks"], "operating_point": declared}
     if not info["nonlinear"]:
         geometry = " (exact kinematics linearised)" if info["exact_kinematics"] else ""
         return out | {"used": "linear", "reason": "no declared nonlinear element: the "
-                      f"linearisation at the operating point{geometry}"}
+                      f"linearisation at {point}{geometry}"}
     if linear:
-        return out | {"used": "linear", "reason": "--linear: the linearisation at the "
-                      "operating point, although the model declares nonlinear elements"}
-    return out | {"used": "nonlinear", "reason": "the model declares nonlinear elements"}
+        return out | {"used": "linear", "reason": f"--linear: the linearisation at {point}, "
+                      "although the model declares nonlinear elements"}
+    started = f", started at {point} (outputs as deviations from it)" if declared else ""
+    return out | {"used": "nonlinear",
+                  "reason": f"the model declares nonlinear elements{started}"}
 
 
 def _dynamics_line(info: dict) -> str:
@@ -189,6 +195,7 @@ def run_nonlinear(model, roads, *, duration: float, seed: int, params, K=None) -
     """``{road: SimulationResult}`` of the nonlinear equations of ``model`` (with controller
     ``K`` and the declared sensor noise, if given) on each road: the same road realization
     (seed) and noise draw as the linear path, the bump over its event window."""
+    x0, offsets = _operating_point(model, params)
     out = {}
     for road_name in roads:
         road = make_road(road_name, ev.record_duration(road_name, duration), dt=SAMPLE_TIME,
@@ -197,11 +204,30 @@ def run_nonlinear(model, roads, *, duration: float, seed: int, params, K=None) -
             model.measured, len(road.t), road.dt, params, seed=ev.noise_seed(seed),
             order=model.measured)
         logger.info(f"road {road_name}")
-        r = simulate_nonlinear(model, road, K=K, params=params, noise=noise)
+        r = simulate_nonlinear(model, road, K=K, params=params, noise=noise, x0=x0)
+        for name, value in offsets.items():  # deviations from the operating point
+            r.outputs[name] = r.outputs[name] - value
         r.meta.update({"road": road_name, "duration": float(road.t[-1]),
                        "speed": road.speed, "noise": noise is not None})
         out[road_name] = r
     return out
+
+
+def _operating_point(model, params):
+    """The state at the model's declared operating point (None: the origin) and the
+    outputs there, which the nonlinear run subtracts so that it reports the deviations the
+    linear model has."""
+    import numpy as np
+
+    if not model.meta.get("operating_point"):
+        return None, {}
+    p = np.asarray(params.vector(model))
+    x0 = np.asarray(model.function("operating")(p), dtype=float).ravel()
+    nu, ne = len(model.controls), len(model.element_forces)
+    z, y, m = (np.asarray(v, dtype=float).ravel() for v in model.function("outputs")(
+        x0, np.zeros(len(model.disturbances)), np.zeros(nu), np.zeros(ne), p))
+    names = model.performance + model.measured + model.monitor
+    return x0, dict(zip(names, np.concatenate([z, y, m]), strict=True))
 
 
 def _nonlinear(args, model, roads, params, out_dir: Path, used: dict) -> int:

@@ -45,7 +45,8 @@ MATRIX_BLOCKS: dict[str, tuple[str, str]] = {
     "Cm": ("monitor", "states"), "Dm1": ("monitor", "disturbances"),
     "Dm2": ("monitor", "controls"),
 }
-FUNCTIONS = ("dynamics", "outputs", "linear", "statics", "geometry", "elements", "uncertain")
+FUNCTIONS = ("dynamics", "outputs", "linear", "statics", "geometry", "elements", "uncertain",
+             "operating")
 
 
 def pretty_unit(unit: str) -> str:

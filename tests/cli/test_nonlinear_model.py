@@ -26,8 +26,8 @@ QCAR = textwrap.dedent('''
     from derivations.declaration import Model
 
 
-    def qcar():
-        m = Model("qcar-nl", family="qcar-nl", description="cubic spring, asymmetric damper")
+    def qcar(name, laden):
+        m = Model(name, family=name, description="cubic spring, asymmetric damper")
         m_s = m.parameter("m_s", "kg", 300.0, description="sprung mass")
         m_u = m.parameter("m_u", "kg", 40.0, description="wheel mass")
         k_s = m.parameter("k_s", "N/m", 20000.0, description="linear spring rate")
@@ -35,16 +35,26 @@ QCAR = textwrap.dedent('''
         c_r = m.parameter("c_r", "N s/m", 1500.0, "nonnegative", description="rebound damping")
         c_b = m.parameter("c_b", "N s/m", 500.0, "nonnegative", description="bump damping")
         k_t = m.parameter("k_t", "N/m", 200000.0, description="tyre stiffness")
-        m.gravity()
+        g = m.gravity()
         z_s, z_u = m.coordinates(("z_s", "m", "body height"), ("z_u", "m", "wheel height"))
         body, wheel = m.point("body", z_s), m.point("wheel", z_u)
         m.body("body", m_s, body)
         m.body("wheel", m_u, wheel)
         road = m.track("h", description="road height")
-        m.spring("spring", k_s, body, wheel)
-        m.tyre("tyre", k_t, wheel, road)
         stroke = z_s - z_u
         speed = m.velocity(stroke)
+        if laden:
+            # the payload compresses the spring by d_0 more than the empty car's weight;
+            # the preloads are the empty car's, so the load moves the equilibrium
+            d_0 = m.parameter("d_0", "m", 0.04, "nonnegative", description="laden deflection")
+            load = k_s * d_0 + k_3 * d_0**3
+            m.add_generalized_force(z_s, -load)
+            m.spring("spring", k_s, body, wheel, preload=m_s * g)
+            m.tyre("tyre", k_t, wheel, road, preload=(m_s + m_u) * g)
+            m.operating_point({z_s: -d_0 - load / k_t, z_u: -load / k_t})
+        else:
+            m.spring("spring", k_s, body, wheel)
+            m.tyre("tyre", k_t, wheel, road)
         m.add_energy(V=k_3 * stroke**4 / 4)                          # force k_3 e^3
         m.add_energy(R=sp.Piecewise((c_r * speed**2 / 2, speed > 0),  # rebound (extending)
                                     (c_b * speed**2 / 2, True)))      # bump
@@ -54,7 +64,7 @@ QCAR = textwrap.dedent('''
         return m
 
 
-    MODELS = [qcar()]
+    MODELS = [qcar("qcar-nl", False), qcar("qcar-laden", True)]
 ''')
 
 DEFAULTS = {"m_s": 300.0, "m_u": 40.0, "k_s": 20000.0, "k_3": 2.0e7, "c_r": 1500.0,
@@ -78,26 +88,30 @@ def _run(capsys, *argv):
     return out.out
 
 
-def _by_hand(road):
+def _by_hand(road, d_0=0.0):
     """The bump response of the quarter car above, from its equations written by hand.
 
-    Coordinates from the static equilibrium (gravity and the preloads cancel), extension
-    ``e = z_s - z_u``, force ``F = k_s e + k_3 e^3 + c(e') e'`` (``c = c_r`` extending,
-    ``c_b`` compressing) pulling body and wheel together; the road held over each sample,
-    as the simulation holds it.  Returns the body acceleration at the sample times.
+    Coordinates from the empty car's static equilibrium (gravity and the preloads cancel),
+    extension ``e = z_s - z_u``, force ``F = k_s e + k_3 e^3 + c(e') e'`` (``c = c_r``
+    extending, ``c_b`` compressing) pulling body and wheel together; the laden car's payload
+    ``L = k_s d_0 + k_3 d_0^3`` pushes the body down, and it starts at rest where that
+    balances (``e = -d_0``, ``z_u = -L/k_t``).  The road is held over each sample, as the
+    simulation holds it.  Returns the body acceleration at the sample times.
     """
     from scipy.integrate import solve_ivp
 
     p = DEFAULTS
+    load = p["k_s"] * d_0 + p["k_3"] * d_0**3
 
     def rhs(t, x, h):
         z_s, z_u, dz_s, dz_u = x
         e, de = z_s - z_u, dz_s - dz_u
         force = p["k_s"] * e + p["k_3"] * e**3 + (p["c_r"] if de > 0 else p["c_b"]) * de
-        return [dz_s, dz_u, -force / p["m_s"], (force - p["k_t"] * (z_u - h)) / p["m_u"]]
+        return [dz_s, dz_u, (-force - load) / p["m_s"],
+                (force - p["k_t"] * (z_u - h)) / p["m_u"]]
 
     h = road.w[:, 0]
-    x = np.zeros(4)
+    x = np.array([-d_0 - load / p["k_t"], -load / p["k_t"], 0.0, 0.0])
     X = [x]
     moving = int(np.flatnonzero(h)[-1]) + 2  # the road is flat after the bump
     for k in range(len(road.t) - 1):
@@ -291,3 +305,44 @@ def test_the_fmu_of_the_nonlinear_model_runs_its_nonlinear_equations(generated, 
         # seen 1e-6 (the damper's kink costs RK4 its order); the linearisation is ~40 %
         # off on this road, so 1e-5 still tells the nonlinear equations from it
         assert worst < 1e-5, kind
+
+
+# --------------------------------------------------------------------- operating point
+@pytest.mark.slow
+def test_a_laden_car_is_linearised_and_simulated_at_its_declared_operating_point(generated,
+                                                                                capsys):
+    root, gen = generated
+    g = ["--generated", str(gen)]
+    model = symsusp.model("qcar-laden", gen)
+    assert set(model.meta["operating_point"]) == {"z_s", "z_u"}
+    p, d_0 = DEFAULTS, 0.04
+    # the cubic spring's rate at the laden deflection, not at the empty car's rest
+    A = model.plant().A
+    assert A[2, 0] == pytest.approx(-(p["k_s"] + 3 * p["k_3"] * d_0**2) / p["m_s"], rel=1e-12)
+    empty = symsusp.model("qcar-nl", gen).plant().A
+    assert empty[2, 0] == pytest.approx(-p["k_s"] / p["m_s"], rel=1e-12)
+
+    doc = json.loads(_run(capsys, "simulate", "--model", "qcar-laden", "--road", "bump",
+                          "--json", "--no-plots", *g))
+    assert doc["dynamics"]["used"] == "nonlinear"
+    assert "declared operating point" in doc["dynamics"]["reason"]
+    road = make_road("bump", 5.0, dt=SAMPLE_TIME, model=model)
+    expected = float(np.max(np.abs(_by_hand(road, d_0))))
+    # as in the test above; the empty car's peak is 3.0 m/s^2 and the laden car's
+    # linearisation gives 5 % more than its nonlinear 10.3 m/s^2, so this can fail
+    assert doc["metrics"]["bump"]["quantities"]["acc"]["peak"] == pytest.approx(expected,
+                                                                                 rel=1e-6)
+    # deviations from the laden rest: the travel starts at 0, not at -d_0
+    assert doc["metrics"]["bump"]["quantities"]["travel"]["peak"] < 0.05
+
+
+def test_an_operating_point_that_is_no_equilibrium_is_refused(tmp_path, capsys):
+    (tmp_path / "models").mkdir()
+    text = QCAR.replace("m.operating_point({z_s: -d_0 - load / k_t, z_u: -load / k_t})",
+                        "m.operating_point({z_s: -d_0, z_u: 0})")
+    (tmp_path / "models" / "qcar.py").write_text(text)
+    code = cli.main(["generate", "--models", str(tmp_path / "models"), "--generated",
+                     str(tmp_path / "gen")])
+    err = capsys.readouterr().err
+    assert code == 2 and "qcar-laden: the declared operating point is not an equilibrium" in err
+    assert "dz_u' = " in err  # the wheel's forces do not balance there
