@@ -326,6 +326,9 @@ def _semi_active(args, model, roads, params, out_dir: Path) -> int:
         doc = {"command": "simulate", "model": model.name, "systems": list(results),
                "laws": laws, "roads": roads, "duration": args.duration, "dt": SAMPLE_TIME,
                "seed": args.seed, "noise_seed": ev.noise_seed(args.seed),
+               "dynamics": dynamics(model) | {
+                   "used": "nonlinear",
+                   "reason": "commanded dampers: their laws run on the nonlinear equations"},
                "metrics": data["metrics"], "tables": [t.as_dict() for t in tables],
                "figures": [str(p) for p in figures]}
         sys.stdout.write(files.dumps_json(doc))
