@@ -269,9 +269,11 @@ def _nonlinear(args, model, roads, params, out_dir: Path, used: dict) -> int:
         return 0
     noise = "no sensor noise" if design is None else \
         f"sensor noise seed {ev.noise_seed(args.seed)}"
-    print(f"symsusp simulate: {model.name}, roads {', '.join(roads)}; {args.duration:g} s "
-          f"at dt = {SAMPLE_TIME:g} s (the bump over its {ev.BUMP_WINDOW:g} s event window), "
-          f"road seed {args.seed}, {noise}")
+    lengths = [f"{args.duration:g} s"] if random_roads else []
+    if "bump" in roads:
+        lengths.append(f"the bump over its {ev.BUMP_WINDOW:g} s event window")
+    print(f"symsusp simulate: {model.name}, roads {', '.join(roads)}; {', '.join(lengths)} at "
+          f"dt = {SAMPLE_TIME:g} s, road seed {args.seed}, {noise}")
     print(_dynamics_line(used))
     print(NONLINEAR_STATISTICS_NOTE)
     if design_info:
