@@ -20,6 +20,8 @@ from __future__ import annotations
 import sys
 from pathlib import Path
 
+import numpy as np
+
 from .. import files
 from ..design.genplant import closed_loop
 from ..errors import SymsuspError
@@ -91,7 +93,7 @@ def dynamics(model, linear: bool = False) -> dict:
     """
     info = model.meta.get("nonlinearity")
     if info is None:
-        return {"used": "linear", "nonlinear_elements": [], "kinks": [],
+        return {"used": "linear", "nonlinear_elements": [], "kinks": [], "operating_point": {},
                 "reason": "the generated folder predates the nonlinearity analysis; run "
                           "`symsusp generate` to find declared nonlinear elements"}
     elements = [e["element"] + (f" {e['term']}" if e["term"] else "")
@@ -217,8 +219,6 @@ def _operating_point(model, params):
     """The state at the model's declared operating point (None: the origin) and the
     outputs there, which the nonlinear run subtracts so that it reports the deviations the
     linear model has."""
-    import numpy as np
-
     if not model.meta.get("operating_point"):
         return None, {}
     p = np.asarray(params.vector(model))
