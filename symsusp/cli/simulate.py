@@ -28,7 +28,7 @@ from ..errors import SymsuspError
 from ..log import logger, stage
 from ..models.model import model as symsusp_model
 from ..sim import SAMPLE_TIME
-from ..sim.nonlinear import simulate_nonlinear
+from ..sim.nonlinear import operating_state, simulate_nonlinear
 from ..sim.roads import ROAD_NAMES, make_road
 from ..sim.stationary import sensor_noise
 from ..study import evaluation as ev
@@ -222,7 +222,7 @@ def _operating_point(model, params):
     if not model.meta.get("operating_point"):
         return None, {}
     p = np.asarray(params.vector(model))
-    x0 = np.asarray(model.function("operating")(p), dtype=float).ravel()
+    x0 = operating_state(model, params)
     nu, ne = len(model.controls), len(model.element_forces)
     z, y, m = (np.asarray(v, dtype=float).ravel() for v in model.function("outputs")(
         x0, np.zeros(len(model.disturbances)), np.zeros(nu), np.zeros(ne), p))

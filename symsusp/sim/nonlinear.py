@@ -74,7 +74,8 @@ from ..models.model import Model, as_model
 from .linear import SimulationResult
 from .roads import Road
 
-__all__ = ["Limits", "simulate_nonlinear", "element_forces", "mechanical_energy",
+__all__ = ["Limits", "simulate_nonlinear", "operating_state", "element_forces",
+           "mechanical_energy",
            "low_pass_peak_gain", "FULL_ACTIVE_STROKE", "tyre_force_names", "demand_names"]
 
 #: Stroke of the full-active actuator [m] (thesis section 2.2.2), applied to the travel.
@@ -249,10 +250,28 @@ def _noise_array(model: Model, noise, n_samples: int) -> np.ndarray:
     return out
 
 
-def _initial_state(model: Model, x0) -> np.ndarray:
+def operating_state(model, params=None) -> np.ndarray:
+    """The plant state at the model's operating point: the declared one
+    (``Model.operating_point`` of the declaration, ``model.json`` ``operating_point``), or
+    zeros, the static equilibrium.
+
+    Examples
+    --------
+    >>> operating_state("passive").tolist()
+    [0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0]
+    """
+    model = as_model(model)
+    if not model.meta.get("operating_point"):
+        return np.zeros(len(model.states))
+    params = model.default_params() if params is None else params
+    x = model.function("operating")(np.asarray(params.vector(model)))
+    return np.asarray(x, dtype=float).ravel()
+
+
+def _initial_state(model: Model, x0, params) -> np.ndarray:
     states = model.states
     if x0 is None:
-        return np.zeros(len(states))
+        return operating_state(model, params)
     if isinstance(x0, Mapping):
         unknown = sorted(set(x0) - set(states))
         if unknown:
@@ -348,8 +367,9 @@ def simulate_nonlinear(model, road: Road, *, K=None, law=None, params=None,
         sample, signal units), e.g. from :func:`symsusp.sim.stationary.sensor_noise`.  Needs
         ``K`` or a law.
     x0 : array or dict, optional
-        Initial plant state (the model's state names); zeros (static equilibrium) if
-        omitted.  The controller starts at rest.
+        Initial plant state (the model's state names); the operating point if omitted
+        (:func:`operating_state`: zeros, the static equilibrium, unless the model declares
+        another).  The controller starts at rest.
     rtol, atol : float
         CVODES tolerances.
 
@@ -398,7 +418,7 @@ def simulate_nonlinear(model, road: Road, *, K=None, law=None, params=None,
     Q = np.hstack([road.w, _noise_array(model, noise, n_samples)])
     rhs, sample, nk = _closed_loop_functions(model, K, law, np.asarray(params.vector(model)),
                                              limits)
-    xc0 = np.concatenate([_initial_state(model, x0), np.zeros(nk)])
+    xc0 = np.concatenate([_initial_state(model, x0, params), np.zeros(nk)])
     X = np.empty((len(xc0), n_samples))
     X[:, 0] = xc0
     if n_samples > 1:

@@ -321,6 +321,12 @@ def test_a_laden_car_is_linearised_and_simulated_at_its_declared_operating_point
     assert A[2, 0] == pytest.approx(-(p["k_s"] + 3 * p["k_3"] * d_0**2) / p["m_s"], rel=1e-12)
     empty = symsusp.model("qcar-nl", gen).plant().A
     assert empty[2, 0] == pytest.approx(-p["k_s"] / p["m_s"], rel=1e-12)
+    # simulate_nonlinear starts where the payload balances, unless told otherwise
+    from symsusp.sim.nonlinear import operating_state
+
+    load = p["k_s"] * d_0 + p["k_3"] * d_0**3
+    assert operating_state(model) == pytest.approx(
+        [-d_0 - load / p["k_t"], -load / p["k_t"], 0.0, 0.0], rel=1e-14)
 
     doc = json.loads(_run(capsys, "simulate", "--model", "qcar-laden", "--road", "bump",
                           "--json", "--no-plots", *g))
