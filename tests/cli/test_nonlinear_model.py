@@ -308,7 +308,6 @@ def test_the_fmu_of_the_nonlinear_model_runs_its_nonlinear_equations(generated, 
 
 
 # --------------------------------------------------------------------- operating point
-@pytest.mark.slow
 def test_a_laden_car_is_linearised_and_simulated_at_its_declared_operating_point(generated,
                                                                                 capsys):
     root, gen = generated
