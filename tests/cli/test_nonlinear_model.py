@@ -351,3 +351,15 @@ def test_an_operating_point_that_is_no_equilibrium_is_refused(tmp_path, capsys):
     err = capsys.readouterr().err
     assert code == 2 and "qcar-laden: the declared operating point is not an equilibrium" in err
     assert "dz_u' = " in err  # the wheel's forces do not balance there
+
+
+def test_an_operating_point_names_declared_coordinates_only():
+    from derivations.declaration import Model
+    from symsusp.errors import ModelError
+
+    m = Model("point", family="point")
+    (z,) = m.coordinates(("z", "m", "height"))
+    m.operating_point({"z": 0.1})
+    with pytest.raises(ModelError, match="operating_point: y is not a declared coordinate"):
+        m.operating_point({"y": 0.1})
+    assert m.operating == {"z": 0.1}
