@@ -3,15 +3,18 @@
 For every declared model (the built-in ``derivations/models/`` or a user's ``--models``
 folder) it writes into a ``generated/`` folder::
 
-    <model>/model.json                 # metadata: names, units, roles, tracks, actuators, ...
+    <model>/model.json                 # metadata: names, units, roles, tracks, actuators,
+                                       #   nonlinear elements, operating point, ...
     <model>/dynamics.casadi            # x' = f(x, w, u, e, p)
     <model>/outputs.casadi             # (z, y, m) = h(x, w, u, e, p)
     <model>/linear.casadi              # p -> A, B1, ..., Dm2 at the static equilibrium
+                                       #      (or the declared operating point)
     <model>/statics.casadi             # p -> static preloads of the springs and tyres
     <model>/geometry.casadi            # p -> track delay distances, parameter constraints,
                                        #      command bounds of commanded dampers
     <model>/elements.casadi            # (x, w, p) -> what the nonlinear element forces need
     <model>/uncertain.casadi           # (p, ranges) -> the LFT (models with uncertain parameters)
+    <model>/operating.casadi           # p -> x at a declared operating point (models with one)
     <model>/matrices/<block>.npy       # the linear blocks at the default parameters
     <model>/symbolic.md, uncertain.md  # the symbolic Jacobians and the LFT, human-readable
     manifest.json                      # hashes of every artefact and of the sources
@@ -36,7 +39,7 @@ from symsusp.errors import ArtefactError
 from symsusp.log import logger
 from symsusp.resources import generated_dir
 
-from . import lagrange, registry
+from . import lagrange, nonlinearity, registry
 from .lagrange import MATRIX_BLOCKS
 
 PACKAGE_ROOT = Path(__file__).resolve().parent
@@ -81,7 +84,76 @@ def _casadi_printer_modules():
     import casadi
 
     return [{"ImmutableDenseMatrix": casadi.blockcat, "MutableDenseMatrix": casadi.blockcat,
-             "Abs": casadi.fabs}, casadi]
+             "Abs": casadi.fabs, "sign": casadi.sign, "if_else": casadi.if_else,
+             "fmax": casadi.fmax, "fmin": casadi.fmin, "logic_and": casadi.logic_and,
+             "logic_or": casadi.logic_or, "logic_not": casadi.logic_not,
+             "nan": float("nan")}, casadi]
+
+
+def _casadi_printer():
+    """A ``lambdify`` printer whose code runs on CasADi SX: the Python printer writes
+    ``Piecewise`` as ``a if c else b`` and ``Max``/``Min`` as ``max``/``min``, which ask a
+    symbolic SX for its truth value; this one writes CasADi's branch-free ``if_else``,
+    ``fmax``, ``fmin`` and logic functions (the same semantics as :func:`_sx_of`)."""
+    import functools
+
+    from sympy.printing.pycode import PythonCodePrinter
+
+    class CasadiPrinter(PythonCodePrinter):
+        def _call(self, name, args):
+            return f"{name}({', '.join(self._print(a) for a in args)})"
+
+        def _print_Piecewise(self, expr):
+            # undefined where no condition holds, as in sympy
+            out = "nan"
+            for value, cond in reversed(expr.args):
+                out = f"if_else({self._print(cond)}, {self._print(value)}, {out})"
+            return out
+
+        def _print_Max(self, expr):
+            return functools.reduce(lambda a, b: f"fmax({a}, {b})",
+                                    [self._print(a) for a in expr.args])
+
+        def _print_Min(self, expr):
+            return functools.reduce(lambda a, b: f"fmin({a}, {b})",
+                                    [self._print(a) for a in expr.args])
+
+        def _print_sign(self, expr):
+            return self._call("sign", expr.args)
+
+        def _print_Heaviside(self, expr):
+            x = self._print(expr.args[0])
+            return f"if_else({x} > 0, 1, if_else({x} < 0, 0, {self._print(_h0(expr))}))"
+
+        def _print_Relational(self, expr):
+            return f"({self._print(expr.lhs)} {expr.rel_op} {self._print(expr.rhs)})"
+
+        def _print_And(self, expr):
+            return functools.reduce(lambda a, b: f"logic_and({a}, {b})",
+                                    [self._print(a) for a in expr.args])
+
+        def _print_Or(self, expr):
+            return functools.reduce(lambda a, b: f"logic_or({a}, {b})",
+                                    [self._print(a) for a in expr.args])
+
+        def _print_Not(self, expr):
+            return self._call("logic_not", expr.args)
+
+        def _print_BooleanTrue(self, expr):
+            return "1"
+
+        def _print_BooleanFalse(self, expr):
+            return "0"
+
+    return CasadiPrinter({"fully_qualified_modules": False, "inline": True,
+                          "allow_unknown_functions": True, "user_functions": {}})
+
+
+def _h0(expr):
+    """The value of sympy's ``Heaviside(x, H0)`` at ``x = 0`` (sympy's default 1/2)."""
+    import sympy as sp
+
+    return expr.args[1] if len(expr.args) > 1 else sp.S.Half
 
 
 def _to_casadi(exprs, symbols, sx_args):
@@ -90,7 +162,8 @@ def _to_casadi(exprs, symbols, sx_args):
     The expression trees are walked once, each distinct subexpression converted once (so a
     shared subexpression is one SX node, which CasADi evaluates once); that is many times
     faster than printing them through ``lambdify``, which stays the fallback for node types
-    the walk does not know (a user's model may use any sympy function CasADi has).
+    the walk does not know (a user's model may use any sympy function CasADi has), with a
+    printer that writes branches as CasADi's ``if_else`` (:func:`_casadi_printer`).
     """
     import casadi
     import sympy as sp
@@ -100,7 +173,8 @@ def _to_casadi(exprs, symbols, sx_args):
     try:
         values = _sx_of(list(exprs), dict(zip(symbols, sx_args, strict=True)))
     except _Unsupported:
-        fn = sp.lambdify(symbols, list(exprs), modules=_casadi_printer_modules(), cse=True)
+        fn = sp.lambdify(symbols, list(exprs), modules=_casadi_printer_modules(), cse=True,
+                         printer=_casadi_printer())
         values = fn(*sx_args)
     # CasADi's own common-subexpression elimination: the walk shares only identical sympy
     # subtrees, so products and sums repeated inside larger terms are merged here
@@ -114,22 +188,37 @@ class _Unsupported(Exception):
 
 def _sx_of(exprs: list, memo: dict) -> list:
     """CasADi SX of each sympy expression; ``memo`` maps symbols (and, as it goes, every
-    converted subexpression) to SX."""
+    converted subexpression) to SX.
+
+    Non-smooth functions become branch-free CasADi expressions with sympy's values at the
+    switching points: ``Piecewise`` the nested ``if_else`` of its conditions in order (the
+    first that holds; ``nan`` where none does), ``Heaviside(x)`` 1/2 at ``x = 0`` (or its
+    declared ``H0``), ``sign(0) = 0``, ``Max``/``Min`` ``fmax``/``fmin``, ``Abs`` ``fabs``.
+    CasADi's derivatives at the switching points are then sympy's too: ``if_else`` that of
+    the branch taken, ``fabs`` ``sign(0) = 0``, ``fmax``/``fmin`` 1/2 on a tie.
+    """
     import functools
     import operator
 
     import casadi
     import sympy as sp
+    from sympy.core.relational import Relational
 
     functions = {sp.sin: casadi.sin, sp.cos: casadi.cos, sp.tan: casadi.tan,
                  sp.exp: casadi.exp, sp.log: casadi.log, sp.Abs: casadi.fabs,
-                 sp.atan: casadi.atan, sp.tanh: casadi.tanh}
+                 sp.atan: casadi.atan, sp.tanh: casadi.tanh, sp.sign: casadi.sign}
+    reduced = {sp.Max: casadi.fmax, sp.Min: casadi.fmin, sp.And: casadi.logic_and,
+               sp.Or: casadi.logic_or}
+    relations = {">": operator.gt, "<": operator.lt, ">=": operator.ge, "<=": operator.le,
+                 "==": operator.eq, "!=": operator.ne}
 
     def convert(e):
         if e in memo:
             return memo[e]
         if e.is_Number:
             value = casadi.SX(float(e))
+        elif e is sp.true or e is sp.false:
+            value = casadi.SX(1.0 if e is sp.true else 0.0)
         elif e.is_Symbol:
             raise _Unsupported(e)  # not an argument: lambdify names it in its error
         elif e.is_Add:
@@ -146,6 +235,19 @@ def _sx_of(exprs: list, memo: dict) -> list:
                 value = convert(base) ** convert(exponent)
         elif e.func in functions and len(e.args) == 1:
             value = functions[e.func](convert(e.args[0]))
+        elif e.func in reduced:
+            value = functools.reduce(reduced[e.func], [convert(a) for a in e.args])
+        elif isinstance(e, Relational) and e.rel_op in relations:
+            value = relations[e.rel_op](convert(e.lhs), convert(e.rhs))
+        elif isinstance(e, sp.Not):
+            value = casadi.logic_not(convert(e.args[0]))
+        elif isinstance(e, sp.Heaviside):
+            x = convert(e.args[0])
+            value = casadi.if_else(x > 0, 1.0, casadi.if_else(x < 0, 0.0, convert(_h0(e))))
+        elif isinstance(e, sp.Piecewise):
+            value = casadi.SX(float("nan"))  # undefined where no condition holds, as in sympy
+            for branch, cond in reversed(e.args):
+                value = casadi.if_else(convert(cond), convert(branch), value)
         else:
             raise _Unsupported(e.func)
         memo[e] = value
@@ -175,14 +277,18 @@ def casadi_functions(d: lagrange.Derived) -> dict:
     args, arg_names = [x, w, u, e, p], ["x", "w", "u", "e", "p"]
     dynamics = casadi.Function("dynamics", args, [xdot], arg_names, ["xdot"])
     outputs = casadi.Function("outputs", args, [z, y, m], arg_names, ["z", "y", "m"])
-    blocks = []
-    rows = {"states": xdot, "performance": z, "measured": y, "monitor": m}
-    cols = {"states": x, "disturbances": w, "controls": u}
-    for block in LINEAR_BLOCKS:
-        row_group, col_group = MATRIX_BLOCKS[block]
-        jac = casadi.jacobian(rows[row_group], cols[col_group])
-        blocks.append(casadi.substitute(jac, casadi.vertcat(x, w, u, e),
-                                        casadi.SX.zeros(casadi.vertcat(x, w, u, e).shape)))
+    if nonlinearity.analyse(d)["kinks"]:
+        blocks = _sympy_blocks(d, ps)
+    else:
+        blocks = []
+        rows = {"states": xdot, "performance": z, "measured": y, "monitor": m}
+        cols = {"states": x, "disturbances": w, "controls": u}
+        signals = casadi.vertcat(x, w, u, e)
+        point = _operating_sx(d, ps) if d.model.operating else casadi.SX.zeros(signals.shape)
+        for block in LINEAR_BLOCKS:
+            row_group, col_group = MATRIX_BLOCKS[block]
+            jac = casadi.jacobian(rows[row_group], cols[col_group])
+            blocks.append(casadi.substitute(jac, signals, point))
     linear = casadi.Function("linear", [p], blocks, ["p"], list(LINEAR_BLOCKS))
     preloads = _to_casadi(d.statics, d.p, ps)
     statics = casadi.Function("statics", [p], [preloads], ["p"], ["preloads"])
@@ -199,6 +305,40 @@ def casadi_functions(d: lagrange.Derived) -> dict:
            "geometry": geometry, "elements": elements_function(d)}
     if model.uncertain_parameters:
         out["uncertain"] = uncertain_function(d)
+    if model.operating:
+        out["operating"] = casadi.Function("operating", [p], [_operating_sx(d, ps)[:len(d.x)]],
+                                           ["p"], ["x"])
+    return out
+
+
+def _operating_sx(d: lagrange.Derived, ps):
+    """``(x, w, u, e)`` at the declared operating point, as SX of the parameters."""
+    import sympy as sp
+
+    point = d.operating_point()
+    return _to_casadi(sp.Matrix([point[s] for s in d.x + d.w + d.u + d.e]), d.p, ps)
+
+
+def _sympy_blocks(d: lagrange.Derived, ps) -> list:
+    """The linear blocks as SX of ``p`` from sympy's Jacobians at the operating point.
+
+    For a model with a kink at the operating point: CasADi's derivative of a switch (e.g. a
+    ``fmax`` of three equal arguments) need not be sympy's there, and sympy's is the one the
+    symbolic Jacobians, the LFT and ``symbolic.md`` show; a smooth model keeps CasADi's own
+    derivative (the same numbers).
+    """
+    import casadi
+    import sympy as sp
+
+    out = []
+    jac = lagrange.jacobians(d)
+    for block in LINEAR_BLOCKS:
+        matrix = jac[block]
+        if 0 in matrix.shape:
+            out.append(casadi.SX(*matrix.shape))
+            continue
+        flat = _to_casadi(sp.Matrix(list(matrix.T)), d.p, ps)
+        out.append(casadi.reshape(flat, matrix.rows, matrix.cols))  # column-major, as .T
     return out
 
 
@@ -317,6 +457,11 @@ def metadata(d: lagrange.Derived) -> dict:
                    for c in model.coordinate_list}
     state_info |= {n: (unit, text) for a in model.actuators for n, unit, text, _ in a.states}
     springs = {s.name: s for s in model.springs}
+    nonlinear = nonlinearity.analyse(d)
+    for kink in nonlinear["kinks"]:
+        logger.warning(f"{model.name}: {kink['element']} has a kink at the operating point "
+                       f"(slope {kink['slope_below']} below, {kink['slope_above']} above in "
+                       f"{kink['signal']}); the linear model uses {kink['linearisation']}")
     return {
         "name": model.name, "family": model.family, "description": model.description,
         "parameters": [{"name": p.name, "unit": p.unit, "default": p.default, "sign": p.sign,
@@ -356,6 +501,8 @@ def metadata(d: lagrange.Derived) -> dict:
             "uncertain": bool(model.uncertain_parameters),
             "gravity": model.gravity_symbol is not None,
         },
+        "nonlinearity": nonlinear,
+        "operating_point": {n: str(v) for n, v in model.operating.items()},
     }
 
 
@@ -420,7 +567,11 @@ def symbolic_markdown(d: lagrange.Derived) -> str:
 
     lines = [f"# `{d.model.name}`: symbolic linear model", "",
              "Generated by `symsusp generate` from `derivations/`; do not edit.", "",
-             "Jacobians of the nonlinear model at the static equilibrium (x = 0, w = 0, u = 0).",
+             "Jacobians of the nonlinear model at the static equilibrium (x = 0, w = 0, u = 0)."
+             if not d.model.operating else
+             "Jacobians of the nonlinear model at the declared operating point "
+             f"({', '.join(f'{n} = {v}' for n, v in d.model.operating.items())}; the other "
+             "states, w and u zero); the linear model's signals are deviations from it.",
              "Row and column names are those of the model's metadata (`model.json`).", "",
              "- states: " + listing("states"), "- disturbances w: " + listing("disturbances"),
              "- controls u: " + listing("controls"), "- performance z: " + listing("performance"),

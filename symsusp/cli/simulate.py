@@ -4,6 +4,15 @@ Examples
 --------
 ``symsusp simulate --model passive`` (thesis roads smooth, rough, bump; 60 s; seed 0),
 ``symsusp simulate --model slow-active --road rough --road iso-C --duration 20 --json``.
+
+Which dynamics
+--------------
+A model whose declaration has nonlinear elements (``model.json`` ``nonlinearity``, found by
+``symsusp generate``: a cubic spring, an asymmetric damper, ...) is simulated with its
+nonlinear equations (:func:`symsusp.sim.nonlinear.simulate_nonlinear`; statistics are then
+Monte-Carlo estimates of the one record); any other model with its linearisation at the
+operating point (exact ZOH, exact stationary statistics).  ``--linear`` forces the
+linearisation.  The output (and the JSON's ``dynamics``) says which was used and why.
 """
 
 from __future__ import annotations
@@ -11,13 +20,17 @@ from __future__ import annotations
 import sys
 from pathlib import Path
 
+import numpy as np
+
 from .. import files
 from ..design.genplant import closed_loop
 from ..errors import SymsuspError
 from ..log import logger, stage
 from ..models.model import model as symsusp_model
 from ..sim import SAMPLE_TIME
-from ..sim.roads import ROAD_NAMES
+from ..sim.nonlinear import operating_state, simulate_nonlinear
+from ..sim.roads import ROAD_NAMES, make_road
+from ..sim.stationary import sensor_noise
 from ..study import evaluation as ev
 from ..study import semiactive
 from ..study import tables as tb
@@ -41,6 +54,9 @@ def configure(p, context) -> None:
                    help=f"semi-active models: one of {', '.join(semiactive.LAWS)}; may be "
                         "repeated (default: both); the run compares them with the passive "
                         "and the full-active car (nonlinear simulation)")
+    p.add_argument("--linear", action="store_true",
+                   help="simulate the linearisation even if the model declares nonlinear "
+                        "elements (by default such a model runs its nonlinear equations)")
     add_run_options(p, DEFAULT_OUT, ev.DURATION)
     add_params(p)
     add_generated(p)
@@ -67,6 +83,44 @@ def tables_for_model(data: dict, model) -> list[tb.Table]:
     return out
 
 
+def dynamics(model, linear: bool = False) -> dict:
+    """Which dynamics ``simulate`` uses for ``model``, and why (JSON-ready).
+
+    ``{"used": "nonlinear" | "linear", "reason": str, "nonlinear_elements": [...],
+    "kinks": [...], "operating_point": {...}}``; the elements and kinks are those of
+    ``model.json``'s ``nonlinearity``, the operating point its ``operating_point`` (both
+    written by ``symsusp generate``; an empty point is the static equilibrium).
+    """
+    info = model.meta.get("nonlinearity")
+    if info is None:
+        return {"used": "linear", "nonlinear_elements": [], "kinks": [], "operating_point": {},
+                "reason": "the generated folder predates the nonlinearity analysis; run "
+                          "`symsusp generate` to find declared nonlinear elements"}
+    elements = [e["element"] + (f" {e['term']}" if e["term"] else "")
+                for e in info["elements"]]
+    declared = model.meta.get("operating_point") or {}
+    point = ("the declared operating point " + ", ".join(f"{n} = {v}" for n, v in declared.items())
+             if declared else "the static equilibrium")
+    out = {"nonlinear_elements": elements, "kinks": info["kinks"], "operating_point": declared}
+    if not info["nonlinear"]:
+        geometry = " (exact kinematics linearised)" if info["exact_kinematics"] else ""
+        return out | {"used": "linear", "reason": "no declared nonlinear element: the "
+                      f"linearisation at {point}{geometry}"}
+    if linear:
+        return out | {"used": "linear", "reason": f"--linear: the linearisation at {point}, "
+                      "although the model declares nonlinear elements"}
+    started = f", started at {point} (outputs as deviations from it)" if declared else ""
+    return out | {"used": "nonlinear",
+                  "reason": f"the model declares nonlinear elements{started}"}
+
+
+def _dynamics_line(info: dict) -> str:
+    text = f"dynamics: {info['used']} ({info['reason']})"
+    if info["nonlinear_elements"]:
+        text += "; nonlinear elements: " + "; ".join(info["nonlinear_elements"])
+    return text
+
+
 def run(args) -> int:
     duration, seed = args.duration, args.seed
     model = symsusp_model(args.model, args.generated)
@@ -76,10 +130,17 @@ def run(args) -> int:
         files.check_output_folder(args.out)  # before any work: a bad --out costs nothing
     out_dir = Path(args.out)
     if model.capabilities.get("semi_active"):
+        if args.linear:
+            raise SymsuspError(f"--linear is not for semi-active models: {model.name!r}'s "
+                               "commanded dampers have no linear authority (B2 = 0); their "
+                               "laws run on the nonlinear equations")
         return _semi_active(args, model, roads, params, out_dir)
     if args.law:
         raise SymsuspError(f"--law is for semi-active models; {model.name!r} has no "
                            "commanded damper")
+    used = dynamics(model, args.linear)
+    if used["used"] == "nonlinear":
+        return _nonlinear(args, model, roads, params, out_dir, used)
     design_info = None
     with stage(f"preparing {model.name}"):
         design = default_design(model, params)
@@ -106,6 +167,7 @@ def run(args) -> int:
         doc = {"command": "simulate", "model": model.name, "roads": roads, "duration": duration,
                "dt": SAMPLE_TIME, "seed": seed, "noise_seed": ev.noise_seed(seed),
                "mc_seeds": seeds, "statistics": ev.STATISTICS_NOTE, "design": design_info,
+               "dynamics": used,
                "metrics": data["metrics"][model.name],
                "tables": [t.as_dict() for t in tables],
                "figures": [str(p) for p in figures]}
@@ -124,10 +186,110 @@ def run(args) -> int:
     if design_info:
         print(f"default design: gamma = {design_info['gamma']:.4g}, controller order "
               f"{design_info['controller_order']}")
+    print(_dynamics_line(used))
     print()
     tb.print_tables(tables)
     print(f"wrote {len(figures)} figure files to {out_dir}")
     return 0
+
+
+def run_nonlinear(model, roads, *, duration: float, seed: int, params, K=None) -> dict:
+    """``{road: SimulationResult}`` of the nonlinear equations of ``model`` (with controller
+    ``K`` and the declared sensor noise, if given) on each road: the same road realization
+    (seed) and noise draw as the linear path, the bump over its event window."""
+    x0, offsets = _operating_point(model, params)
+    out = {}
+    for road_name in roads:
+        road = make_road(road_name, ev.record_duration(road_name, duration), dt=SAMPLE_TIME,
+                         seed=seed, params=params, model=model)
+        noise = None if K is None else sensor_noise(
+            model.measured, len(road.t), road.dt, params, seed=ev.noise_seed(seed),
+            order=model.measured)
+        logger.info(f"road {road_name}")
+        r = simulate_nonlinear(model, road, K=K, params=params, noise=noise, x0=x0)
+        for name, value in offsets.items():  # deviations from the operating point
+            r.outputs[name] = r.outputs[name] - value
+        r.meta.update({"road": road_name, "duration": float(road.t[-1]),
+                       "speed": road.speed, "noise": noise is not None})
+        out[road_name] = r
+    return out
+
+
+def _operating_point(model, params):
+    """The state at the model's declared operating point (None: the origin) and the
+    outputs there, which the nonlinear run subtracts so that it reports the deviations the
+    linear model has."""
+    if not model.meta.get("operating_point"):
+        return None, {}
+    p = np.asarray(params.vector(model))
+    x0 = operating_state(model, params)
+    nu, ne = len(model.controls), len(model.element_forces)
+    z, y, m = (np.asarray(v, dtype=float).ravel() for v in model.function("outputs")(
+        x0, np.zeros(len(model.disturbances)), np.zeros(nu), np.zeros(ne), p))
+    names = model.performance + model.measured + model.monitor
+    return x0, dict(zip(names, np.concatenate([z, y, m]), strict=True))
+
+
+def _nonlinear(args, model, roads, params, out_dir: Path, used: dict) -> int:
+    """A model with declared nonlinear elements: its nonlinear equations on every road."""
+    design_info = None
+    with stage(f"preparing {model.name}"):
+        design = default_design(model, params)
+        if design is not None:
+            design_info = ev.design_summary(design)
+    with stage(f"simulating {len(roads)} road(s), {args.duration:g} s each (nonlinear)"):
+        runs = run_nonlinear(model, roads, duration=args.duration, seed=args.seed,
+                             params=params, K=None if design is None else design.K)
+    with stage("evaluating"):
+        data = ev.evaluate({model.name: runs})
+    random_roads = [r for r in roads if r in ev.RANDOM_ROADS]
+    tables = []
+    if random_roads:
+        tables += [tb.model_table(data, model.name, q.name,
+                                  ("rms_mc", "peak", "psd_max", "psd_max_freq"),
+                                  roads=random_roads) for q in ev.quantities(model)]
+    if "bump" in roads:
+        tables.append(tb.transient_table(data, model.name))
+    if model.actuators:
+        tables.append(tb.model_effort_table(data, model.name))
+    figures = []
+    if not args.no_plots:
+        with stage(f"writing plots to {out_dir}"):
+            for road in roads:
+                figures += ev_figures(runs, model.name, road, out_dir, args.seed, params)
+    if args.json:
+        doc = {"command": "simulate", "model": model.name, "roads": roads,
+               "duration": args.duration, "dt": SAMPLE_TIME, "seed": args.seed,
+               "noise_seed": ev.noise_seed(args.seed), "design": design_info,
+               "dynamics": used, "statistics": NONLINEAR_STATISTICS_NOTE,
+               "metrics": data["metrics"][model.name],
+               "tables": [t.as_dict() for t in tables],
+               "figures": [str(p) for p in figures]}
+        sys.stdout.write(files.dumps_json(doc))
+        return 0
+    noise = "no sensor noise" if design is None else \
+        f"sensor noise seed {ev.noise_seed(args.seed)}"
+    lengths = [f"{args.duration:g} s"] if random_roads else []
+    if "bump" in roads:
+        lengths.append(f"the bump over its {ev.BUMP_WINDOW:g} s event window")
+    print(f"symsusp simulate: {model.name}, roads {', '.join(roads)}; {', '.join(lengths)} at "
+          f"dt = {SAMPLE_TIME:g} s, road seed {args.seed}, {noise}")
+    print(_dynamics_line(used))
+    print(NONLINEAR_STATISTICS_NOTE)
+    if design_info:
+        print(f"default design (on the linearisation): gamma = {design_info['gamma']:.4g}, "
+              f"controller order {design_info['controller_order']}")
+    print()
+    tb.print_tables(tables)
+    print(f"wrote {len(figures)} figure files to {out_dir}")
+    return 0
+
+
+#: How the statistics of a nonlinear run are obtained.
+NONLINEAR_STATISTICS_NOTE = (
+    "nonlinear simulation (CVODES, road and noise held over each sample): statistics are "
+    f"estimates of the one record; random roads with a {ev.CONFIDENCE:.0%} batch-means t "
+    f"interval over {ev.BATCH_LENGTH:g} s batches")
 
 
 def ev_figures(results_by_road: dict, model: str, road: str, out_dir: Path, seed=None,
@@ -166,6 +328,9 @@ def _semi_active(args, model, roads, params, out_dir: Path) -> int:
         doc = {"command": "simulate", "model": model.name, "systems": list(results),
                "laws": laws, "roads": roads, "duration": args.duration, "dt": SAMPLE_TIME,
                "seed": args.seed, "noise_seed": ev.noise_seed(args.seed),
+               "dynamics": dynamics(model) | {
+                   "used": "nonlinear",
+                   "reason": "commanded dampers: their laws run on the nonlinear equations"},
                "metrics": data["metrics"], "tables": [t.as_dict() for t in tables],
                "figures": [str(p) for p in figures]}
         sys.stdout.write(files.dumps_json(doc))
