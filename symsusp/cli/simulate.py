@@ -35,7 +35,14 @@ from ..study import evaluation as ev
 from ..study import semiactive
 from ..study import tables as tb
 from ..study.designs import default_design
-from .options import add_generated, add_model_option, add_params, add_run_options, params_for
+from .options import (
+    add_design_option,
+    add_generated,
+    add_model_option,
+    add_params,
+    add_run_options,
+    params_for,
+)
 
 DEFAULT_OUT = Path("out") / "simulate"
 
@@ -44,7 +51,9 @@ def configure(p, context) -> None:
     p.description = ("Simulate the passive car or an H-infinity closed loop (default design, "
                      "Table 3.1 sensor noise) on roads; print the thesis-layout tables (one "
                      "per quantity, one row per road) and write time-series and PSD plots.")
-    add_model_option(p, context, default="passive")
+    add_model_option(p, context, default="passive", optional=True)
+    add_design_option(p, context, help_text="simulate the closed loop of this declared design "
+                                            "(default: the default design of --model)")
     p.add_argument("--road", action="append", default=None, metavar="ROAD",
                    choices=ROAD_NAMES + ("all",),
                    help=f"one of: {', '.join(ROAD_NAMES)}, or all; may be repeated "
@@ -121,9 +130,33 @@ def _dynamics_line(info: dict) -> str:
     return text
 
 
+def _chosen_model(args):
+    """The model of ``--model``, or of ``--design``'s declaration."""
+    from ..design import catalog
+
+    if args.design is None:
+        return symsusp_model(args.model or args.default_model, args.generated)
+    problem = catalog.design(args.design, args.generated)
+    if args.model is not None and args.model != problem.model:
+        raise SymsuspError(f"--design {args.design!r} is a design of {problem.model!r}, not of "
+                           f"--model {args.model!r}; give one of them")
+    return symsusp_model(problem.model, args.generated)
+
+
+def _design(args, model, params):
+    """The design simulated: ``--design``'s, else the model's default design (None for a
+    model without linear actuators)."""
+    if getattr(args, "design", None) is None:
+        return default_design(model, params)
+    from ..design import catalog
+    from ..study import designs
+
+    return designs.synthesize(model, catalog.design(args.design, args.generated), params)
+
+
 def run(args) -> int:
     duration, seed = args.duration, args.seed
-    model = symsusp_model(args.model, args.generated)
+    model = _chosen_model(args)
     roads = ev.check_roads(args.road)
     params = params_for(args, model)
     if not args.no_plots:
@@ -143,7 +176,7 @@ def run(args) -> int:
         return _nonlinear(args, model, roads, params, out_dir, used)
     design_info = None
     with stage(f"preparing {model.name}"):
-        design = default_design(model, params)
+        design = _design(args, model, params)
         if design is None:
             loop = closed_loop(model, None, params)
         else:
@@ -184,7 +217,7 @@ def run(args) -> int:
         print(f"random roads: exact stationary RMS / PSD (Lyapunov, transfer function); "
               f"Monte-Carlo over seeds {seeds[0]}..{seeds[-1]} with 95 % t intervals beside")
     if design_info:
-        print(f"default design: gamma = {design_info['gamma']:.4g}, controller order "
+        print(f"design {design_info['design']}: gamma = {design_info['gamma']:.4g}, controller order "
               f"{design_info['controller_order']}")
     print(_dynamics_line(used))
     print()
@@ -234,7 +267,7 @@ def _nonlinear(args, model, roads, params, out_dir: Path, used: dict) -> int:
     """A model with declared nonlinear elements: its nonlinear equations on every road."""
     design_info = None
     with stage(f"preparing {model.name}"):
-        design = default_design(model, params)
+        design = _design(args, model, params)
         if design is not None:
             design_info = ev.design_summary(design)
     with stage(f"simulating {len(roads)} road(s), {args.duration:g} s each (nonlinear)"):
@@ -277,7 +310,7 @@ def _nonlinear(args, model, roads, params, out_dir: Path, used: dict) -> int:
     print(_dynamics_line(used))
     print(NONLINEAR_STATISTICS_NOTE)
     if design_info:
-        print(f"default design (on the linearisation): gamma = {design_info['gamma']:.4g}, "
+        print(f"design {design_info['design']} (on the linearisation): gamma = {design_info['gamma']:.4g}, "
               f"controller order {design_info['controller_order']}")
     print()
     tb.print_tables(tables)

@@ -348,3 +348,10 @@ def test_robustness_analyses_the_declared_actuator_uncertainty(tmp_path, capsys)
                                                      ).closed_loop, unmodelled=True,
                                   omega=np.logspace(-1, 4, 60))
     assert thesis.margin != pytest.approx(both["margin"], rel=1e-3)
+
+
+def test_simulate_a_declared_design(workspace, capsys):
+    doc = _json(capsys, "simulate", "--workspace", str(workspace), "--design", "beta-0.99",
+                "--road", "bump", "--json", "--no-plots")
+    assert doc["design"]["design"] == "beta-0.99" and doc["model"] == "matlab-qcar-active"
+    assert doc["design"]["gamma"] == pytest.approx(0.8851502503, rel=2e-5)
