@@ -51,6 +51,8 @@ from sympy.physics.mechanics import dynamicsymbols
 
 from symsusp.errors import ModelError
 
+from . import units
+
 __all__ = ["Model", "AUTO", "SIGNS", "ROLES", "GROUPS", "t", "Parameter", "Coordinate", "Point",
            "Track", "Spring", "Damper", "Tyre", "Actuator", "ElementForce", "Output"]
 
@@ -199,6 +201,14 @@ class Output:
     actuator: str | None = None
 
 
+def _si(kind: str, name: str, unit: str) -> units.Unit:
+    """``unit`` parsed (see :mod:`derivations.units`); a unit pint does not know is refused."""
+    try:
+        return units.parse(unit)
+    except units.UnitError as exc:
+        raise ModelError(f"{kind} {name}: {exc}") from None
+
+
 def _check_name(kind: str, name: str) -> str:
     if not isinstance(name, str) or not name.isidentifier():
         raise ModelError(f"{kind} name {name!r} is not allowed; use an identifier "
@@ -243,6 +253,7 @@ class Model:
         self.uncertain_parameters: list[str] = []
         self.lane_width_value: str | float | None = None
         self._names: set[str] = set()
+        self._scale: dict[str, float] = {}  # parameter -> factor of its declared unit to SI
 
     # -------------------------------------------------------------------------- naming
     def _claim(self, kind: str, name: str) -> str:
@@ -261,21 +272,25 @@ class Model:
 
         ``sign`` is ``positive`` (> 0), ``nonnegative`` (>= 0) or ``real``; ``uncertainty``
         the default ``(minus, plus)`` deviation of a parameter the robustness analysis
-        pulls out of the model (``None``: certain).
+        pulls out of the model (``None``: certain).  A unit other than coherent SI (``N s/mm``)
+        is stored as SI (``N s/m``) with the default and the range scaled to it.
         """
         self._claim("parameter", name)
         if sign not in SIGNS:
             raise ModelError(f"parameter {name}: sign {sign!r} is not allowed; use one of "
                              f"{', '.join(SIGNS)}")
         symbol = sp.Symbol(name, positive=True) if sign == "positive" else sp.Symbol(name, real=True)
-        self.parameters.append(Parameter(name, unit, float(default), sign, description, None,
-                                         symbol))
+        si = _si("parameter", name, unit)
+        self._scale[name] = si.scale
+        self.parameters.append(Parameter(name, si.si, float(default) * si.scale, sign,
+                                         description, None, symbol))
         if uncertainty is not None:
             self.uncertain(symbol, *uncertainty)
         return symbol
 
     def uncertain(self, parameter, minus: float, plus: float) -> None:
-        """Give ``parameter`` a default uncertainty range ``[nominal - minus, nominal + plus]``.
+        """Give ``parameter`` a default uncertainty range ``[nominal - minus, nominal + plus]``
+        (``minus`` and ``plus`` in the unit the parameter was declared in).
 
         The robustness analysis pulls the uncertain parameters out of the model as one real
         block each, in the order of these calls.
@@ -285,8 +300,9 @@ class Model:
             if p.name == name:
                 if p.uncertainty is not None:
                     raise ModelError(f"parameter {name}: uncertainty declared twice")
+                k = self._scale.get(name, 1.0)
                 self.parameters[i] = Parameter(p.name, p.unit, p.default, p.sign, p.description,
-                                               (float(minus), float(plus)), p.symbol)
+                                               (float(minus) * k, float(plus) * k), p.symbol)
                 self.uncertain_parameters.append(name)
                 return
         raise ModelError(f"uncertain({name!r}): not a declared parameter")
@@ -309,7 +325,9 @@ class Model:
             self._claim("coordinate", name)
             self._claim("state", "d" + name)
             q = dynamicsymbols(name)
-            self.coordinate_list.append(Coordinate(name, unit, description, q))
+            # the equations are in SI: a coordinate declared in mm is stored in m
+            self.coordinate_list.append(Coordinate(name, _si("coordinate", name, unit).si,
+                                                   description, q))
             out.append(q)
         return out
 
@@ -484,7 +502,9 @@ class Model:
         ``role`` is one of :data:`ROLES`; a ``measurement`` needs a sensor-noise RMS
         ``noise`` (the H-infinity problem needs noise on every measurement); a ``comfort``
         output names its axis (``heave``, ``pitch`` or ``roll``); ``weighting='Wk'`` asks
-        for the ISO 2631-1 Wk-weighted RMS and VDV in the evaluation.
+        for the ISO 2631-1 Wk-weighted RMS and VDV in the evaluation.  The expression is
+        in SI; a unit other than coherent SI (``mm``) is stored as SI (``m``), ``noise``
+        scaled to it.
         """
         self._claim("output", name)
         if role not in ROLES:
@@ -496,9 +516,11 @@ class Model:
             raise ModelError(f"output {name}: a comfort output needs comfort='heave', 'pitch' "
                              "or 'roll'")
         group = _GROUP_OF_ROLE.get(role, "performance")
-        self.outputs.append(Output(name, sp.sympify(expr), group, role, unit, label or name,
-                                   None if noise is None else float(noise), comfort, weighting,
-                                   actuator))
+        # the expression is in SI: an output declared in mm is stored in m, its noise scaled
+        si = _si("output", name, unit)
+        self.outputs.append(Output(name, sp.sympify(expr), group, role, si.si, label or name,
+                                   None if noise is None else float(noise) * si.scale, comfort,
+                                   weighting, actuator))
 
     # -------------------------------------------------------------------------- views
     @property

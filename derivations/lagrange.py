@@ -33,6 +33,7 @@ import sympy as sp
 
 from symsusp.errors import ModelError
 
+from . import checks
 from .declaration import AUTO, GROUPS, Model, t
 
 __all__ = ["Derived", "derive", "equilibrium_residual", "jacobians", "jacobian_at", "MATRIX_BLOCKS"]
@@ -113,6 +114,7 @@ def derive(model: Model) -> Derived:
     coords = model.coordinate_list
     if not coords:
         raise ModelError(f"{model.name}: declare at least one coordinate")
+    checks.check(model)  # sign rules, role outputs, dimensions, coordinates, mass matrix
     q = [c.q for c in coords]
     qd = [sp.diff(qi, t) for qi in q]
     qdd = [sp.diff(qi, t, 2) for qi in q]

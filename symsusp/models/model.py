@@ -269,6 +269,14 @@ class Model:
         for block, value in zip(MATRIX_BLOCKS, values, strict=True):
             rows, cols = (len(self.group(g)) for g in MATRIX_BLOCKS[block])
             out[block] = np.asarray(value, dtype=float).reshape(rows, cols)
+            if not np.all(np.isfinite(out[block])):
+                i, j = np.argwhere(~np.isfinite(out[block]))[0]
+                raise ModelError(
+                    f"model {self.name!r}: the linear model is not finite at these parameters "
+                    f"({block}[{self.group(MATRIX_BLOCKS[block][0])[i]}, "
+                    f"{self.group(MATRIX_BLOCKS[block][1])[j]}] = {out[block][i, j]}): its "
+                    "mass matrix is singular there (a coordinate without mass?); a folder "
+                    "written by this version of `symsusp generate` has its mass matrix checked")
         return out
 
     def default_matrices(self) -> dict[str, np.ndarray]:
