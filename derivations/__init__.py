@@ -7,6 +7,10 @@ Only ``symsusp generate`` and ``symsusp show`` import this package.  Modules, on
   with roles);
 * :mod:`derivations.registry` -- which declarations exist (``derivations/models/`` or a
   user's folder of model files);
+* :mod:`derivations.units` -- unit strings parsed (pint) and stored as SI, dimensions of
+  expressions;
+* :mod:`derivations.checks` -- the checks of a declaration before it is derived (sign rules,
+  outputs a role needs, dimensions, connected coordinates, the mass matrix);
 * :mod:`derivations.lagrange` -- Lagrange's equations of a declaration, its equilibrium and
   its Jacobians;
 * :mod:`derivations.uncertainty` -- the uncertain plant as an exact, minimal LFT;

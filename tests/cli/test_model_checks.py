@@ -196,6 +196,11 @@ def test_an_active_model_without_force_and_speed_outputs_gets_them(tmp_path, cap
     assert m["Cm"][1].tolist() == [{"dz_s": 1.0, "dz_u": -1.0}.get(s, 0.0) for s in states]
     # the passive model has no actuator and gets nothing
     assert _model_json(gen, "qcar")["outputs"]["monitor"] == []
+    # and the design runs through to its effort table (force times speed: power)
+    assert cli.main(["synthesize", "--model", "qcar-active", "--generated", str(gen),
+                     "--duration", "2", "--no-plots", "--json", "-q"]) == 0
+    effort = json.loads(capsys.readouterr().out)["metrics"]["qcar-active"]["smooth"]["effort"]
+    assert effort["a"]["force_rms"] > 0 and effort["a"]["speed_rms"] > 0
 
 
 def test_a_bad_generated_folder_gives_a_clear_error_not_a_linalg_error(tmp_path, capsys,
@@ -212,3 +217,74 @@ def test_a_bad_generated_folder_gives_a_clear_error_not_a_linalg_error(tmp_path,
     assert cli.main(["models", "--generated", str(gen)]) == 2
     err = capsys.readouterr().err
     assert "not finite" in err and "qcar" in err and "LinAlgError" not in err, err
+
+
+PENDULUM = textwrap.dedent('''
+    import sympy as sp
+    from derivations.declaration import Model
+
+    m = Model("cart", family="cart", description="a mass on a spring carrying a pendulum")
+    M = m.parameter("M", "kg", 100.0)
+    mp = m.parameter("m_p", "kg", 10.0)
+    l = m.parameter("l", "m", 0.5)
+    J = m.parameter("J", "kg m^2", 2.0)
+    k = m.parameter("k", "N/m", 1e4)
+    kr = m.parameter("k_r", "N m/rad", 500.0)
+    c = m.parameter("c", "N s/m", 300.0)
+    z, th = m.coordinates(("z", "m", "cart height"), ("th", "rad", "pendulum angle"))
+    cart = m.point("cart", z)
+    m.body("cart", M, cart)
+    # the pendulum's centre moves with the cart: a coupled mass matrix
+    m.body("pendulum", mp, m.point("bob", z + l * sp.sin(th)), rotations=[(J, th)])
+    m.spring("spring", k, cart, m.point("ground", 0), preload=0)
+    m.damper("damper", c, cart, m.point("ground2", 0))
+    m.add_energy(V=kr * th**2 / 2)
+    EXTRA
+    m.output("acc", m.acceleration(z), role="comfort", comfort="heave", unit="m/s^2")
+    MODELS = [m]
+''')
+
+
+def _pendulum(tmp_path, capsys, extra: str = ""):
+    text = PENDULUM.replace("EXTRA", extra)
+    return _generate(tmp_path, text, capsys)
+
+
+def test_a_coupled_mass_matrix_is_proved_positive_definite(tmp_path, capsys, monkeypatch):
+    from derivations import checks
+
+    def numeric_fallback(model):
+        raise AssertionError("the minors were not signed symbolically")
+
+    # proved from the sign rules (Sylvester), without the numeric fallback
+    monkeypatch.setattr(checks, "_parameter_sets", numeric_fallback)
+    monkeypatch.setenv("SYMSUSP_JOBS", "1")
+    code, err, gen = _pendulum(tmp_path, capsys)
+    assert code == 0, err
+    A = symsusp.model("cart", gen).matrices()["A"]
+    # independent: M = [[M + m_p, m_p l], [m_p l, J + m_p l^2]], K = diag(k, k_r), C = diag(c, 0)
+    Mm = np.array([[110.0, 5.0], [5.0, 2.0 + 10.0 * 0.25]])
+    K, C = np.diag([1e4, 500.0]), np.diag([300.0, 0.0])
+    expected = np.block([[np.zeros((2, 2)), np.eye(2)],
+                         [-np.linalg.solve(Mm, K), -np.linalg.solve(Mm, C)]])
+    assert np.allclose(A, expected, rtol=1e-12, atol=1e-12)
+
+
+def test_a_mass_matrix_not_positive_definite_at_the_defaults_is_refused(tmp_path, capsys):
+    # a negative kinetic energy term sympy cannot sign: checked at the defaults (and ranges)
+    code, err, gen = _pendulum(tmp_path, capsys, "J2 = m.parameter(\"J2\", \"kg m^2\", 9.0)\n"
+                               "m.add_energy(T=-J2 * m.velocity(th)**2 / 2)")
+    assert code == 2, err
+    assert "cart: the mass matrix of coordinates z, th is not positive definite at the " \
+        "defaults" in err, err
+    assert not gen.exists()
+
+
+def test_a_mass_of_any_sign_is_refused(tmp_path, capsys):
+    code, err, gen = _pendulum(tmp_path, capsys,
+                               "m3 = m.parameter(\"m3\", \"kg\", 1.0, \"real\")\n"
+                               "m.body(\"load\", m3, cart)")
+    assert code == 2, err
+    assert "body load: mass m3 is not > 0 for every admissible parameter (sign rules: m3 " \
+        "real)" in err, err
+    assert not gen.exists()
