@@ -47,14 +47,14 @@ def test_the_contracts_catch_a_planted_violation(tmp_path):
 
 
 @pytest.mark.slow
-def test_the_runtime_imports_without_sympy_or_the_derivations():
+def test_the_runtime_imports_without_sympy_pint_or_the_derivations():
     modules = [p.relative_to(ROOT).with_suffix("").as_posix().replace("/", ".")
                for p in sorted((ROOT / "symsusp").rglob("*.py"))
                if "generated" not in p.parts and p.name != "__main__.py"
                and p.stem not in ("generate", "show")]
     code = ("import importlib, sys\n"
             f"for m in {modules!r}:\n    importlib.import_module(m)\n"
-            "bad = sorted(m for m in sys.modules if m.split('.')[0] in ('sympy', 'derivations'))\n"
+            "bad = sorted(m for m in sys.modules if m.split('.')[0] in ('sympy', 'pint', 'derivations'))\n"
             "assert not bad, bad\n")
     result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
                             timeout=300, cwd=ROOT)
