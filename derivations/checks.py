@@ -6,9 +6,11 @@ generate`` refuses a wrong model before any artefact is computed or written:
 * **sign rules** -- a parameter's default and the ends of its uncertainty range obey its
   sign rule (``positive``: > 0, ``nonnegative``: >= 0), the deviations are >= 0, and every
   declared constraint holds at the defaults;
-* **outputs a role needs** -- an actuator without an ``actuator-force`` (or
-  ``actuator-speed``) output gets one, named ``<actuator>_force`` (``<actuator>_speed``),
-  in N (m/s), appended to the monitor outputs (the effort measures multiply them into power);
+* **outputs a role needs** -- an actuator without an ``effort`` output (its command, which
+  the H-infinity design weights) gets one, ``<actuator>_cmd`` in the command's unit,
+  appended to the performance outputs; one without an ``actuator-force`` (or
+  ``actuator-speed``) output gets ``<actuator>_force`` [N] (``<actuator>_speed`` [m/s]),
+  appended to the monitor outputs (the effort measures multiply them into power);
 * **dimensions** -- from the units of the parameters, coordinates, tracks (m), controls and
   actuator states: every point height is a length, a body's mass is a mass and its
   rotational energy an energy, a spring or tyre stiffness is a force per length, a damper a
@@ -47,7 +49,7 @@ import sympy as sp
 from symsusp.errors import ModelError
 
 from . import units
-from .declaration import Model, t
+from .declaration import AUTO, Model, t
 
 __all__ = ["check", "complete_outputs"]
 
@@ -99,11 +101,13 @@ def _signs(model: Model) -> None:
 
 # ------------------------------------------------------------------------------ role outputs
 def complete_outputs(model: Model) -> list[str]:
-    """Add the ``actuator-force`` / ``actuator-speed`` outputs an actuator lacks; returns
-    the names added (none when every actuator has both, as the built-in models do)."""
+    """Add the ``effort``, ``actuator-force`` and ``actuator-speed`` outputs an actuator
+    lacks; returns the names added (none when every actuator has all three, as the built-in
+    models do)."""
     added = []
     for a in model.actuators:
         for role, suffix, expr, unit, text in (
+                ("effort", "cmd", a.control, a.unit, "command"),
                 ("actuator-force", "force", a.force, "N", "force"),
                 ("actuator-speed", "speed", a.speed, "m/s", "extension rate")):
             if any(o.role == role and o.actuator == a.name for o in model.outputs):
@@ -161,13 +165,13 @@ def _dimensions(model: Model) -> None:
         expect(f"spring {s.name}", "stiffness", s.k, stiffness, "N/m")
         expect(f"spring {s.name}", "extension", s.top.height - s.bottom.height - s.series,
                length, "m")
-        if s.preload != "auto":
+        if s.preload != AUTO:
             expect(f"spring {s.name}", "preload", s.preload, force, "N")
     for d in model.dampers:
         expect(f"damper {d.name}", "coefficient", d.c, damping, "N s/m")
     for ty in model.tyres:
         expect(f"tyre {ty.name}", "stiffness", ty.k, stiffness, "N/m")
-        if ty.preload != "auto":
+        if ty.preload != AUTO:
             expect(f"tyre {ty.name}", "preload", ty.preload, force, "N")
     for a in model.actuators:
         if "omega" in a.parameters:

@@ -10,8 +10,9 @@ the caller scales the value by :attr:`Unit.scale` (a default of 1 ``N s/mm`` is 
 
 :func:`dimension` gives the physical dimension of a sympy expression from the dimensions of
 its symbols (a pragmatic dimensional analysis: sums must agree, products multiply,
-``sin``/``exp``/... take dimensionless arguments); a floating-point literal has no known
-dimension (the user wrote a number in SI), so it does not constrain the check.
+``sin``/``exp``/... take dimensionless arguments); a floating-point literal, and a number
+added to a term, has no known dimension (the user wrote a number in SI), so it does not
+constrain the check; an integer or rational factor (``k e**2 / 2``) is dimensionless.
 
 Only the derivation side (``symsusp generate``) imports this module: the runtime reads the
 SI units from ``model.json``.
@@ -174,7 +175,8 @@ def dimension(expr, dims: dict, show=str):
                 d = d / dv ** int(n)
             return d
         if e.is_Add:
-            known = [(walk(a), a) for a in e.args]
+            # a number added to a term is a number in SI (``z + 1``: an offset in m)
+            known = [(None if a.is_Number else walk(a), a) for a in e.args]
             first = next(((d, a) for d, a in known if d is not None), None)
             for d, a in known:
                 if first is not None and not _same(d, first[0]):

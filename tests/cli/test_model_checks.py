@@ -178,19 +178,25 @@ def test_units_other_than_si_are_converted_to_si(tmp_path, capsys):
     assert A[2, 2] == pytest.approx(-1500.0 / 400.0)   # dz_s / dz_s = -c_s / m_s
 
 
-def test_an_active_model_without_force_and_speed_outputs_gets_them(tmp_path, capsys):
-    text = _variant(('        m.output("act_force", act.force, role="actuator-force", '
+def test_an_active_model_without_command_force_and_speed_outputs_gets_them(tmp_path, capsys):
+    text = _variant(('        m.output("cmd", act.control, role="effort", unit="N", actuator="a")\n',
+                     "        pass\n"),
+                    ('        m.output("act_force", act.force, role="actuator-force", '
                      'unit="N", actuator="a")\n', "        pass\n"),
                     ('        m.output("act_speed", act.speed, role="actuator-speed", '
                      'unit="m/s", actuator="a")\n', ""))
     code, err, gen = _generate(tmp_path, text, capsys)
     assert code == 0, err
-    monitor = _model_json(gen, "qcar-active")["outputs"]["monitor"]
+    outputs = _model_json(gen, "qcar-active")["outputs"]
+    assert [(o["name"], o["role"], o["unit"], o["actuator"]) for o in outputs["performance"]
+            if o["role"] == "effort"] == [("a_cmd", "effort", "N", "a")]
+    monitor = outputs["monitor"]
     assert [(o["name"], o["role"], o["unit"], o["actuator"]) for o in monitor] == [
         ("a_force", "actuator-force", "N", "a"), ("a_speed", "actuator-speed", "m/s", "a")]
     model = symsusp.model("qcar-active", gen)
     m = model.matrices()
     states = list(model.states)
+    assert m["D12"][list(model.performance).index("a_cmd")].tolist() == [1.0]  # the command u
     # the force is the lag's state F_a, the speed the extension rate dz_s - dz_u
     assert m["Cm"][0].tolist() == [1.0 if s == "F_a" else 0.0 for s in states]
     assert m["Cm"][1].tolist() == [{"dz_s": 1.0, "dz_u": -1.0}.get(s, 0.0) for s in states]
@@ -200,6 +206,7 @@ def test_an_active_model_without_force_and_speed_outputs_gets_them(tmp_path, cap
     assert cli.main(["synthesize", "--model", "qcar-active", "--generated", str(gen),
                      "--duration", "2", "--no-plots", "--json", "-q"]) == 0
     effort = json.loads(capsys.readouterr().out)["metrics"]["qcar-active"]["smooth"]["effort"]
+    assert effort["a"]["cmd_rms"] > 0
     assert effort["a"]["force_rms"] > 0 and effort["a"]["speed_rms"] > 0
 
 

@@ -41,3 +41,14 @@ def test_dimensions_of_expressions():
         units.dimension(z + sp.diff(z, t), dims)
     with pytest.raises(units.DimensionMismatch, match="sin of z"):
         units.dimension(sp.sin(z), dims)
+
+
+def test_numbers_in_si_do_not_constrain_the_check():
+    t = sp.Symbol("t")
+    z = sp.Function("z")(t)
+    k = sp.Symbol("k", positive=True)
+    dims = {t: units.of("s"), z: units.of("m"), k: units.of("N/m")}
+    assert units.dimension(z + 1, dims) == units.of("m")  # an offset of 1 m
+    assert units.dimension(1 - sp.cos(z / sp.Symbol("L")), dims | {sp.Symbol("L"): units.of("m")}) \
+        == units.dimensionless()
+    assert units.dimension(k * (z - 1) ** 2 / 2, dims) == units.of("J")
