@@ -137,10 +137,25 @@ def dimensionless():
     return parse("-").dimension
 
 
+#: The order of base dimensions in :func:`describe` (others after, by name).
+_ORDER = ("[mass]", "[length]", "[time]")
+
+
 def describe(dim) -> str:
-    """A dimension as text: ``'[length] / [time] ** 2'``, ``'dimensionless'``."""
-    text = str(dim)
-    return text if text else "dimensionless"
+    """A dimension as text, in a fixed order: ``'[mass] * [length] / [time] ** 2'``,
+    ``'dimensionless'``."""
+    items = sorted(dict(dim).items(),
+                   key=lambda kv: (_ORDER.index(kv[0]) if kv[0] in _ORDER else len(_ORDER), kv[0]))
+
+    def part(name, p):
+        p = int(p) if float(p).is_integer() else p
+        return name if p == 1 else f"{name} ** {p}"
+
+    num = " * ".join(part(n, p) for n, p in items if p > 0)
+    den = " / ".join(part(n, -p) for n, p in items if p < 0)
+    if not num and not den:
+        return "dimensionless"
+    return (num or "1") + (" / " + den if den else "")
 
 
 def _same(a, b) -> bool:

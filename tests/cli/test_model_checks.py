@@ -113,6 +113,11 @@ BAD = {
         [('m.output("travel", z_s - z_u,', 'm.output("travel", z_s - m.velocity(z_u),')],
         "output travel: expression -dz_u + z_s adds -dz_u ([length] / [time]) and z_s "
         "([length])"),
+    "an added energy that is a force": (
+        [("    m.body(\"body\", m_s, body)\n",
+          "    m.body(\"body\", m_s, body)\n    m.add_energy(V=k_s * z_s)\n")],
+        "add_energy: V k_s*z_s has dimension [mass] * [length] / [time] ** 2; it must be "
+        "[mass] * [length] ** 2 / [time] ** 2 (J)"),
     "unused coordinate": (
         [('("z_u", "m", "wheel height"))', '("z_u", "m", "wheel height"), ("z_x", "m", "x"))'),
          ("z_s, z_u = m.coordinates(", "z_s, z_u, z_x = m.coordinates(")],
@@ -137,6 +142,19 @@ def test_a_wrong_model_is_refused_at_generate_naming_the_element(case, tmp_path,
     assert len(lines) == 1 and "qcar" in lines[0], err  # one line, naming the model
     assert "Traceback" not in err
     assert not generated.exists()  # nothing written, not even the folder
+
+
+def test_a_wrong_model_leaves_an_existing_generated_folder_as_it_was(tmp_path, capsys):
+    code, err, generated = _generate(tmp_path, QCAR, capsys)
+    assert code == 0, err
+    before = {p: p.read_bytes() for p in sorted(generated.rglob("*")) if p.is_file()}
+    # a folder of its own: this process caches the declarations of a folder it has read
+    (tmp_path / "models2").mkdir()
+    (tmp_path / "models2" / "qcar.py").write_text(_variant(*BAD["coordinate without mass"][0]))
+    assert cli.main(["generate", "-q", "--models", str(tmp_path / "models2"),
+                     "--generated", str(generated)]) == 2
+    assert "coordinate z_u has no mass" in capsys.readouterr().err
+    assert {p: p.read_bytes() for p in sorted(generated.rglob("*")) if p.is_file()} == before
 
 
 def _model_json(generated, name):
