@@ -6,9 +6,10 @@ generate`` refuses a wrong model before any artefact is computed or written:
 * **sign rules** -- a parameter's default and the ends of its uncertainty range obey its
   sign rule (``positive``: > 0, ``nonnegative``: >= 0), the deviations are >= 0, and every
   declared constraint holds at the defaults;
-* **outputs a role needs** -- an actuator without an ``effort`` output (its command, which
-  the H-infinity design weights) gets one, ``<actuator>_cmd`` in the command's unit,
-  appended to the performance outputs; one without an ``actuator-force`` (or
+* **outputs a role needs** -- an ``effort``, ``actuator-force`` or ``actuator-speed``
+  output names a declared actuator (``actuator=``); an actuator without an ``effort``
+  output (its command, which the H-infinity design weights) gets one, ``<actuator>_cmd``
+  in the command's unit, appended to the performance outputs; one without an ``actuator-force`` (or
   ``actuator-speed``) output gets ``<actuator>_force`` [N] (``<actuator>_speed`` [m/s]),
   appended to the monitor outputs (the effort measures multiply them into power);
 * **dimensions** -- from the units of the parameters, coordinates, tracks (m), controls and
@@ -103,7 +104,15 @@ def _signs(model: Model) -> None:
 def complete_outputs(model: Model) -> list[str]:
     """Add the ``effort``, ``actuator-force`` and ``actuator-speed`` outputs an actuator
     lacks; returns the names added (none when every actuator has all three, as the built-in
-    models do)."""
+    models do).  An output of one of these roles must name its actuator (``actuator=``), one
+    that is declared."""
+    names = [a.name for a in model.actuators]
+    for o in model.outputs:
+        if o.role in ("effort", "actuator-force", "actuator-speed") and o.actuator not in names:
+            raise ModelError(
+                f"{model.name}: output {o.name}: an output of role {o.role} needs actuator= naming one "
+                f"of the model's actuators ({', '.join(names) or 'none declared'}), not "
+                f"{o.actuator!r}")
     added = []
     for a in model.actuators:
         for role, suffix, expr, unit, text in (

@@ -118,6 +118,11 @@ BAD = {
           "    m.body(\"body\", m_s, body)\n    m.add_energy(V=k_s * z_s)\n")],
         "add_energy: V k_s*z_s has dimension [mass] * [length] / [time] ** 2; it must be "
         "[mass] * [length] ** 2 / [time] ** 2 (J)"),
+    "an effort output that names no actuator": (
+        [('m.output("cmd", act.control, role="effort", unit="N", actuator="a")',
+          'm.output("cmd", act.control, role="effort", unit="N")')],
+        "output cmd: an output of role effort needs actuator= naming one of the model's actuators (a), "
+        "not None"),
     "unused coordinate": (
         [('("z_u", "m", "wheel height"))', '("z_u", "m", "wheel height"), ("z_x", "m", "x"))'),
          ("z_s, z_u = m.coordinates(", "z_s, z_u, z_x = m.coordinates(")],
