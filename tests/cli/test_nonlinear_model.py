@@ -188,14 +188,16 @@ def test_linear_is_refused_for_a_semi_active_model(capsys):
 
 
 # --------------------------------------------------------------------- non-smooth functions
-#: A strut force of each non-smooth function sympy offers (``e`` extension, ``v`` its rate).
+#: A strut force of each non-smooth function sympy offers (``e`` extension, ``v`` its rate),
+#: each a force in N (generate checks the dimensions: ``v_0`` [m/s] and ``t_0`` [s] make
+#: the speeds comparable with the lengths).
 FORCES = {
     "Piecewise": "sp.Piecewise((k_2 * e, e > 0), (k_2 * e / 4, v < 0), (k_2 * e / 2, True))",
-    "sign": "k_2 * sp.sign(v) * v**2",
+    "sign": "c_s * sp.sign(v) * v**2 / v_0",
     "Heaviside": "k_2 * sp.Heaviside(e) * e",
-    "Max": "k_2 * sp.Max(e, 0, v / 10)",
-    "Min": "k_2 * sp.Min(e, v / 10)",
-    "Abs": "k_2 * sp.Abs(v) * v + k_2 * sp.Abs(e)",
+    "Max": "k_2 * sp.Max(e, 0, v * t_0)",
+    "Min": "k_2 * sp.Min(e, v * t_0)",
+    "Abs": "c_s * sp.Abs(v) * v / v_0 + k_2 * sp.Abs(e)",
 }
 
 STRUT = textwrap.dedent('''
@@ -208,6 +210,9 @@ STRUT = textwrap.dedent('''
     k_s = m.parameter("k_s", "N/m", 20000.0)
     k_2 = m.parameter("k_2", "N/m", 5000.0)
     c_s = m.parameter("c_s", "N s/m", 1000.0)
+    v_0 = m.parameter("v_0", "m/s", 1.0)
+    t_0 = m.parameter("t_0", "s", 0.1)
+    F_0 = m.parameter("F_0", "N", 50.0)
     k_t = m.parameter("k_t", "N/m", 200000.0)
     z_s, z_u = m.coordinates(("z_s", "m", "body"), ("z_u", "m", "wheel"))
     body, wheel = m.point("body", z_s), m.point("wheel", z_u)
@@ -265,7 +270,7 @@ def test_each_nonsmooth_function_generates_and_equals_sympy(function, tmp_path, 
 
 
 def test_a_force_that_jumps_at_the_operating_point_is_refused(tmp_path, capsys):
-    models, gen = _strut(tmp_path, "k_2 * sp.Heaviside(e) / 100")
+    models, gen = _strut(tmp_path, "F_0 * sp.Heaviside(e)")
     assert cli.main(["generate", "--models", str(models), "--generated", str(gen)]) == 2
     err = capsys.readouterr().err
     assert "add_generalized_force(z_s) jumps at the operating point" in err
