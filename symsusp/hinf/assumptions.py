@@ -4,6 +4,7 @@ that name the offending signals.
 
 from __future__ import annotations
 
+import dataclasses
 from collections.abc import Sequence
 from dataclasses import dataclass
 
@@ -34,11 +35,11 @@ class PlantBlocks:
     states: tuple[str, ...]
 
 
-def _check_sizes(P, nmeas, ncon) -> None:
+def _check_sizes(P, nmeas, ncon, discrete: bool = False) -> None:
     if not isinstance(P, control.StateSpace):
         raise SymsuspError(
             f"P = {type(P).__name__} is not allowed; give a control.StateSpace generalized plant")
-    if not P.isctime(strict=True):
+    if not P.isctime(strict=True) and not (discrete and P.isdtime(strict=True)):
         raise SymsuspError(
             f"P has dt = {P.dt!r}; only continuous-time plants (dt = 0) are allowed "
             "for these checks (hinf.synthesize takes a discrete plant directly, through its "
@@ -59,7 +60,8 @@ def _check_sizes(P, nmeas, ncon) -> None:
 
 
 def blocks(P: control.StateSpace, nmeas: int, ncon: int) -> PlantBlocks:
-    """Partition ``P`` (last ``ncon`` inputs = u, last ``nmeas`` outputs = y).
+    """Partition ``P`` (last ``ncon`` inputs = u, last ``nmeas`` outputs = y); continuous
+    or discrete.
 
     Examples
     --------
@@ -68,7 +70,7 @@ def blocks(P: control.StateSpace, nmeas: int, ncon: int) -> PlantBlocks:
     >>> blocks(P, 1, 1).D12.tolist()
     [[1.0]]
     """
-    _check_sizes(P, nmeas, ncon)
+    _check_sizes(P, nmeas, ncon, discrete=True)
     nw, nz = P.ninputs - ncon, P.noutputs - nmeas
     A, B, C, D = (np.asarray(getattr(P, m), float) for m in "ABCD")
     return PlantBlocks(
@@ -119,21 +121,62 @@ def _fmt(lam: complex) -> str:
     return f"{lam.real:.4g}{lam.imag:+.4g}j"
 
 
+#: A PBH defect (relative smallest singular value) at or below this is zero to working
+#: precision: a mode that fails the test by more than rounding.  Between it and
+#: ``pbh_tol`` the data cannot tell "not stabilizable" from "ill-conditioned", and the
+#: message says so.
+PBH_CLEAR = 1e-13
+
+
+def _balance(b: PlantBlocks):
+    """(A, B2, B1, C1, C2, spread): the plant after SLICOT TB01ID's diagonal state
+    balancing (a similarity: stabilizability, detectability and invariant zeros are
+    unchanged), and the ratio of its largest to smallest state scale."""
+    import slycot
+
+    n = b.A.shape[0]
+    B = np.hstack([b.B1, b.B2])
+    C = np.vstack([b.C1, b.C2])
+    try:
+        _, A, B, C, scale = slycot.tb01id(n, B.shape[1], C.shape[0], 0.0, b.A.copy(),
+                                          B.copy(), C.copy(), job="A")
+    except Exception:  # noqa: BLE001 - balancing is an aid; the raw data still decide
+        return b.A, b.B2, b.B1, b.C1, b.C2, 1.0
+    m1, p1 = b.B1.shape[1], b.C1.shape[0]
+    scale = np.asarray(scale, float)
+    spread = float(scale.max() / scale.min()) if scale.size and scale.min() > 0 else 1.0
+    return A, B[:, m1:], B[:, :m1], C[:p1], C[p1:], spread
+
+
+def _pbh_failure(what: str, defect: float, spread: float) -> str:
+    if defect <= PBH_CLEAR:
+        return what
+    return (f"{what} to working precision, or the plant is ill-conditioned (PBH defect "
+            f"{defect:.2g} after balancing, state scales spanning {spread:.2g}; rescale its "
+            "states and signals)")
+
+
 def check_assumptions(P: control.StateSpace, nmeas: int, ncon: int, *,
                       rank_tol: float = 1e-10, pbh_tol: float = 1e-9,
                       axis_tol: float = 1e-8) -> PlantBlocks:
     """Check the standard H-infinity assumptions; raise :class:`SymsuspError` if one fails.
 
-    Checked, in this order: continuous time and sizes; (A, B2) stabilizable;
+    Checked, in this order: sizes; (A, B2) stabilizable;
     (C2, A) detectable; D12 full column rank; D21 full row rank; P12 =
     (A - jwI, B2; C1, D12) full column rank for every w (no invariant zeros on
     the imaginary axis); P21 = (A - jwI, B1; C2, D21) full row rank for every w.
+    A discrete plant is checked in ``z`` (modes with ``|z| >= 1``, zeros on the unit
+    circle) and its messages give ``z``.  The modes and zeros are tested after a
+    diagonal state balancing (SLICOT TB01ID), which does not change the answer but keeps
+    a badly scaled plant (states in very different units) from failing a PBH test by
+    rounding; a test failed by less than clearly zero says that the plant may be
+    ill-conditioned instead of asserting the property.
     The messages name the offending signals (P's labels) and the usual fix.
 
     Parameters
     ----------
     P : control.StateSpace
-        Continuous generalized plant, inputs (w, u), outputs (z, y).
+        Generalized plant (continuous, or discrete), inputs (w, u), outputs (z, y).
     nmeas, ncon : int
         Number of measurements (last outputs) and controls (last inputs).
     rank_tol : float
@@ -143,7 +186,8 @@ def check_assumptions(P: control.StateSpace, nmeas: int, ncon: int, *,
     axis_tol : float
         An eigenvalue or zero ``lam`` counts as on the imaginary axis (or in the
         closed right half-plane for stabilizability) if
-        ``|Re lam| <= axis_tol (1 + |lam|)``.
+        ``|Re lam| <= axis_tol (1 + |lam|)``; in discrete time on the unit circle (or
+        outside it) if ``||lam| - 1| <= axis_tol`` (``|lam| >= 1 - axis_tol``).
 
     Returns
     -------
@@ -161,24 +205,32 @@ def check_assumptions(P: control.StateSpace, nmeas: int, ncon: int, *,
     symsusp.errors.SymsuspError: D12 (controls -> performance outputs) has rank 0 < 1 ...
     """
     b = blocks(P, nmeas, ncon)
+    discrete = P.isdtime(strict=True)
+    var = "z" if discrete else "s"
     n = b.A.shape[0]
-    eigs = np.linalg.eigvals(b.A)
-    bad = [lam for lam in eigs if lam.real >= -axis_tol * (1.0 + abs(lam))]
+    A, B2, B1, C1, C2, spread = _balance(b)
+    eigs = np.linalg.eigvals(A)
+    if discrete:
+        bad = [lam for lam in eigs if abs(lam) >= 1.0 - axis_tol]
+    else:
+        bad = [lam for lam in eigs if lam.real >= -axis_tol * (1.0 + abs(lam))]
     for lam in bad:
-        defect, w = _pbh_defect(b.A, b.B2, lam, rows=True)
+        defect, w = _pbh_defect(A, B2, lam, rows=True)
         if defect <= pbh_tol:
+            what = _pbh_failure("(A, B2) is not stabilizable", defect, spread)
             raise SymsuspError(
-                f"(A, B2) is not stabilizable: the mode at s = {_fmt(lam)} (mostly in states "
+                f"{what}: the mode at {var} = {_fmt(lam)} (mostly in states "
                 f"{_main(b.states, w[:n])}) cannot be moved by the controls {list(b.u)}. "
                 "Usually an exogenous-signal filter with a pole at s = 0 or in the right "
                 "half-plane (e.g. road as white velocity through an integrator): shape the road "
                 "with a proper, stable low-pass filter (a pole at s = 0 violates "
                 "stabilizability); otherwise make the mode reachable by an actuator")
     for lam in bad:
-        defect, v = _pbh_defect(b.A, b.C2, lam, rows=False)
+        defect, v = _pbh_defect(A, C2, lam, rows=False)
         if defect <= pbh_tol:
+            what = _pbh_failure("(C2, A) is not detectable", defect, spread)
             raise SymsuspError(
-                f"(C2, A) is not detectable: the mode at s = {_fmt(lam)} (mostly in states "
+                f"{what}: the mode at {var} = {_fmt(lam)} (mostly in states "
                 f"{_main(b.states, v)}) is not seen by the measurements {list(b.y)}. "
                 "Measure a signal that depends on it, or make the weight/filter that owns "
                 "this mode stable (no pole at s = 0)")
@@ -203,12 +255,26 @@ def check_assumptions(P: control.StateSpace, nmeas: int, ncon: int, *,
             f"{culprits} have no independent direct feedthrough from any exogenous input. "
             "Put noise on every measurement (symsusp.design.weights.noise, a non-zero RMS each), "
             "or synthesize the singular problem with hinf.synthesize(..., regularize=eps)")
-    _check_p12_zeros(b, U, Vh, rank, pbh_tol, axis_tol)
-    _check_p21_zeros(b, U21, Vh21, rank21, pbh_tol, axis_tol)
+    bal = dataclasses.replace(b, A=A, B1=B1, B2=B2, C1=C1, C2=C2)
+    _check_p12_zeros(bal, U, Vh, rank, pbh_tol, axis_tol, discrete)
+    _check_p21_zeros(bal, U21, Vh21, rank21, pbh_tol, axis_tol, discrete)
     return b
 
 
-def _check_p12_zeros(b: PlantBlocks, U, Vh, rank, pbh_tol, axis_tol) -> None:
+def _boundary(discrete: bool) -> str:
+    return "unit circle" if discrete else "imaginary axis"
+
+
+def _var(discrete: bool) -> str:
+    return "z" if discrete else "s"
+
+
+def _on_boundary(lam: complex, axis_tol: float, discrete: bool) -> bool:
+    return abs(abs(lam) - 1.0) <= axis_tol if discrete else _on_axis(lam, axis_tol)
+
+
+def _check_p12_zeros(b: PlantBlocks, U, Vh, rank, pbh_tol, axis_tol, discrete=False
+                     ) -> None:
     # With D12 of full column rank: u = -D12^+ C1 x on the zero direction, and the
     # zeros of P12 are the unobservable modes of (U2^T C1, A - B2 D12^+ C1), where U2
     # spans the left null space of D12.
@@ -216,14 +282,15 @@ def _check_p12_zeros(b: PlantBlocks, U, Vh, rank, pbh_tol, axis_tol) -> None:
     At = b.A - b.B2 @ pinv @ b.C1
     Ct = U[:, rank:].conj().T @ b.C1
     for lam in np.linalg.eigvals(At):
-        if not _on_axis(lam, axis_tol):
+        if not _on_boundary(lam, axis_tol, discrete):
             continue
         defect, x = _pbh_defect(At, Ct, lam, rows=False)
         if defect <= pbh_tol:
             u = -pinv @ b.C1 @ x
             raise SymsuspError(
                 f"P12 (controls {list(b.u)} -> performance outputs {list(b.z)}) has an "
-                f"invariant zero on the imaginary axis at s = {_fmt(lam)} (state direction "
+                f"invariant zero on the {_boundary(discrete)} at {_var(discrete)} = {_fmt(lam)} "
+                f"(state direction "
                 f"mostly {_main(b.states, x)}, control direction {_main(b.u, u)}): "
                 "(A - jwI, B2; C1, D12) loses column rank. Usually a performance weight with "
                 "a zero on the imaginary axis (e.g. a pure differentiator s), or a lightly "
@@ -231,7 +298,8 @@ def _check_p12_zeros(b: PlantBlocks, U, Vh, rank, pbh_tol, axis_tol) -> None:
                 "zeros in the open left half-plane and penalize that mode")
 
 
-def _check_p21_zeros(b: PlantBlocks, U21, Vh21, rank21, pbh_tol, axis_tol) -> None:
+def _check_p21_zeros(b: PlantBlocks, U21, Vh21, rank21, pbh_tol, axis_tol, discrete=False
+                     ) -> None:
     # Dual of _check_p12_zeros: zeros of P21 are the uncontrollable modes of
     # (A - B1 D21^+ C2, B1 V2), V2 spanning the right null space of D21.
     pinv = np.linalg.pinv(b.D21)
@@ -239,13 +307,14 @@ def _check_p21_zeros(b: PlantBlocks, U21, Vh21, rank21, pbh_tol, axis_tol) -> No
     Bt = b.B1 @ Vh21[rank21:].conj().T
     n = b.A.shape[0]
     for lam in np.linalg.eigvals(At):
-        if not _on_axis(lam, axis_tol):
+        if not _on_boundary(lam, axis_tol, discrete):
             continue
         defect, w = _pbh_defect(At, Bt, lam, rows=True)
         if defect <= pbh_tol:
             raise SymsuspError(
                 f"P21 (exogenous inputs {list(b.w)} -> measurements {list(b.y)}) has an "
-                f"invariant zero on the imaginary axis at s = {_fmt(lam)} (mode mostly in "
+                f"invariant zero on the {_boundary(discrete)} at {_var(discrete)} = {_fmt(lam)} "
+                f"(mode mostly in "
                 f"states {_main(b.states, w[:n])}): (A - jwI, B1; C2, D21) loses row rank. "
                 "Usually a disturbance filter with a zero on the imaginary axis or a "
                 "marginal mode not excited by any disturbance: shape the road with a proper "

@@ -28,7 +28,56 @@ import numpy as np
 from ..errors import SymsuspError
 
 __all__ = ["sample_time", "to_continuous", "to_discrete", "continuous_frequency",
-           "discrete_frequency"]
+           "discrete_frequency", "flip", "map_centre", "MAP_COND_MAX"]
+
+#: Largest growth ``max(1, ||A||) ||(A - at I)^-1||`` (``at`` the point of the unit circle
+#: that the map sends to infinity; :func:`map_centre`) at which answers computed on the
+#: continuous image are trusted as proofs.  The image's data are ``(A - at I)^-1`` times
+#: the plant's: with a pole within 1e-6 of ``at`` its feedthrough is ~1e6 times the
+#: plant's gains, and the DGKF test on it answered "infeasible" far above the optimum;
+#: at a growth <= 1e4 at most four of the sixteen digits are lost, well inside the DGKF
+#: test's margins.
+MAP_COND_MAX = 1e4
+
+
+def flip(sys: control.StateSpace) -> control.StateSpace:
+    """``G(-z)``: the system with every signal's sign alternated each step.
+
+    ``D + C (-zI - A)^-1 B = D + (-C)(zI - (-A))^-1 B``, so ``(A, B, C, D) -> (-A, B, -C,
+    D)``.  ``z -> -z`` maps the unit circle and the unit disc onto themselves, so
+    stability and H-infinity norms are unchanged, and ``flip(P).lft(flip(K)) =
+    flip(P.lft(K))``: a controller for one is, flipped, a controller for the other.
+    """
+    A, B, C, D = (np.asarray(getattr(sys, m), float) for m in "ABCD")
+    return control.ss(-A, B, -C, D, sys.dt, inputs=sys.input_labels,
+                      outputs=sys.output_labels, states=sys.state_labels or None)
+
+
+def map_centre(A) -> tuple[float, float]:
+    """``(at, growth)``: the point ``at`` of {-1, +1} that the bilinear map should send to
+    infinity, the one farther from the poles, measured by the growth
+    ``max(1, ||A||) ||(A - at I)^-1||`` of the image's data, and that growth.
+
+    Real maps of the unit disc onto the left half-plane send -1 or +1 to infinity;
+    ``at = +1`` is the map applied to :func:`flip`.
+
+    Examples
+    --------
+    >>> at, growth = map_centre([[-0.9999]])
+    >>> at, round(growth, 6)
+    (1.0, 0.50005)
+    """
+    A = np.asarray(A, float)
+    if A.size == 0:
+        return -1.0, 1.0
+    n = A.shape[0]
+    size = max(1.0, float(np.linalg.norm(A, 2)))
+    growth = {}
+    for at in (-1.0, 1.0):
+        smin = float(np.linalg.svd(A - at * np.eye(n), compute_uv=False)[-1])
+        growth[at] = size / smin if smin > 0 else math.inf
+    at = -1.0 if growth[-1.0] <= growth[1.0] else 1.0
+    return at, growth[at]
 
 
 def sample_time(sys: control.StateSpace) -> float:
@@ -36,11 +85,18 @@ def sample_time(sys: control.StateSpace) -> float:
     return 1.0 if sys.dt is True else float(sys.dt)
 
 
-def to_continuous(sys: control.StateSpace, c: float | None = None) -> control.StateSpace:
+def to_continuous(sys: control.StateSpace, c: float | None = None, at: float = -1.0
+                  ) -> control.StateSpace:
     """Continuous ``Gc(s) = Gd((1 + s/c)/(1 - s/c))``, default ``c = 2/dt``.
 
-    Needs ``A + I`` invertible (no pole at ``z = -1``).
+    Needs ``A + I`` invertible (no pole at ``z = -1``).  With ``at = +1`` the map is
+    applied to :func:`flip` ``(sys)``, ``Gc(s) = Gd(-(1 + s/c)/(1 - s/c))``, which sends
+    ``z = +1`` to infinity instead and needs ``A - I`` invertible.
     """
+    if at not in (-1.0, 1.0):
+        raise SymsuspError(f"at = {at!r} is not allowed; use -1 or +1")
+    if at == 1.0:
+        return to_continuous(flip(sys), c)
     c = 2.0 / sample_time(sys) if c is None else float(c)
     A, B, C, D = (np.asarray(getattr(sys, m), float) for m in "ABCD")
     n = A.shape[0]
@@ -49,19 +105,25 @@ def to_continuous(sys: control.StateSpace, c: float | None = None) -> control.St
     E = A + np.eye(n)
     if np.linalg.cond(E) > 1e12:
         raise SymsuspError("the discrete system has a pole at z = -1 (Nyquist frequency); "
-                           "the bilinear map to continuous time is undefined there")
+                           "the bilinear map to continuous time is undefined there (use "
+                           "at = +1, which sends z = +1 to infinity instead)")
     EiB, CEi = np.linalg.solve(E, B), np.linalg.solve(E.T, C.T).T
     return control.ss(c * np.linalg.solve(E, A - np.eye(n)), math.sqrt(2 * c) * EiB,
                       math.sqrt(2 * c) * CEi, D - C @ EiB, inputs=sys.input_labels,
                       outputs=sys.output_labels, states=sys.state_labels)
 
 
-def to_discrete(sys: control.StateSpace, dt: float, c: float | None = None
-                ) -> control.StateSpace:
-    """Inverse of :func:`to_continuous`: discrete ``Gd(z) = Gc(c (z - 1)/(z + 1))``.
+def to_discrete(sys: control.StateSpace, dt: float, c: float | None = None,
+                at: float = -1.0) -> control.StateSpace:
+    """Inverse of :func:`to_continuous`: discrete ``Gd(z) = Gc(c (z - 1)/(z + 1))``
+    (``at = +1``: its :func:`flip`).
 
     Needs ``I - A/c`` invertible (no pole at ``s = c``).
     """
+    if at not in (-1.0, 1.0):
+        raise SymsuspError(f"at = {at!r} is not allowed; use -1 or +1")
+    if at == 1.0:
+        return flip(to_discrete(sys, dt, c))
     c = 2.0 / dt if c is None else float(c)
     A, B, C, D = (np.asarray(getattr(sys, m), float) for m in "ABCD")
     n = A.shape[0]

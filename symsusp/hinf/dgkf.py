@@ -40,7 +40,7 @@ import scipy.linalg
 
 from .assumptions import PlantBlocks
 
-__all__ = ["DgkfTest", "dgkf_test", "central_controller"]
+__all__ = ["DgkfTest", "dgkf_test", "central_controller", "INFEASIBLE_MARGIN", "R_COND_MAX"]
 
 #: Relative margin by which a DGKF condition must fail before "infeasible" is answered
 #: (rho(XY) >= gamma^2 (1 + margin), lambda_min(X) < -margin ||X||, ...).  Inside the
@@ -48,6 +48,15 @@ __all__ = ["DgkfTest", "dgkf_test", "central_controller"]
 #: conditions are only known to about the Riccati solution's accuracy (~1e-10 relative
 #: here on well-scaled plants); 1e-7 stays far above that and far below any gamma_tol.
 INFEASIBLE_MARGIN = 1e-7
+
+#: Largest condition number of the Hamiltonians' inner matrices ``R = D1.^T D1. -
+#: gamma^2 [I 0; 0 0]`` and ``Rt`` at which a failed condition counts as "infeasible".
+#: Beyond it the Hamiltonians are formed through an inverse that loses more than half of
+#: the digits, and their eigenvalue counts and X, Y signs are rounding's: a feedthrough
+#: D11 of 1e6 beside gamma ~ 10 (the bilinear image of a discrete plant with a pole
+#: 1e-6 from z = -1) made every condition fail there although gamma was feasible.  Such
+#: answers are "undecided".
+R_COND_MAX = 1e8
 
 
 @dataclass(frozen=True)
@@ -151,25 +160,30 @@ def _test(nb: _Normalized, gamma: float) -> DgkfTest:
     if gamma <= parrott * (1 + INFEASIBLE_MARGIN):
         status = "infeasible" if gamma < parrott * (1 - INFEASIBLE_MARGIN) else "undecided"
         return DgkfTest(gamma, status, f"gamma <= {parrott:.6g}, the D11 (Parrott) bound")
-    H, J, *_ = _hamiltonians(nb, gamma)
+    H, J, _B, _C, _D1d, _Dd1, R, Rt = _hamiltonians(nb, gamma)
+    r_cond = max(float(np.linalg.cond(R)), float(np.linalg.cond(Rt)))
+    fail = "infeasible" if r_cond <= R_COND_MAX else "undecided"
+    worded = "" if fail == "infeasible" else (
+        f" (not a proof: cond(R) = {r_cond:.2g} > {R_COND_MAX:g}, an ill-conditioned problem)")
     X, why = _stable_ric(H)
     if X is None:
-        return DgkfTest(gamma, "infeasible", f"X-Riccati: {why}")
+        return DgkfTest(gamma, fail, f"X-Riccati: {why}{worded}")
     Y, why = _stable_ric(J)
     if Y is None:
-        return DgkfTest(gamma, "infeasible", f"Y-Riccati: {why}", X)
+        return DgkfTest(gamma, fail, f"Y-Riccati: {why}{worded}", X)
     for name, S in (("X", X), ("Y", Y)):
         lam = np.linalg.eigvalsh(S)
         size = max(np.abs(lam).max(), 1e-300)
         if lam[0] < -INFEASIBLE_MARGIN * size:
-            status = "infeasible" if lam[0] < -1e-4 * size else "undecided"
+            status = fail if lam[0] < -1e-4 * size else "undecided"
             return DgkfTest(gamma, status, f"{name} is not >= 0 (lambda_min = {lam[0]:.3g}, "
-                            f"lambda_max = {lam[-1]:.3g})", X, Y)
+                            f"lambda_max = {lam[-1]:.3g}){worded}", X, Y)
     rho = float(np.max(np.abs(np.linalg.eigvals(X @ Y))))
     g2 = gamma ** 2
     if rho >= g2 * (1 - INFEASIBLE_MARGIN):
-        status = "infeasible" if rho >= g2 * (1 + INFEASIBLE_MARGIN) else "undecided"
-        return DgkfTest(gamma, status, f"rho(XY) = {rho:.6g} >= gamma^2 = {g2:.6g}", X, Y, rho)
+        status = fail if rho >= g2 * (1 + INFEASIBLE_MARGIN) else "undecided"
+        return DgkfTest(gamma, status, f"rho(XY) = {rho:.6g} >= gamma^2 = {g2:.6g}{worded}",
+                        X, Y, rho)
     return DgkfTest(gamma, "feasible", f"X >= 0, Y >= 0, rho(XY) = {rho:.6g} < gamma^2",
                     X, Y, rho)
 

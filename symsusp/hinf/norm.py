@@ -1,21 +1,32 @@
-"""H-infinity norm by Hamiltonian bisection, independent of SLICOT AB13DD.
+"""H-infinity norm by Hamiltonian (continuous) or symplectic-pencil (discrete) bisection,
+independent of SLICOT AB13DD.
 """
 
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 
 import control
 import numpy as np
+import scipy.linalg
 
 from ..errors import SymsuspError
-from .bilinear import discrete_frequency, sample_time, to_continuous
+from .bilinear import sample_time
 
 __all__ = ["hinf_norm"]
+
 
 def _freq_gain(A, B, C, D, w: float) -> float:
     n = A.shape[0]
     G = D + C @ np.linalg.solve(1j * w * np.eye(n) - A, B)
+    return float(np.linalg.svd(G, compute_uv=False)[0])
+
+
+def _unit_gain(A, B, C, D, theta: float) -> float:
+    """sigma_max of G(e^{j theta}) = D + C (e^{j theta} I - A)^-1 B."""
+    n = A.shape[0]
+    G = D + C @ np.linalg.solve(np.exp(1j * theta) * np.eye(n) - A, B)
     return float(np.linalg.svd(G, compute_uv=False)[0])
 
 
@@ -32,10 +43,12 @@ def hinf_norm(sys: control.StateSpace, *, rtol: float = 1e-9, max_iter: int = 60
     (:func:`_clear_level`).
     Independent of SLICOT AB13DD (``control.linfnorm``).
 
-    A discrete system (``dt > 0`` or ``True``) is mapped by the bilinear transform
-    ``z = (1 + s dt/2)/(1 - s dt/2)`` (:mod:`symsusp.hinf.bilinear`), which maps the unit
-    circle onto the imaginary axis and preserves the norm; the peak frequency is mapped
-    back (``omega = 2 atan(nu dt/2)/dt``, at most the Nyquist frequency ``pi/dt``).
+    A discrete system (``dt > 0`` or ``True``) is measured in discrete time, with no map
+    to continuous time (which is ill-conditioned for poles near ``z = -1``): the level
+    ``gamma`` is a singular value of ``G(e^{j theta})`` iff ``e^{j theta}`` is an
+    eigenvalue of the pencil of :func:`_unit_crossings` (the discrete analogue of the
+    Hamiltonian), and the bisection runs over ``theta`` in ``[0, pi]``; the peak frequency
+    is ``theta/dt`` (at most the Nyquist frequency ``pi/dt``).
 
     Returns
     -------
@@ -51,15 +64,13 @@ def hinf_norm(sys: control.StateSpace, *, rtol: float = 1e-9, max_iter: int = 60
     >>> lo, hi, w = hinf_norm(control.ss([[0.5]], [[1.0]], [[1.0]], [[0.0]], 0.1))
     >>> round(lo, 9), w                              # 1/(z - 0.5) peaks at z = 1
     (2.0, 0.0)
+    >>> lo, hi, w = hinf_norm(control.ss([[-0.9999]], [[1.0]], [[1.0]], [[0.0]], 0.1))
+    >>> round(lo, 6), round(w, 6)                    # 1/(z + 0.9999) peaks at z = -1
+    (10000.0, 31.415927)
     """
-    if sys.isdtime(strict=True):
-        poles = np.linalg.eigvals(np.asarray(sys.A, float)) if sys.nstates else np.array([])
-        if poles.size and np.max(np.abs(poles)) >= 1.0:
-            raise SymsuspError("hinf_norm needs a stable system (discrete: all poles with "
-                               f"|z| < 1; max |z| = {np.max(np.abs(poles)):.6g})")
-        lo, hi, nu = hinf_norm(to_continuous(sys), rtol=rtol, max_iter=max_iter)
-        return lo, hi, discrete_frequency(nu, sample_time(sys))
     A, B, C, D = (np.asarray(getattr(sys, m), float) for m in "ABCD")
+    if sys.isdtime(strict=True):
+        return _discrete_norm(A, B, C, D, sample_time(sys), rtol, max_iter)
     n = A.shape[0]
     sig_d = float(np.linalg.svd(D, compute_uv=False)[0]) if D.size else 0.0
     if n == 0:
@@ -74,35 +85,65 @@ def hinf_norm(sys: control.StateSpace, *, rtol: float = 1e-9, max_iter: int = 60
         lower, peak = sig_d, math.inf
     if lower == 0.0:
         return 0.0, 0.0, 0.0
+    lower, upper, peak = _bisect(lambda w: _freq_gain(A, B, C, D, w),
+                                 lambda g: _crossings(A, B, C, D, g), lower, peak, rtol,
+                                 max_iter)
+    return lower, upper, peak
+
+
+def _discrete_norm(A, B, C, D, dt, rtol, max_iter):
+    n = A.shape[0]
+    if n == 0:
+        sig_d = float(np.linalg.svd(D, compute_uv=False)[0]) if D.size else 0.0
+        return sig_d, sig_d, 0.0
+    poles = np.linalg.eigvals(A)
+    if np.max(np.abs(poles)) >= 1.0:
+        raise SymsuspError("hinf_norm needs a stable system (discrete: all poles with "
+                           f"|z| < 1; max |z| = {np.max(np.abs(poles)):.6g})")
+    candidates = [0.0, math.pi] + sorted({float(abs(np.angle(p))) for p in poles})
+    gains = [_unit_gain(A, B, C, D, t) for t in candidates]
+    lower, peak = max(zip(gains, candidates, strict=True))
+    if lower == 0.0:
+        return 0.0, 0.0, 0.0
+    lower, upper, peak = _bisect(lambda t: _unit_gain(A, B, C, D, t),
+                                 lambda g: _unit_crossings(A, B, C, D, g), lower, peak,
+                                 rtol, max_iter)
+    return lower, upper, peak / dt
+
+
+def _bisect(gain: Callable[[float], float], crossings: Callable[[float], list[float]],
+            lower: float, peak: float, rtol: float, max_iter: int):
+    """The BBB iteration from a first evaluated ``lower`` (at ``peak``): (lower, upper,
+    peak), ``upper`` a level at which ``crossings`` finds none."""
     for _ in range(max_iter):
         gamma = (1.0 + 2.0 * rtol) * lower
-        crossings = _crossings(A, B, C, D, gamma)
-        if not crossings:
+        found = crossings(gamma)
+        if not found:
             return lower, gamma, peak
-        pts = sorted(set(crossings))
+        pts = sorted(set(found))
         mids = [0.5 * (a + b) for a, b in zip(pts[:-1], pts[1:], strict=True)] or pts
-        new, where = max((_freq_gain(A, B, C, D, w), w) for w in mids + pts)
+        new, where = max((gain(w), w) for w in mids + pts)
         if new <= lower:  # numerical stagnation: the crossings are rounding's
-            return lower, _clear_level(A, B, C, D, lower, gamma, rtol), peak
+            return lower, _clear_level(crossings, lower, gamma, rtol), peak
         lower, peak = new, where
-    return lower, _clear_level(A, B, C, D, lower, (1.0 + 2.0 * rtol) * lower, rtol), peak
+    return lower, _clear_level(crossings, lower, (1.0 + 2.0 * rtol) * lower, rtol), peak
 
 
-def _clear_level(A, B, C, D, lower, gamma, rtol, refine=6):
-    """The lowest level found above ``gamma`` at which the Hamiltonian test finds no
-    crossing (a certified upper bound on the norm).
+def _clear_level(crossings, lower, gamma, rtol, refine=6):
+    """The lowest level found above ``gamma`` at which ``crossings`` finds no crossing
+    (a certified upper bound on the norm).
 
     Where the bisection stagnates (no frequency between the crossings gains more than
     ``lower``), the crossings at ``gamma`` are within the test's tolerances of the peak
-    (eigenvalues within 1e-6 of the axis, singular values within 1e-6 of the level), as
-    beside a lightly damped pole.  The level is raised by doubling steps from ``10 rtol``
-    until no crossing is left (``gamma (1 + 10 rtol)`` where that is already clear), then,
-    if it had to be raised further, bisected ``refine`` times between the last level with
-    crossings and the first without.
+    (eigenvalues within 1e-6 of the axis or the unit circle, singular values within 1e-6
+    of the level), as beside a lightly damped pole.  The level is raised by doubling steps
+    from ``10 rtol`` until no crossing is left (``gamma (1 + 10 rtol)`` where that is
+    already clear), then, if it had to be raised further, bisected ``refine`` times
+    between the last level with crossings and the first without.
     """
     below, step, raised = gamma, 10.0 * rtol, False
     above = gamma * (1.0 + step)
-    while _crossings(A, B, C, D, above):
+    while crossings(above):
         if above > 2.0 * lower:
             raise SymsuspError(f"hinf_norm: the Hamiltonian has imaginary-axis eigenvalues up "
                                f"to {above:.6g}, twice the largest singular value found "
@@ -113,7 +154,7 @@ def _clear_level(A, B, C, D, lower, gamma, rtol, refine=6):
         return above
     for _ in range(refine):
         mid = 0.5 * (below + above)
-        if _crossings(A, B, C, D, mid):
+        if crossings(mid):
             below = mid
         else:
             above = mid
@@ -139,3 +180,41 @@ def _crossings(A, B, C, D, gamma) -> list[float]:
             out.append(w)
     return out
 
+
+def _unit_crossings(A, B, C, D, gamma) -> list[float]:
+    """Angles theta in [0, pi] where some singular value of G(e^{j theta}) equals gamma.
+
+    With x = (zI - A)^-1 B u, y = C x + D u and p = (z^-1 I - A^T)^-1 C^T y on |z| = 1,
+    ``G^H G u = gamma^2 u`` reads ``z N v = M v`` for v = (x, p, u)::
+
+        N = [[I, 0, 0], [C^T C, A^T, C^T D], [0, 0, 0]]
+        M = [[A, 0, B], [0, I, 0], [D^T C, B^T, D^T D - gamma^2 I]]
+
+    (no inverse of ``gamma^2 I - D^T D`` is needed: in discrete time gamma may lie below
+    sigma_max(D), which is the gain at z = infinity, not on the unit circle).
+    """
+    n, m = B.shape
+    I, Z = np.eye(n), np.zeros
+    N = np.block([[I, Z((n, n)), Z((n, m))], [C.T @ C, A.T, C.T @ D],
+                  [Z((m, n)), Z((m, n)), Z((m, m))]])
+    M = np.block([[A, Z((n, n)), B], [Z((n, n)), I, Z((n, m))],
+                  [D.T @ C, B.T, D.T @ D - gamma**2 * np.eye(m)]])
+    alpha, beta = scipy.linalg.eig(M, N, right=False, homogeneous_eigvals=True)
+    out = []
+    for a, b in zip(alpha, beta, strict=True):
+        if abs(b) <= 1e-300 or not math.isfinite(abs(a / b)):
+            continue
+        lam = a / b
+        if abs(abs(lam) - 1.0) > 1e-6:
+            continue
+        theta = abs(float(np.angle(lam)))
+        if _unit_svals_near(A, B, C, D, theta, gamma):  # a genuine crossing
+            out.append(theta)
+    return out
+
+
+def _unit_svals_near(A, B, C, D, theta, gamma) -> bool:
+    n = A.shape[0]
+    G = D + C @ np.linalg.solve(np.exp(1j * theta) * np.eye(n) - A, B)
+    svals = np.linalg.svd(G, compute_uv=False)
+    return bool(np.min(np.abs(svals - gamma)) <= 1e-6 * gamma)

@@ -363,11 +363,6 @@ def synthesize(P: control.StateSpace, nmeas: int | None = None, ncon: int | None
     (True, 0.0)
     """
     started = time.perf_counter()
-    if isinstance(P, control.StateSpace) and P.isdtime(strict=True):
-        return _discrete_synthesis(
-            P, nmeas, ncon, started, gamma_tol=gamma_tol, gamma_max=gamma_max,
-            gamma_start=gamma_start, backoff=backoff, balance=balance, min_decay=min_decay,
-            max_iter=max_iter, regularize=regularize)
     if nmeas is None or ncon is None:
         if not (hasattr(P, "nmeas") and hasattr(P, "ncon")):
             raise SymsuspError("give nmeas and ncon, or a generalized plant that carries them "
@@ -393,15 +388,29 @@ def synthesize(P: control.StateSpace, nmeas: int | None = None, ncon: int | None
             min_decay=min_decay, max_iter=max_iter)
     b = check_assumptions(P, nmeas, ncon)
     data = _balanced(b, P, balance)
+    notes: list[str] = []
+    if P.isdtime(strict=True):
+        attempt = _discrete_attempts(P, b, data, nmeas, ncon, min_decay, balance, notes)
+    else:
+        def attempt(gamma: float) -> _Attempt:
+            return _attempt(P, data, nmeas, ncon, gamma, list(b.y), list(b.u), min_decay, b)
+    return _search(P, nmeas, ncon, attempt, notes, started, gamma_tol=gamma_tol,
+                   gamma_max=gamma_max, gamma_start=gamma_start, backoff=backoff,
+                   min_decay=min_decay, max_iter=max_iter)
+
+
+def _search(P, nmeas, ncon, attempt, notes, started, *, gamma_tol, gamma_max, gamma_start,
+            backoff, min_decay, max_iter) -> HinfResult:
+    """Bracket, bisect, back off and close the bracket over fixed-gamma ``attempt``s."""
     gamma_max = 1e12 if gamma_max is None else float(gamma_max)
     attempts: list[_Attempt] = []
 
     def run(gamma: float) -> _Attempt:
         if len(attempts) >= max_iter:
             raise SymsuspError(
-                f"max_iter = {max_iter} SB10AD calls reached without meeting gamma_tol = "
-                f"{gamma_tol}; raise max_iter or gamma_tol")
-        att = _attempt(P, data, nmeas, ncon, gamma, list(b.y), list(b.u), min_decay, b)
+                f"max_iter = {max_iter} fixed-gamma solves reached without meeting gamma_tol "
+                f"= {gamma_tol}; raise max_iter or gamma_tol")
+        att = attempt(gamma)
         attempts.append(att)
         return att
 
@@ -416,7 +425,6 @@ def synthesize(P: control.StateSpace, nmeas: int | None = None, ncon: int | None
             else:
                 lo = mid
         gamma_bisection = best.gamma
-        notes = []
         chosen = best
         if backoff > 1.0:
             att = run(backoff * best.gamma)
@@ -476,7 +484,7 @@ def _regularized_plant(P, nmeas, ncon, eps):
     """P with eps * u appended to z (D12 rank-deficient) and eps * v added to y (D21)."""
     from .assumptions import _check_sizes
 
-    _check_sizes(P, nmeas, ncon)
+    _check_sizes(P, nmeas, ncon, discrete=True)
     nw, nz = P.ninputs - ncon, P.noutputs - nmeas
     A, B, C, D = (np.asarray(getattr(P, m), float) for m in "ABCD")
     D12, D21 = D[:nz, nw:], D[nz:, :nw]
@@ -496,7 +504,7 @@ def _regularized_plant(P, nmeas, ncon, eps):
         Dn[nz:nz + n_e, nw + m_e:] = eps * np.eye(ncon)
     if m_e:
         Dn[nz + n_e:, nw:nw + m_e] = eps * np.eye(nmeas)
-    Pr = control.ss(A, Bn, Cn, Dn,
+    Pr = control.ss(A, Bn, Cn, Dn, P.dt,
                     inputs=list(P.input_labels[:nw]) + [f"eps_{v}" for v in y[:m_e]] + u,
                     outputs=list(P.output_labels[:nz]) + [f"eps_{c}" for c in u[:n_e]] + y,
                     states=list(P.state_labels))
@@ -529,40 +537,127 @@ def _regularized_synthesis(P, nmeas, ncon, eps, started, **options) -> HinfResul
                       diagnostics=diag, time=time.perf_counter() - started)
 
 
-def _discrete_synthesis(P, nmeas, ncon, started, **options) -> HinfResult:
-    """Bilinear map to continuous time, certified synthesis there, map K back, certify
-    the discrete loop (stability |z| < 1 and the discrete-time norm)."""
-    import dataclasses
+#: SB10DD info codes meaning "no admissible controller at this gamma" (SB10DD's word only:
+#: a proof needs our own test, see :func:`_discrete_attempts`).
+_SB10DD_INFEASIBLE = {5: "controller not admissible (gamma too small)",
+                      6: "X-Riccati equation not solved (gamma too small or numerical "
+                         "difficulties)",
+                      7: "Z-Riccati equation not solved (gamma too small or numerical "
+                         "difficulties)"}
 
-    from .bilinear import sample_time, to_continuous, to_discrete
 
-    if nmeas is None or ncon is None:
-        nmeas = getattr(P, "nmeas", None) if nmeas is None else nmeas
-        ncon = getattr(P, "ncon", None) if ncon is None else ncon
-    dt = sample_time(P)
-    Pc = to_continuous(P)
-    r = synthesize(Pc, nmeas, ncon, **options)
-    Kd = to_discrete(r.K, dt)
-    Kd = control.ss(Kd.A, Kd.B, Kd.C, Kd.D, P.dt, inputs=r.K.input_labels,
-                    outputs=r.K.output_labels, states=r.K.state_labels or None, name="K")
-    cert = certify(P, Kd, nmeas, ncon, min_decay=options["min_decay"])
-    if not cert.stable:
-        raise SymsuspError(f"the discrete controller (bilinear image of a certified continuous "
-                           f"one) failed certification on the discrete plant: {cert.reason}")
-    lower = r.gamma_lower if r.gamma_lower <= cert.gamma else 0.0
-    diag = dataclasses.replace(
-        r.diagnostics, norm_linfnorm=cert.norm_linfnorm,
-        norm_hamiltonian=cert.norm_hamiltonian, peak_frequency=cert.peak_frequency,
-        closed_loop_max_real=cert.max_real_pole,
-        closed_loop_max_abs=float(np.max(np.abs(cert.poles))) if cert.poles.size else 0.0,
-        notes=r.diagnostics.notes + (
-            f"discrete plant (dt = {dt:g} s): synthesized on its bilinear image "
-            f"z = (1 + s dt/2)/(1 - s dt/2) (continuous gamma {r.gamma:.9g}), the controller "
-            f"mapped back and certified in discrete time: {cert.gamma:.9g}",))
-    return HinfResult(K=Kd, gamma=cert.gamma, closed_loop_norm=cert.norm_linfnorm,
-                      gamma_lower=lower, gamma_tol=r.gamma_tol, iterations=r.iterations,
-                      closed_loop_poles=cert.poles, closed_loop=cert.closed_loop,
-                      diagnostics=diag, time=time.perf_counter() - started)
+def _sb10dd_attempt(P, data, nmeas, ncon, gamma, y_names, u_names, min_decay) -> _Attempt:
+    """SLICOT SB10DD (discrete-time H-infinity controller at a fixed gamma), certified on
+    the discrete loop.  Its infeasibility answers are marked ``'infeasible'`` here but
+    only count as proofs once our DGKF test agrees (:func:`_discrete_attempts`)."""
+    A, B, C, D = data
+    n, m, p = A.shape[0], B.shape[1], C.shape[0]
+    try:
+        out = slycot.sb10dd(n, m, p, ncon, nmeas, gamma, A, B, C, D)
+    except SlycotArithmeticError as exc:
+        info = getattr(exc, "info", None)
+        if info in _SB10DD_INFEASIBLE:
+            return _Attempt(gamma, "infeasible",
+                            f"SB10DD info={info}: {_SB10DD_INFEASIBLE[info]}")
+        return _Attempt(gamma, "rejected", f"SB10DD info={info}: {str(exc).strip()}")
+    except SlycotError as exc:
+        return _Attempt(gamma, "rejected", f"SB10DD error: {str(exc).strip()}")
+    Ak, Bk, Ck, Dk, rcond = out[1], out[2], out[3], out[4], tuple(float(r) for r in out[7])
+    K = control.ss(Ak, Bk, Ck, Dk, P.dt, inputs=y_names, outputs=u_names,
+                   states=[f"x{i}" for i in range(Ak.shape[0])], name="K")
+    return _check(P, K, nmeas, ncon, gamma, min_decay, rcond, "SB10DD controller")
+
+
+@dataclass(frozen=True)
+class _Image:
+    """The continuous bilinear image of a discrete plant, prepared for :func:`_attempt`."""
+
+    P: control.StateSpace
+    data: tuple
+    b: PlantBlocks
+    at: float
+    c: float
+    cond: float
+    trusted: bool
+
+
+def _bilinear_image(P, data, nmeas, ncon, balance, notes) -> _Image | None:
+    """The image of the (balanced, ``data``) plant with the map centred away from the
+    poles (:func:`bilinear.map_centre`), or None (with a note) where it cannot be formed
+    or fails the assumptions."""
+    from .bilinear import MAP_COND_MAX, map_centre, sample_time, to_continuous
+
+    A, B, C, D = data
+    P = control.ss(A, B, C, D, P.dt, inputs=P.input_labels, outputs=P.output_labels,
+                   states=P.state_labels)
+    at, cond = map_centre(A)
+    c = 2.0 / sample_time(P)
+    where = (f"z = {at:+g} sent to infinity, growth max(1, ||A||) ||(A {'-' if at > 0 else '+'}"
+             f" I)^-1|| = {cond:.3g}")
+    if not cond < 1e12:
+        notes.append(f"no bilinear image ({where}): SB10DD alone, no infeasibility proof")
+        return None
+    try:
+        Pc = to_continuous(P, c, at)
+        bc = check_assumptions(Pc, nmeas, ncon)
+    except SymsuspError as exc:
+        notes.append(f"bilinear image ({where}) not used: {exc}")
+        return None
+    trusted = cond <= MAP_COND_MAX
+    notes.append(f"bilinear image: {where}; its infeasibility answers "
+                 + ("count as proofs" if trusted else
+                    f"are not proofs (growth > {MAP_COND_MAX:g}: ill-conditioned map)"))
+    return _Image(Pc, _balanced(bc, Pc, balance), bc, at, c, cond, trusted)
+
+
+def _discrete_attempts(P, b, data, nmeas, ncon, min_decay, balance, notes):
+    """The fixed-gamma attempt for a discrete plant.
+
+    1. SLICOT SB10DD on the (balanced) discrete plant, certified on the discrete loop.
+    2. Otherwise the continuous attempt (SB10AD, our DGKF test and central controller) on
+       the bilinear image, with the map centred on whichever of ``z = -1``, ``z = +1`` is
+       farther from the poles (:func:`symsusp.hinf.bilinear.map_centre`), the controller
+       mapped back and certified on the discrete loop.
+
+    ``'infeasible'`` (a proof, it moves ``gamma_lower``) only where our DGKF test on a
+    well-conditioned image (:data:`symsusp.hinf.bilinear.MAP_COND_MAX`) says so; SB10DD's
+    and SB10AD's answers alone never are.
+    """
+    from .bilinear import to_discrete
+
+    image = _bilinear_image(P, data, nmeas, ncon, balance, notes)
+    y, u = list(b.y), list(b.u)
+
+    def attempt(gamma: float) -> _Attempt:
+        att = _sb10dd_attempt(P, data, nmeas, ncon, gamma, y, u, min_decay)
+        if att.status == "certified":
+            return att
+        if image is None:
+            return _Attempt(gamma, "rejected", f"{att.reason}; no DGKF test (no bilinear "
+                            "image)", att.K, att.rcond, att.cert)
+        ia = _attempt(image.P, image.data, nmeas, ncon, gamma, y, u, min_decay, image.b)
+        if ia.status == "infeasible":
+            if image.trusted:
+                return _Attempt(gamma, "infeasible",
+                                f"{att.reason}; on the bilinear image: {ia.reason}")
+            return _Attempt(gamma, "rejected", f"{att.reason}; on the bilinear image: "
+                            f"{ia.reason} (ill-conditioned map: not a proof)", att.K,
+                            att.rcond, att.cert)
+        if ia.K is None:
+            return _Attempt(gamma, "rejected", f"{att.reason}; on the bilinear image: "
+                            f"{ia.reason}", att.K, att.rcond, att.cert)
+        Kd = to_discrete(ia.K, 1.0, image.c, image.at)
+        Kd = control.ss(Kd.A, Kd.B, Kd.C, Kd.D, P.dt, inputs=y, outputs=u,
+                        states=[f"x{i}" for i in range(Kd.nstates)], name="K")
+        own = _check(P, Kd, nmeas, ncon, gamma, min_decay, ia.rcond,
+                     f"controller of the bilinear image ({ia.reason})")
+        if own.status == "certified":
+            return own
+        kept = min((own, att), key=_measured_norm)
+        return _Attempt(gamma, "rejected", f"{att.reason}; {own.reason}", kept.K, kept.rcond,
+                        kept.cert)
+
+    return attempt
 
 
 def _bracket(run, start: float, gamma_max: float):
@@ -621,7 +716,8 @@ def _result(P, nmeas, ncon, chosen: _Attempt, attempts, gamma_bisection, gamma_t
         controller_order=K.nstates,
         controller_max_abs_eig=float(np.max(np.abs(ak_eigs))) if ak_eigs.size else 0.0,
         controller_cond=float(np.linalg.cond(K.A)) if K.nstates else 1.0,
-        controller_unstable_poles=int(np.sum(ak_eigs.real >= 0)),
+        controller_unstable_poles=int(np.sum(np.abs(ak_eigs) >= 1.0 if P.isdtime(strict=True)
+                                             else ak_eigs.real >= 0)),
         closed_loop_max_real=cert.max_real_pole,
         closed_loop_max_abs=float(np.max(np.abs(cert.poles))),
         well_posedness_cond=cert.well_posedness_cond, norm_linfnorm=cert.norm_linfnorm,

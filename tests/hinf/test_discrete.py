@@ -106,3 +106,99 @@ def test_direct_discrete_design_at_the_thesis_sample_time_beats_the_discretized_
     # controller cannot beat its proven lower end
     assert rd.gamma_lower <= discretized * (1 + 1e-9)
     assert float(control.linfnorm(Pd.lft(rd.K, ncon, nmeas))[0]) <= rd.gamma
+
+
+# ------------------------------------------------ poles near z = -1 and on it
+
+def near_nyquist_plant(a, dt=1.0):
+    """x+ = a x + w1 + u, z = [x; u], y = x + w2 (discrete, one state at z = a)."""
+    return control.ss([[a]], [[1.0, 0.0, 1.0]], [[1.0], [0.0], [1.0]],
+                      [[0, 0, 0], [0, 0, 1.0], [0, 1.0, 0]], dt)
+
+
+def sb10dd_optimum(P, nmeas, ncon, lo=1.0, hi=10.0, steps=40):
+    """The smallest gamma at which SLICOT SB10DD returns a controller whose discrete loop
+    is stable and measured (AB13DD) at most gamma: a reference found by SB10DD alone
+    (bisection over its admissibility answers), independent of hinf.synthesize."""
+    import slycot
+
+    A, B, C, D = (np.asarray(getattr(P, m), float) for m in "ABCD")
+
+    def admissible(g):
+        try:
+            out = slycot.sb10dd(A.shape[0], B.shape[1], C.shape[0], ncon, nmeas, g, A, B, C, D)
+        except Exception:  # noqa: BLE001 - any SB10DD refusal counts as "not admissible"
+            return False
+        cl = P.lft(control.ss(*out[1:5], P.dt), ncon, nmeas)
+        return (np.max(np.abs(np.linalg.eigvals(cl.A))) < 1
+                and float(control.linfnorm(cl)[0]) <= g * (1 + 1e-9))
+
+    assert admissible(hi) and not admissible(lo)
+    for _ in range(steps):
+        mid = math.sqrt(lo * hi)
+        lo, hi = (lo, mid) if admissible(mid) else (mid, hi)
+    return hi
+
+
+@pytest.mark.parametrize("a", [0.9999, -0.9999, 0.999999, -0.999999, -1.0])
+def test_poles_near_and_on_z_minus_one_reach_the_sb10dd_optimum(a):
+    # Reproducer: a = -0.9999 gave gamma 2.0004 (lower 0) and a = -0.999999 4.3710 (lower
+    # 0) with "confirmed infeasible by DGKF" at every gamma from 10 to 74.7; a = -1 was
+    # refused ("bilinear map undefined").  Flipping the sign of every signal each step maps
+    # a onto -a, so the optimum is that of a = +|a| (SB10DD: ~1.802 in all five).
+    P = near_nyquist_plant(a)
+    reference = sb10dd_optimum(P, 1, 1)
+    r = hinf.synthesize(P, 1, 1)
+    # within gamma_tol = 1e-3 of SB10DD's optimum (either side: both are bisections to
+    # 1e-3 or finer of the same infimum), certified, with a proven lower end below it
+    assert r.gamma == pytest.approx(reference, rel=1e-3)
+    assert 0.0 < r.gamma_lower <= reference
+    assert r.gamma <= r.gamma_lower * (1 + 1e-3) * (1 + 1e-8)
+    # no infeasibility claim at or above a gamma SB10DD's own controller achieves
+    claims = [g for g, status in r.diagnostics.history if status == "infeasible"]
+    assert claims and max(claims) < reference
+    # the certificate against a dense frequency grid (a lower bound on the true norm)
+    cl = P.lft(r.K, 1, 1)
+    assert np.max(np.abs(np.linalg.eigvals(cl.A))) < 1
+    grid, _ = sweep_norm(cl, n=20001)
+    assert grid <= r.gamma
+    assert r.K.dt == P.dt
+
+
+def test_flipped_plant_has_the_same_optimum_and_flipped_controller_works():
+    from symsusp.hinf.bilinear import flip
+
+    P = near_nyquist_plant(0.3, dt=0.01)
+    r = hinf.synthesize(P, 1, 1)
+    rf = hinf.synthesize(flip(P), 1, 1)
+    # z -> -z maps the unit disc onto itself: same optimum, and flip(K) stabilizes flip(P)
+    # with the same closed-loop norm
+    assert rf.gamma == pytest.approx(r.gamma, rel=1e-3)
+    cl = flip(P).lft(flip(r.K), 1, 1)
+    assert np.max(np.abs(np.linalg.eigvals(cl.A))) < 1
+    assert float(control.linfnorm(cl)[0]) == pytest.approx(r.closed_loop_norm, rel=1e-9)
+
+
+def test_discrete_norm_beside_z_minus_one_is_measured_in_z():
+    # G = 0.3 + 1/(z - a), a = -0.999999: 1/(z - a) maps the unit circle onto a circle
+    # centred on the real axis, from 1/(1 - a) (z = 1) to -1/(1 + a) (z = -1); adding 0.3,
+    # the point farthest from 0 is the left end: ||G|| = 1/(1 + a) - 0.3 at z = -1, exactly.
+    # The old route through the bilinear image put this pole at s = -4e6.
+    a = -0.999999
+    sys = control.ss([[a]], [[1.0]], [[1.0]], [[0.3]], 1.0)
+    lo, hi, w = hinf.hinf_norm(sys)
+    exact = 1.0 / (1.0 + a) - 0.3
+    assert lo <= exact * (1 + 1e-9) and hi >= exact * (1 - 1e-9)
+    assert hi <= lo * (1 + 1e-8) and w == pytest.approx(math.pi)
+    assert float(control.linfnorm(sys)[0]) == pytest.approx(lo, rel=1e-9)
+
+
+def test_discrete_unstabilizable_mode_is_reported_in_z():
+    # a mode at z = 1.5 that u cannot move: reported as z = 1.5, not as its bilinear image
+    # (s = 4 at dt = 0.1)
+    P = control.ss([[1.5, 0.0], [0.0, 0.5]], [[1.0, 0.0, 0.0], [1.0, 0.0, 1.0]],
+                   [[1.0, 1.0], [0.0, 0.0], [1.0, 1.0]], [[0, 0, 0], [0, 0, 1.0], [0, 1.0, 0]],
+                   0.1)
+    for call in (lambda: hinf.check_assumptions(P, 1, 1), lambda: hinf.synthesize(P, 1, 1)):
+        with pytest.raises(SymsuspError, match=r"not stabilizable: the mode at z = 1\.5\+0j"):
+            call()
