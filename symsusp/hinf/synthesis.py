@@ -217,6 +217,17 @@ def _balanced(b: PlantBlocks, P: control.StateSpace, balance: bool):
     return A, B, C, np.asarray(P.D, float)
 
 
+def _balanced_blocks(b: PlantBlocks, data) -> PlantBlocks:
+    """``b`` in the (balanced) state coordinates of ``data``, for our DGKF test: the test
+    and its central controller (a map from y to u) do not depend on the coordinates, and
+    a badly scaled plant loses fewer digits in balanced ones."""
+    import dataclasses
+
+    A, B, C, _ = data
+    m1, p1 = b.B1.shape[1], b.C1.shape[0]
+    return dataclasses.replace(b, A=A, B1=B[:, :m1], B2=B[:, m1:], C1=C[:p1], C2=C[p1:])
+
+
 def _attempt(P, data, nmeas, ncon, gamma, y_names, u_names, min_decay, b=None) -> _Attempt:
     """SB10AD at ``gamma``; an answer other than a certified controller is re-checked.
 
@@ -392,8 +403,10 @@ def synthesize(P: control.StateSpace, nmeas: int | None = None, ncon: int | None
     if P.isdtime(strict=True):
         attempt = _discrete_attempts(P, b, data, nmeas, ncon, min_decay, balance, notes)
     else:
+        bb = _balanced_blocks(b, data)
+
         def attempt(gamma: float) -> _Attempt:
-            return _attempt(P, data, nmeas, ncon, gamma, list(b.y), list(b.u), min_decay, b)
+            return _attempt(P, data, nmeas, ncon, gamma, list(b.y), list(b.u), min_decay, bb)
     return _search(P, nmeas, ncon, attempt, notes, started, gamma_tol=gamma_tol,
                    gamma_max=gamma_max, gamma_start=gamma_start, backoff=backoff,
                    min_decay=min_decay, max_iter=max_iter)

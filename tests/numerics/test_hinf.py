@@ -103,10 +103,17 @@ def _plant(A, B, C, D, nw, nu, nz, ny):
                       states=[f"s{i}" for i in range(np.shape(A)[0])])
 
 
-def test_rejects_discrete_plants():
+def test_discrete_plants_are_checked_in_discrete_time():
+    # the ZOH-sampled scalar plant meets the discrete assumptions (modes with |z| >= 1
+    # stabilizable, no zeros on the unit circle); a mode at z = 1 that u cannot reach
+    # (an integrator on a disturbance) is named in z
     P = scalar_plant(-1, 1, 1, 1, 1).sample(0.1)
-    with pytest.raises(SymsuspError, match="continuous-time"):
-        hinf.check_assumptions(P, 1, 1)
+    assert hinf.check_assumptions(P, 1, 1).D12.tolist() == [[0.0], [1.0]]
+    Pi = control.ss([[1.0, 0.0], [0.0, 0.5]], [[1.0, 0.0, 0.0], [0.0, 0.0, 1.0]],
+                    [[1.0, 1.0], [0.0, 0.0], [1.0, 1.0]], [[0, 0, 0], [0, 0, 1.0], [0, 1.0, 0]],
+                    0.1)
+    with pytest.raises(SymsuspError, match=r"not stabilizable: the mode at z = 1\+0j"):
+        hinf.check_assumptions(Pi, 1, 1)
 
 
 @pytest.mark.parametrize("nmeas, ncon, match", [(0, 1, "nmeas = 0"), (3, 1, "nmeas = 3"),
