@@ -282,6 +282,13 @@ DISCRETE_CASES = {
     "bilinear-dgkf-stable-near-minus-one": (
         lambda: _bilinear(scalar_plant(-1, 1, 1, 1, 1), 1e-4), 1, 1,
         dgkf_gamma(-1, 1, 1, 1, 1)),
+    # the same 1e3 times closer: z = -1.000002 and z = -0.999998 (the image's pole is
+    # 1e-6 from the standard Tustin map's singular point z = -1)
+    "bilinear-dgkf-unstable-2e-6-from-minus-one": (
+        lambda: _bilinear(scalar_plant(1, 1, 1, 1, 1), 1e-6), 1, 1, 1 + math.sqrt(3)),
+    "bilinear-dgkf-stable-2e-6-from-minus-one": (
+        lambda: _bilinear(scalar_plant(-1, 1, 1, 1, 1), 1e-6), 1, 1,
+        dgkf_gamma(-1, 1, 1, 1, 1)),
     # unstable pole imaged at z = (1 + 1e-4)/(1 - 1e-4) = 1.0002 (fast sampling)
     "bilinear-dgkf-near-plus-one": (
         lambda: _bilinear(scalar_plant(1, 1, 1, 1, 1), 1e4), 1, 1, 1 + math.sqrt(3)),
