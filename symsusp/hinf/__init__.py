@@ -22,8 +22,11 @@ the larger of the two measured norms, so it is never below the achieved norm.
 SB10AD's infeasibility answers are re-checked by our own DGKF test
 (:mod:`symsusp.hinf.dgkf`); where SB10AD fails but the DGKF conditions hold, the central
 controller built from our own Riccati solutions is certified instead.  Singular problems
-are regularized on request (``regularize=eps``), and discrete plants are synthesized
-through their bilinear image and certified in discrete time (:mod:`symsusp.hinf.bilinear`).
+are regularized on request (``regularize=eps``).  Discrete plants are synthesized by SLICOT
+SB10DD at each fixed gamma, with the bilinear image (centred on whichever of ``z = -1``,
+``z = +1`` is farther from the poles, :mod:`symsusp.hinf.bilinear`) as fallback and as the
+home of our DGKF test; every discrete loop is certified in discrete time (AB13DD and a
+symplectic-pencil bisection in ``z``, :func:`hinf_norm`).
 
 Examples
 --------

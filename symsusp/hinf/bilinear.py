@@ -65,7 +65,7 @@ def map_centre(A) -> tuple[float, float]:
     --------
     >>> at, growth = map_centre([[-0.9999]])
     >>> at, round(growth, 6)
-    (1.0, 0.50005)
+    (1.0, 0.500025)
     """
     A = np.asarray(A, float)
     if A.size == 0:

@@ -86,7 +86,8 @@ def certify(P: control.StateSpace, K: control.StateSpace, nmeas: int, ncon: int,
     Parameters
     ----------
     min_decay : float
-        The loop counts as stable if every closed-loop pole has Re < -min_decay.
+        The loop counts as stable if every closed-loop pole has Re < -min_decay
+        (discrete: |z| < 1 - min_decay).
     hamiltonian : bool
         Also measure the norm with :func:`hinf_norm` (independent of AB13DD).
     max_cond : float
@@ -171,7 +172,10 @@ class HinfResult:
     ``gamma_lower`` is the largest gamma at which SB10AD reported no admissible
     controller *and* our own DGKF test (:mod:`symsusp.hinf.dgkf`: the two
     Hamiltonians by ordered Schur, X >= 0, Y >= 0, rho(XY) < gamma^2) confirmed it,
-    0 if none was met; so ``gamma_lower <= gamma_opt <= gamma``.  Where SB10AD
+    0 if none was met; so ``gamma_lower <= gamma_opt <= gamma``.  For a discrete plant
+    the DGKF test runs on the bilinear image and counts only where the map is well
+    conditioned (:data:`symsusp.hinf.bilinear.MAP_COND_MAX`); SB10DD's answers alone
+    never move ``gamma_lower``.  Where SB10AD
     fails but the DGKF conditions hold, the DGKF central controller is certified
     and used instead.
     SB10AD with job=4 also *returns* stabilizing controllers that miss the
@@ -317,7 +321,9 @@ def synthesize(P: control.StateSpace, nmeas: int | None = None, ncon: int | None
     Parameters
     ----------
     P : control.StateSpace
-        Continuous generalized plant; inputs (w, u), outputs (z, y).
+        Generalized plant, continuous or discrete (``dt > 0`` or ``True``; then K is
+        discrete with the same ``dt``, see :func:`_discrete_attempts`); inputs (w, u),
+        outputs (z, y).
     nmeas, ncon : int, optional
         K maps the last ``nmeas`` outputs to the last ``ncon`` inputs; the closed
         loop is ``P.lft(K, ncon, nmeas)`` (positive feedback u = K y).  A generalized plant
@@ -335,9 +341,9 @@ def synthesize(P: control.StateSpace, nmeas: int | None = None, ncon: int | None
     balance : bool
         Balance the plant's state coordinates (SLICOT TB01ID) before SB10AD.
     min_decay : float
-        Closed-loop poles must have Re < -min_decay.
+        Closed-loop poles must have Re < -min_decay (discrete: |z| < 1 - min_decay).
     max_iter : int
-        Maximum number of SB10AD calls.
+        Maximum number of fixed-gamma solves (SB10AD, or SB10DD for a discrete plant).
     regularize : float, optional
         For singular problems (D12 without full column rank, e.g. a control without
         an effort weight; D21 without full row rank, e.g. full information or a
