@@ -181,8 +181,16 @@ def _crossings(A, B, C, D, gamma) -> list[float]:
     return out
 
 
+#: Pencil eigenvalues within this distance of the unit circle are probed (their angles and
+#: the midpoints between them) when none lies on it to the 1e-6 of a verified crossing:
+#: rounding can move the eigenvalue pair of a crossing beside a resonance at |z| ~ 0.9999
+#: off the circle, and a level below the peak would then look clear of crossings.
+NEAR_CIRCLE = 1e-2
+
+
 def _unit_crossings(A, B, C, D, gamma) -> list[float]:
-    """Angles theta in [0, pi] where some singular value of G(e^{j theta}) equals gamma.
+    """Angles theta in [0, pi] where some singular value of G(e^{j theta}) equals gamma, or
+    (where rounding has moved those eigenvalues off the circle) exceeds it.
 
     With x = (zI - A)^-1 B u, y = C x + D u and p = (z^-1 I - A^T)^-1 C^T y on |z| = 1,
     ``G^H G u = gamma^2 u`` reads ``z N v = M v`` for v = (x, p, u)::
@@ -191,26 +199,42 @@ def _unit_crossings(A, B, C, D, gamma) -> list[float]:
         M = [[A, 0, B], [0, I, 0], [D^T C, B^T, D^T D - gamma^2 I]]
 
     (no inverse of ``gamma^2 I - D^T D`` is needed: in discrete time gamma may lie below
-    sigma_max(D), which is the gain at z = infinity, not on the unit circle).
+    sigma_max(D), which is the gain at z = infinity, not on the unit circle).  The pencil
+    is formed for ``G/gamma`` at level 1, ``(A, B/sqrt(gamma), C/sqrt(gamma), D/gamma)``:
+    the same eigenvalues from entries of one scale (with gamma^2 = 4.6e10 beside O(1)
+    entries the eigenvalues of a crossing moved by 2e-3 rad and a level 1e-5 below the
+    peak looked clear).  An eigenvalue on the circle counts if the singular values of G
+    there confirm it; where none does, the angles of the eigenvalues within
+    :data:`NEAR_CIRCLE` of the circle and the midpoints between them are evaluated, and
+    those with a gain above ``gamma`` are returned: an empty answer means that no singular
+    value was found at or above ``gamma`` either way.
     """
     n, m = B.shape
     I, Z = np.eye(n), np.zeros
-    N = np.block([[I, Z((n, n)), Z((n, m))], [C.T @ C, A.T, C.T @ D],
+    r = math.sqrt(gamma)
+    Bs, Cs, Ds = B / r, C / r, D / gamma
+    N = np.block([[I, Z((n, n)), Z((n, m))], [Cs.T @ Cs, A.T, Cs.T @ Ds],
                   [Z((m, n)), Z((m, n)), Z((m, m))]])
-    M = np.block([[A, Z((n, n)), B], [Z((n, n)), I, Z((n, m))],
-                  [D.T @ C, B.T, D.T @ D - gamma**2 * np.eye(m)]])
+    M = np.block([[A, Z((n, n)), Bs], [Z((n, n)), I, Z((n, m))],
+                  [Ds.T @ Cs, Bs.T, Ds.T @ Ds - np.eye(m)]])
     alpha, beta = scipy.linalg.eig(M, N, right=False, homogeneous_eigvals=True)
-    out = []
+    out, near = [], []
     for a, b in zip(alpha, beta, strict=True):
         if abs(b) <= 1e-300 or not math.isfinite(abs(a / b)):
             continue
         lam = a / b
-        if abs(abs(lam) - 1.0) > 1e-6:
+        gap = abs(abs(lam) - 1.0)
+        if gap > NEAR_CIRCLE:
             continue
         theta = abs(float(np.angle(lam)))
-        if _unit_svals_near(A, B, C, D, theta, gamma):  # a genuine crossing
+        near.append(theta)
+        if gap <= 1e-6 and _unit_svals_near(A, B, C, D, theta, gamma):  # a genuine crossing
             out.append(theta)
-    return out
+    if out or not near:
+        return out
+    pts = sorted(set(near))
+    probes = pts + [0.5 * (x + y) for x, y in zip(pts[:-1], pts[1:], strict=True)]
+    return [t for t in probes if _unit_gain(A, B, C, D, t) > gamma]
 
 
 def _unit_svals_near(A, B, C, D, theta, gamma) -> bool:

@@ -189,7 +189,7 @@ def test_discrete_norm_beside_z_minus_one_is_measured_in_z():
     lo, hi, w = hinf.hinf_norm(sys)
     exact = 1.0 / (1.0 + a) - 0.3
     assert lo <= exact * (1 + 1e-9) and hi >= exact * (1 - 1e-9)
-    assert hi <= lo * (1 + 1e-8) and w == pytest.approx(math.pi)
+    assert hi <= lo * (1 + BRACKET_NEAR_CIRCLE) and w == pytest.approx(math.pi)
     assert float(control.linfnorm(sys)[0]) == pytest.approx(lo, rel=1e-9)
 
 
@@ -202,3 +202,34 @@ def test_discrete_unstabilizable_mode_is_reported_in_z():
     for call in (lambda: hinf.check_assumptions(P, 1, 1), lambda: hinf.synthesize(P, 1, 1)):
         with pytest.raises(SymsuspError, match=r"not stabilizable: the mode at z = 1\.5\+0j"):
             call()
+
+
+#: hinf_norm's bracket beside a pole within 1e-4 of the unit circle: just above such a
+#: peak the pencil keeps eigenvalues within 1e-6 of the circle where the singular value is
+#: within 1e-6 of the level (the crossing test's tolerances), so the bisection stagnates
+#: and the upper bound is the first level clear of them (hinf.norm._clear_level), measured
+#: 1.002e-6 above the lower bound in all five cases here; 1e-5 leaves room for doubling
+#: steps.
+#: The lower bound is an evaluated gain and agrees with AB13DD to 1e-7.
+BRACKET_NEAR_CIRCLE = 1e-5
+
+
+@pytest.mark.parametrize("theta", [0.01, 1.0, 2.5, 3.13])
+def test_discrete_norm_of_a_resonance_at_radius_0_9999(theta):
+    # poles r e^{+-j theta}, r = 0.9999: the peak (~1/((1 - r) |e^{j theta} - r e^{-j
+    # theta}|)) is at most 1e-4 rad wide; a local grid of 20001 points over +-2e-3 rad
+    # around theta resolves it to ~1e-8 relative, AB13DD is an independent algorithm
+    r = 0.9999
+    p = r * np.exp(1j * theta)
+    A = np.array([[2 * p.real, -abs(p) ** 2], [1.0, 0.0]])
+    sys = control.ss(A, [[1.0], [0.0]], [[0.3, -0.2]], [[0.05]], 0.5)
+    lo, hi, w = hinf.hinf_norm(sys)
+    assert lo <= hi <= lo * (1 + BRACKET_NEAR_CIRCLE)
+    t = np.linspace(max(theta - 2e-3, 0.0), min(theta + 2e-3, math.pi), 20001)
+    Av, Bv, Cv, Dv = (np.asarray(getattr(sys, m), float) for m in "ABCD")
+    G = Dv + Cv @ np.linalg.solve(np.exp(1j * t)[:, None, None] * np.eye(2) - Av,
+                                  np.broadcast_to(Bv, (t.size, 2, 1)))
+    local = float(np.max(np.abs(G)))
+    assert local <= hi and lo <= local * (1 + 1e-6)
+    assert float(control.linfnorm(sys)[0]) == pytest.approx(lo, rel=1e-7)
+    assert w * 0.5 == pytest.approx(theta, abs=2e-4)
