@@ -233,3 +233,36 @@ def test_discrete_norm_of_a_resonance_at_radius_0_9999(theta):
     assert local <= hi and lo <= local * (1 + 1e-6)
     assert float(control.linfnorm(sys)[0]) == pytest.approx(lo, rel=1e-7)
     assert w * 0.5 == pytest.approx(theta, abs=2e-4)
+
+
+def random_generalized_plant(seed, extra_pole=None, n=4, dt=0.01):
+    """A random discrete plant (w 2, u 1, z 2, y 1; spectral radius 1.05, so unstable),
+    optionally with one more mode at ``extra_pole``, driven and seen like the others."""
+    rng = np.random.default_rng(seed)
+    A = rng.standard_normal((n, n))
+    A *= 1.05 / np.max(np.abs(np.linalg.eigvals(A)))
+    if extra_pole is not None:
+        A = np.block([[A, np.zeros((n, 1))], [np.zeros((1, n)), np.array([[extra_pole]])]])
+        n += 1
+    D = np.zeros((3, 3))
+    D[0, :2] = 0.1 * rng.standard_normal(2)
+    D[1, 2] = D[2, 1] = 1.0
+    D[2, 0] = 0.2
+    return control.ss(A, rng.standard_normal((n, 3)), rng.standard_normal((3, n)), D, dt)
+
+
+@pytest.mark.parametrize("extra_pole", [None, -0.99999, 0.99999])
+@pytest.mark.parametrize("seed", range(3))
+def test_random_discrete_plants_against_sb10dd(seed, extra_pole):
+    # SB10DD's own optimum (bisection over its admissible controllers) is an independent
+    # reference: ours is within gamma_tol of it, no infeasibility claim reaches it, and the
+    # certificate holds against a dense grid
+    P = random_generalized_plant(seed, extra_pole)
+    r = hinf.synthesize(P, 1, 1)
+    # bracket [0.9, 1.1] r.gamma, checked inside (SB10DD admissible at the top, not at
+    # the bottom), halved 25 times: 3e-9 relative
+    reference = sb10dd_optimum(P, 1, 1, lo=0.9 * r.gamma, hi=1.1 * r.gamma, steps=25)
+    assert r.gamma == pytest.approx(reference, rel=1e-3)
+    assert r.gamma_lower <= reference
+    assert all(g < reference for g, status in r.diagnostics.history if status == "infeasible")
+    assert sweep_norm(P.lft(r.K, 1, 1), n=20001)[0] <= r.gamma
