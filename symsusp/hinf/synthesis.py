@@ -136,7 +136,9 @@ class Diagnostics:
     """Conditioning and bookkeeping of one H-infinity design."""
 
     rcond: tuple[float, ...]
-    """SB10AD: control / measurement transformation, X-Riccati, Y-Riccati rcond."""
+    """SB10AD: control / measurement transformation, X-Riccati, Y-Riccati rcond (SB10DD,
+    for a discrete plant: its eight reciprocal condition numbers, the last two the X and Z
+    Riccati equations')."""
     gamma_synthesis: float
     """The gamma given to SB10AD for the returned controller."""
     gamma_bisection: float
@@ -567,8 +569,9 @@ _SB10DD_INFEASIBLE = {5: "controller not admissible (gamma too small)",
 
 def _sb10dd_attempt(P, data, nmeas, ncon, gamma, y_names, u_names, min_decay) -> _Attempt:
     """SLICOT SB10DD (discrete-time H-infinity controller at a fixed gamma), certified on
-    the discrete loop.  Its infeasibility answers are marked ``'infeasible'`` here but
-    only count as proofs once our DGKF test agrees (:func:`_discrete_attempts`)."""
+    the discrete loop.  Its infeasibility answers are marked ``'infeasible'`` here, but
+    :func:`_discrete_attempts` never passes them on as proofs: only our DGKF test on a
+    well-conditioned bilinear image decides."""
     A, B, C, D = data
     n, m, p = A.shape[0], B.shape[1], C.shape[0]
     try:
@@ -596,7 +599,7 @@ class _Image:
     b: PlantBlocks
     at: float
     c: float
-    cond: float
+    growth: float
     trusted: bool
 
 
@@ -609,11 +612,11 @@ def _bilinear_image(P, data, nmeas, ncon, balance, notes) -> _Image | None:
     A, B, C, D = data
     P = control.ss(A, B, C, D, P.dt, inputs=P.input_labels, outputs=P.output_labels,
                    states=P.state_labels)
-    at, cond = map_centre(A)
+    at, growth = map_centre(A)
     c = 2.0 / sample_time(P)
     where = (f"z = {at:+g} sent to infinity, growth max(1, ||A||) ||(A {'-' if at > 0 else '+'}"
-             f" I)^-1|| = {cond:.3g}")
-    if not cond < 1e12:
+             f" I)^-1|| = {growth:.3g}")
+    if not growth < 1e12:
         notes.append(f"no bilinear image ({where}): SB10DD alone, no infeasibility proof")
         return None
     try:
@@ -622,11 +625,11 @@ def _bilinear_image(P, data, nmeas, ncon, balance, notes) -> _Image | None:
     except SymsuspError as exc:
         notes.append(f"bilinear image ({where}) not used: {exc}")
         return None
-    trusted = cond <= MAP_COND_MAX
+    trusted = growth <= MAP_COND_MAX
     notes.append(f"bilinear image: {where}; its infeasibility answers "
                  + ("count as proofs" if trusted else
                     f"are not proofs (growth > {MAP_COND_MAX:g}: ill-conditioned map)"))
-    return _Image(Pc, _balanced(bc, Pc, balance), bc, at, c, cond, trusted)
+    return _Image(Pc, _balanced(bc, Pc, balance), bc, at, c, growth, trusted)
 
 
 def _discrete_attempts(P, b, data, nmeas, ncon, min_decay, balance, notes):
