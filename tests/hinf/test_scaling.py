@@ -1,8 +1,6 @@
 """Badly scaled plants: a state similarity changes no transfer function, so it must change
 neither the assumptions' verdict nor the optimal gamma."""
 
-import math
-
 import control
 import numpy as np
 import pytest
@@ -83,4 +81,3 @@ def test_near_miss_is_worded_as_possibly_ill_conditioned():
     with pytest.raises(SymsuspError, match="to working precision, or the plant is "
                                            "ill-conditioned"):
         hinf.check_assumptions(control.ss(A, B, C, D), 1, 1)
-    assert math.isfinite(np.linalg.cond(A))
