@@ -11,7 +11,8 @@ thesis' eq. (3.5) prints ``P11 + P22 K (I - P22 K)^-1 P21``; the lower LFT is
 
 Why not ``control.hinfsyn``: it calls SLICOT SB10AD with job=3 from
 gamma = 1e100 and can return a gamma that is not the norm its controller
-achieves, and it hangs on rank-deficient or discrete plants (pitfalls.md).
+achieves (a factor of 2 to 7 off on small active-suspension plants), and it does
+not return on a rank-deficient D12 and ignores the sample time of a discrete plant.
 :func:`synthesize` instead bisects over fixed-gamma SB10AD calls (job=4) and
 accepts a gamma only after checking the closed loop *independently* of SB10AD:
 internal stability from the closed-loop eigenvalues, well-posedness of the

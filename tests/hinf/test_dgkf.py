@@ -1,5 +1,5 @@
 """Our own DGKF test and central controller (symsusp.hinf.dgkf), and synthesize's use of them
-where SB10AD's answers are wrong (issue 12, reproducer 1)."""
+where SB10AD's answers are wrong (the near-full-information reproducer)."""
 
 import math
 
@@ -17,7 +17,7 @@ TOL = 1e-3  # synthesize's default gamma_tol
 
 
 def near_full_information_plant():
-    """Issue 12, reproducer 1: x' = -x + w1 + u, z = [x; u], y = [x + .01 w2; w1 + .01 w3]."""
+    """The near-full-information reproducer: x' = -x + w1 + u, z = [x; u], y = [x + .01 w2; w1 + .01 w3]."""
     return control.ss([[-1.]], [[1, 0, 0, 1.]], [[1.], [0], [1], [0]],
                       [[0, 0, 0, 0], [0, 0, 0, 1.], [0, .01, 0, 0], [1., 0, .01, 0]])
 

@@ -87,7 +87,7 @@ SYNTHESIS_CASES = {
                              dgkf_gamma(2, 0.5, 1, 3, 1)),
     # Parrott: an unaffected channel z3 = 5 w3 sets gamma_opt = max(5, 1 + sqrt 3) = 5
     "parrott-d11": (parrott_plant, 1, 1, 5.0),
-    # issue 12, reproducer 1 (near full information): 1/sqrt 2, reached by K = [-1, 0]
+    # the near-full-information reproducer: 1/sqrt 2, reached by K = [-1, 0]
     "near-full-information": (near_full_information_plant, 2, 1, 1 / math.sqrt(2)),
 }
 
@@ -158,7 +158,7 @@ MU_MATRIX_CASES = {
     # upper bound 0.4174753408D+02 (10 digits): our lower bound reaches it, so it is mu
     "slicot-ab13md-doc": (ab13md_doc_matrix(), [(-1, 0), (-1, 0), (2, 2), (1, 1), (1, 1)],
                           41.74753408, 2e-9, True),
-    # Young (1994) rank-one closed form, issue 12 reproducer 2: sqrt(7.25)
+    # Young (1994) rank-one closed form: sqrt(7.25)
     "young-rank-one": (np.outer([-2 - 1j, 2, 1 - 2j, 1j], [0, -2, -1, 1.0]),
                        [(-1, 0), (-2, 0), (1, 1)], math.sqrt(7.25), 2e-6, True),
     # Packard & Doyle (1993): one full block, mu = sigma_max
