@@ -74,8 +74,8 @@ def road_title(road: str, record: float, seed: int | None = None, what: str = ""
     """``'smooth road, V = 30 m/s, seed 0, 10 s record: <what>'`` (the seed when known)."""
     speed = roads.default_speed(road)
     parts = [f"{road} road, V = {speed:g} m/s"]
-    if seed is not None:
-        parts.append(f"seed {seed}")
+    if seed is not None:  # the bump is deterministic: its seed is the sensor noise's
+        parts.append(f"sensor noise from seed {seed}" if road == "bump" else f"seed {seed}")
     parts.append(f"{record:g} s record")
     return ", ".join(parts) + (f": {what}" if what else "")
 
@@ -423,6 +423,11 @@ def mu_plot(result: dict, base) -> list[Path]:
     for ax, (key, title, note) in zip(axes, panels):
         _mu_panel(ax, result[key], title, note(result[key]))
     axes[-1].set_xlabel("frequency [Hz]")
-    legend = _legend(fig, axes, f"{result['model']}: μ over frequency (μ < 1 at every "
-                                "frequency: stable over the whole uncertainty box)", 10)
+    cases = [key for key, *_ in panels if key != "robust_performance"]
+    fragile = [key for key in cases if float(result[key]["margin"]) < 1]
+    verdict = ("robustly stable over the whole box in every panel" if not fragile else
+               "NOT robustly stable over the whole box: peak μ "
+               + ", ".join(f"{float(result[k]['peak_upper']):.3g}" for k in fragile) + " > 1")
+    legend = _legend(fig, axes, f"{result['model']}: μ over frequency (stable over the whole "
+                                f"uncertainty box iff μ < 1 everywhere; {verdict})", 10)
     return _save(fig, base, legend)

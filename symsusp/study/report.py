@@ -72,6 +72,12 @@ SUMMARY_ASPECTS = {
 EFFORT_LABEL = ("effort: mean positive actuator power, front / rear", "W")
 ROBUSTNESS_CASES = {"parametric": "Table 3.1 parameters",
                     "parametric + unmodelled": "parameters + unmodelled actuator dynamics (3.9)"}
+#: What the "parameters + unmodelled" column assumes (the weight as the thesis prints it).
+UNMODELLED_CAVEAT = (
+    "The *parameters + unmodelled* margins use the thesis' unmodelled-dynamics weight (3.9) as "
+    "printed (repaired typo only): it is 1 at DC, i.e. 100 % actuator uncertainty already at "
+    "low frequency although the text calls the dynamics unknown only above 30 Hz, so a "
+    "margin below 1 there says the design is not robust to *that* weight (section 8).")
 VERDICT_RULE = (
     "**How to read the verdicts.** Comfort, road holding and travel: a system is *better* than "
     "the passive car if its RMS is lower by more than {same:g} %, *worse* if it is higher by "
@@ -208,8 +214,8 @@ def _summary_section(s: dict, provenance: dict, results: dict | None = None) -> 
               "estimates from short records." if quick else ""), ""]
     effort_label, effort_unit = EFFORT_LABEL
     for road, r in s["roads"].items():
-        out += [f"**{road.capitalize()} road** (V = {_fmt(r['speed_m_s'])} m/s, "
-                f"{_fmt(r['record_s'])} s record, seed {provenance['seed']})", "",
+        out += [f"**{road.capitalize()} road** (V = {_fmt(r['speed_m_s'])} m/s; exact "
+                "stationary values, no record)", "",
                 "| system | " + " | ".join(f"{label} [{unit}]" for label, _, unit
                                            in SUMMARY_ASPECTS.values())
                 + f" | {effort_label} [{effort_unit}] |",
@@ -233,6 +239,7 @@ def _summary_section(s: dict, provenance: dict, results: dict | None = None) -> 
         cells = [f"**{cases[c]['verdict']}**: {_fmt(cases[c]['value'], 3)}" if c in cases
                  else "— (no actuator)" for c in ROBUSTNESS_CASES]
         out.append(f"| {model} | " + " | ".join(cells) + " |")
+    out += ["", UNMODELLED_CAVEAT]
     return out + ["", VERDICT_RULE.format(same=s["same_within_percent"]), ""]
 
 
@@ -567,7 +574,10 @@ def html(markdown_text: str, out_dir) -> str:
     """
     import markdown2
 
-    body = markdown2.markdown(markdown_text, extras=["tables", "fenced-code-blocks", "header-ids"])
+    # code-friendly: an underscore never starts emphasis (power_mean_positive_f, h_r, z_s''
+    # are names), *asterisks* still do
+    body = markdown2.markdown(markdown_text, extras=["tables", "fenced-code-blocks", "header-ids",
+                                                     "code-friendly"])
 
     def embed(match):
         return f'src="{embed_png(out_dir / match.group(1))}"'
@@ -580,7 +590,10 @@ def html(markdown_text: str, out_dir) -> str:
     style = ("body{max-width:72em;margin:auto;padding:0 1em;font-family:sans-serif;"
              "line-height:1.4}table{border-collapse:collapse;margin:0.5em 0}"
              "td,th{border:1px solid #ccc;padding:2px 6px}td:first-child{white-space:nowrap}"
-             "img{max-width:100%;height:auto}")
+             "img{max-width:100%;height:auto}"
+             # in print, long tables keep whole words in their cells and may break across pages
+             "@media print{body{max-width:none}td,th{word-break:normal;overflow-wrap:normal;"
+             "hyphens:none;min-width:4em}table{page-break-inside:auto}}")
     return (f"<!doctype html><html lang='en'><head><meta charset='utf-8'>"
             f"<meta name='viewport' content='width=device-width, initial-scale=1'>"
             f"<title>symsusp report</title><style>{style}</style></head><body>{body}</body>"

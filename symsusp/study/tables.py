@@ -100,13 +100,17 @@ def _quantity(data: dict, qname: str, models) -> Quantity:
     raise SymsuspError(f"no model of the table has a quantity {qname!r}")
 
 
+def _per_model_units(units: dict[str, str]) -> str:
+    """One unit, or each model's where the columns differ (``m: slow-active; N: ...``)."""
+    distinct = list(dict.fromkeys(units.values()))
+    if len(distinct) <= 1:
+        return distinct[0] if distinct else ""
+    return "; ".join(f"{u}: {', '.join(m for m, v in units.items() if v == u)}"
+                     for u in distinct)
+
+
 def _unit_for(data: dict, qname: str, stat: str, models) -> str:
-    units = []
-    for m in models:
-        u = _quantity(data, qname, [m]).stat_unit(stat)
-        if u not in units:
-            units.append(u)
-    return " | ".join(units)
+    return _per_model_units({m: _quantity(data, qname, [m]).stat_unit(stat) for m in models})
 
 
 def table(metrics_: dict, quantity_name: str, stat: str, *, models=None, roads=None) -> Table:
@@ -196,7 +200,7 @@ def effort_table(metrics_: dict, measure: str, *, models=None, roads=None) -> Ta
     models = [m for m in models if any(r.get("effort") for r in metrics_["metrics"][m].values())]
     label, unit = EFFORT_MEASURES[measure]
     if unit == "cmd":
-        unit = " | ".join(dict.fromkeys(_command_unit(metrics_, m) for m in models))
+        unit = _per_model_units({m: _command_unit(metrics_, m) for m in models})
     header = ["road"] + models
     ratio = len(models) >= 2 and measure != "cmd_rms"
     if ratio:

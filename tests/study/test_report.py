@@ -71,7 +71,9 @@ def test_summary_section_shows_verdicts_first_and_the_rule():
                         "travel_r": -6.5})
     text = "\n".join(report._summary_section(report.summary(results),
                                              {"seed": 4, "quick": True}))
-    assert "**Smooth road** (V = 30 m/s, 10 s record, seed 4)" in text
+    # the summary's values are exact stationary statistics: no record length, no seed
+    assert "**Smooth road** (V = 30 m/s; exact stationary values, no record)" in text
+    assert "100 % actuator uncertainty already at low frequency" in text
     assert "| full-active | **better**: 0.644 (−35.6 %) | **mixed**: 1.29 (−32.7 %) / " \
            "1.93 (+9.6 %) |" in text
     assert "| passive | **robust**: 2 | — (no actuator) |" in text
@@ -102,3 +104,18 @@ def test_contents_links_match_the_heading_ids():
     html = report.html("\n".join([contents, ""] + lines), Path("."))
     for target in ("summary", "3-weights-and-h-synthesis", "8-robustness-μ-analysis"):
         assert f'href="#{target}"' in html and f'id="{target}"' in html
+
+
+def test_html_keeps_underscored_names(tmp_path):
+    """Names with underscores are not emphasis (markdown2 would make them italics)."""
+    page = report.html("power_mean_positive_f and h_r -> travel_f, z_s'' and *this*", tmp_path)
+    assert "power_mean_positive_f" in page and "h_r -> travel_f" in page
+    assert "<em>this</em>" in page and "<em>r" not in page
+
+
+def test_a_unit_per_model_where_the_columns_differ():
+    from symsusp.study import tables
+
+    assert tables._per_model_units({"slow-active": "m", "full-active": "N"}) == \
+        "m: slow-active; N: full-active"
+    assert tables._per_model_units({"a": "m", "b": "m"}) == "m"
