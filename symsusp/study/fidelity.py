@@ -662,11 +662,21 @@ def hypotheses(lps: Mapping | None = None) -> dict:
               "bump_peak": {}}
     for system, loop in lps.items():
         peak = bump_peak_bound(loop)
+        # a bound on the closed loop holds for that controller only: a printed number above
+        # it is impossible only for the passive car (no controller); for an active car the
+        # actuator at rest is another controller the thesis could have had, so its bound is
+        # shown beside (printed below it: not excluded by this argument)
+        idle = None if _loop(loop).K is None else bump_peak_bound(
+            _closed_loop_of(_loop(loop).model, _loop(loop).parameters))
         for o in _OUTPUTS:
             c = _printed(system, o, "bump", "rms")
             if c is not None and o in peak:
-                bounds["bump_peak"][f"{system}/{o}"] = {"bound": peak[o], "printed_rms": c.value,
-                                                        "possible": c.value <= peak[o]}
+                entry = {"bound": peak[o], "printed_rms": c.value,
+                         "possible": c.value <= peak[o],
+                         "controller": "none" if idle is None else "symsusp's design"}
+                if idle is not None and o in idle:
+                    entry["bound_zero_command"] = idle[o]
+                bounds["bump_peak"][f"{system}/{o}"] = entry
     return {"random_rms": rms, "random_psd": psd, "random_rms_by_system": rms_sys,
             "random_psd_by_system": psd_sys, "rough_over_smooth": ratios,
             "printed_rough_over_smooth": internal_consistency()["rms_ratio_range"],
@@ -857,10 +867,20 @@ def summary(result: Mapping) -> str:
                          f"printed accelerations allow at most {b['travel_bound_m']:.3g} m "
                          f"(suspension force ≤ {b['force_bound_N']:.4g} N): **{verdict}**")
     for key, b in h["bounds"]["bump_peak"].items():
-        if not b["possible"]:
+        if b["possible"]:
+            continue
+        if b.get("controller", "none") == "none":
             lines.append(f"- {key}, bump: printed RMS {b['printed_rms']:.4g} exceeds the "
                          f"largest peak any road with |h| ≤ 0.03 m gives, {b['bound']:.4g}: "
                          "**impossible**")
+        else:
+            idle = b.get("bound_zero_command")
+            lines.append(f"- {key}, bump: printed RMS {b['printed_rms']:.4g} exceeds the "
+                         f"largest peak with symsusp's design, {b['bound']:.4g} — a bound for "
+                         "that controller only, not for the thesis'"
+                         + ("" if idle is None else f"; with the actuator at rest the same "
+                            f"plant allows {idle:.4g}")
+                         + ": **not reproduced** (not impossible)")
     lines += ["", "#### What stays unexplained", ""]
     for kind, label in (("random_rms_by_system", "RMS"), ("random_psd_by_system", "PSD max")):
         for system, d in h[kind].items():
@@ -1495,11 +1515,13 @@ def report_lines(fragment: Mapping) -> list[str]:
                   for a, b in axles.items() if b["printed_m"] > b["travel_bound_m"]]
     impossible += [f"{k}, bump: printed RMS {b['printed_rms']:.4g}, largest peak "
                    f"{b['bound']:.4g}" for k, b in bounds.get("bump_peak", {}).items()
-                   if not b["possible"]]
+                   if not b["possible"] and b.get("controller", "none") == "none"]
     if impossible:
         lines += ["", "**Printed numbers the stated model cannot give** (bounds from the "
                   "printed body accelerations, eqs. 2.6-2.7, and from the largest peak any "
-                  "road with |h| ≤ 0.03 m gives): " + "; ".join(impossible) + "."]
+                  "road with |h| ≤ 0.03 m gives the passive car; a bound on an active car's "
+                  "closed loop holds for its controller only and is not used here): "
+                  + "; ".join(impossible) + "."]
     ic = f["internal_consistency"]
     bad = [r for r in ic["percent_recomputed"] if abs(r["difference"]) > 0.06]
     lines += ["", f"The thesis' own rough/smooth RMS ratios: {ic['rms_ratio_range'][0]:.3f} to "

@@ -385,12 +385,19 @@ def test_table_summary_and_report_lines_copy_the_records():
                 "passive_travel_from_printed_accelerations": {"smooth": {
                     "f": {"printed_m": 0.0036, "travel_bound_m": 0.00055, "force_bound_N": 9.0},
                     "r": {"printed_m": 0.0001, "travel_bound_m": 0.00077, "force_bound_N": 9.0}}},
-                "bump_peak": {"slow-active/travel_f": {"bound": 0.099, "printed_rms": 0.164,
-                                                       "possible": False}}}}}
+                "bump_peak": {"passive/travel_f": {"bound": 0.099, "printed_rms": 0.164,
+                                                   "possible": False, "controller": "none"},
+                              "slow-active/travel_f": {"bound": 0.099, "printed_rms": 0.126,
+                                                       "possible": False,
+                                                       "controller": "symsusp's design",
+                                                       "bound_zero_command": 0.157}}}}}
     text = "\n".join(fidelity.report_lines(frag))
     assert "passive travel f, smooth: printed 0.0036 m, at most 0.00055 m" in text
     assert "passive travel r" not in text  # a possible printed value is not listed
-    assert "slow-active/travel_f, bump: printed RMS 0.164, largest peak 0.099" in text
+    assert "passive/travel_f, bump: printed RMS 0.164, largest peak 0.099" in text
+    # a bound on an active car's closed loop holds for symsusp's controller only: the printed
+    # value is not called impossible (the actuator at rest allows more)
+    assert "slow-active/travel_f, bump: printed RMS 0.126, largest peak" not in text
     assert "10 of 10 printed cells" in text and "| c | m | **holds** | 1 < 2 |" in text
     assert "+6.0 .. +9.0 points" in text and "| 4.1 | rms | 2 | a | 0.5 |" in text
 
