@@ -7,6 +7,7 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
+import scipy.linalg
 
 from .. import blas
 from ..errors import SymsuspError
@@ -32,7 +33,7 @@ _ORDER_TOL = 1e-7
 @dataclass
 class _Warm:
     logd: object = None
-    delta_p: object = None
+    delta: object = None  # the previous frequency's destabilizing Delta (a start)
     D: object = None  # the previous frequency's certified scalings (continuation)
     G: object = None
 
@@ -105,8 +106,8 @@ def _bounds_one(struct, M, polish, lower, warm: _Warm, dual=False, first=None):
     lo, delta = 0.0, None
     if lower:
         starts = _upper_vectors(Mp, beta, D, G, struct)
-        lo, delta, warm.delta_p = _lower_bound(struct, np.asarray(M, dtype=complex), starts,
-                                               warm.delta_p, upper=beta)
+        lo, delta, warm.delta = _lower_bound(struct, np.asarray(M, dtype=complex), starts,
+                                             warm.delta, upper=beta, D=Dc, D_out=Dr)
         if lo > beta * (1 + _ORDER_TOL) + 1e-14:
             raise SymsuspError(f"mu bounds: lower bound {lo:.12g} exceeds upper bound {beta:.12g}; "
                                "internal check failed, report this matrix")
@@ -125,11 +126,19 @@ def _recheck(Mp, D, G, res=None, beta=None):
     return res <= 1e-12 * scale
 
 
-def _upper_vectors(Mp, beta, D, G, struct):
-    """Top eigenvectors of the LMI (cropped to M's columns): starts for the lower bound."""
-    X = _lmi_matrix(Mp, beta, D, G)
-    w, V = np.linalg.eigh(X)
-    return [V[struct.col_index, -k] for k in range(1, min(3, V.shape[1]) + 1)]
+def _upper_vectors(Mp, beta, D, G, struct, count=2):
+    """Principal generalized eigenvectors of the upper bound's pencil
+    ``(M^H D M + j(GM - M^H G), D)`` (cropped to M's columns): where the bound is tight
+    they are the vectors the worst Delta aligns (``M^H D M x = beta^2 D x`` with G = 0:
+    ``D^1/2 x`` is the principal right singular vector of ``D^1/2 M D^-1/2``); starts for
+    the lower bound.  They do not depend on how D is scaled, where the LMI matrix's own
+    top eigenvectors follow the blocks of smallest ``d``."""
+    A = Mp.conj().T @ D @ Mp + 1j * (G @ Mp - Mp.conj().T @ G)
+    try:
+        _, V = scipy.linalg.eigh(0.5 * (A + A.conj().T), 0.5 * (D + D.conj().T))
+    except (np.linalg.LinAlgError, ValueError):
+        _, V = np.linalg.eigh(_lmi_matrix(Mp, beta, D, G))
+    return [V[struct.col_index, -k] for k in range(1, min(count, V.shape[1]) + 1)]
 
 
 def bounds(M, blocks, *, polish=None, lower=True, dual=False) -> MuBounds:

@@ -37,7 +37,7 @@ def _freqresp(sys, omega):
     return out
 
 
-def sweep(sys_or_freqresp, blocks, omega, *, refine=True, polish_peak=True, lower=True,
+def sweep(sys_or_freqresp, blocks, omega, *, refine=True, polish_peak=True, lower="peak",
           refine_points=8, dual=False, grid_upper="auto") -> MuSweep:
     """mu bounds over a frequency grid, with the peak located more precisely.
 
@@ -59,11 +59,13 @@ def sweep(sys_or_freqresp, blocks, omega, *, refine=True, polish_peak=True, lowe
         fast first pass runs): for diagonal scalings by the batch's Dinkelbach steps
         started from that pass (:func:`symsusp.mu.batch.polish_batch`), else, and with
         ``dual``, by the LMI steps of :func:`symsusp.mu.bounds`.
-    lower : bool or 'peak'
-        Compute lower bounds: everywhere (``True``), not at all (``False``), or only at
-        the peak and its two neighbours (``'peak'``, needs ``polish_peak``): the
-        certificate that matters for a stability margin, at the cost of the upper bound
-        alone elsewhere (the lower-bound search dominates a full sweep's time).
+    lower : {'peak', 'all', False}
+        Compute lower bounds only at the peak and its two neighbours (``'peak'``, the
+        default; after the peak polish where ``polish_peak``): the certificate that
+        matters for a stability margin, at the cost of the upper bound alone elsewhere;
+        at every frequency (``'all'``, or ``True``: a local search per point from the
+        previous frequency's Delta, several times the cost of the upper bound); or not at
+        all (``False``).
     refine_points : int
         Extra frequencies of the golden-section search.
     dual : bool
@@ -128,11 +130,11 @@ def _sweep(sys_or_freqresp, blocks, omega, *, refine, polish_peak, lower, refine
     struct = parse_blocks(blocks, F.shape[-2:])
     order = np.argsort(omega)
     omega, F = omega[order], F[order]
-    if lower not in (True, False, "peak"):
-        raise SymsuspError(f"lower = {lower!r} is not allowed; use True, False or 'peak'")
-    if lower == "peak" and not polish_peak:
-        raise SymsuspError("lower='peak' computes the lower bound in the peak polish; "
-                           "it needs polish_peak=True")
+    if not any(lower is v or (isinstance(lower, str) and lower == v)
+               for v in (True, False, "peak", "all")):
+        raise SymsuspError(f"lower = {lower!r} is not allowed; use 'peak' (the default), "
+                           "'all' (or True) or False")
+    lower = True if lower == "all" else lower
     if grid_upper not in ("auto", "batch", "pointwise"):
         raise SymsuspError(f"grid_upper = {grid_upper!r} is not allowed; use 'auto', 'batch' "
                            "or 'pointwise'")
@@ -159,7 +161,8 @@ def _sweep(sys_or_freqresp, blocks, omega, *, refine, polish_peak, lower, refine
             progress.advance(detail=f"now at {omega[k]:.4g} rad/s")
     if refine and not is_array and omega.size >= 2:
         _refine_peak(sys_or_freqresp, struct, points, refine_points, grid_lower, warm)
-    if polish_peak:
+    if polish_peak or (peak_lower and not grid_lower):
+        polish = (True if dual else "batch") if polish_peak else False
         grid = sorted(points)
         k = int(np.argmax([points[w].upper for w in grid]))
         # the peak first; its neighbours' lower-bound searches start from its Delta (they
@@ -168,11 +171,10 @@ def _sweep(sys_or_freqresp, blocks, omega, *, refine, polish_peak, lower, refine
         for j in [k] + [j for j in (k - 1, k + 1) if 0 <= j < len(grid)]:
             w = grid[j]
             Fk = F[np.searchsorted(omega, w)] if is_array else _freqresp(sys_or_freqresp, [w])[0]
-            warm = _Warm(delta_p=start)
-            points[w] = _bounds_one(struct, Fk, True if dual else "batch", peak_lower, warm,
-                                    dual)
+            warm = _Warm(delta=start)
+            points[w] = _bounds_one(struct, Fk, polish, peak_lower, warm, dual)
             if j == k:
-                start = warm.delta_p
+                start = warm.delta
     grid = sorted(points)
     res = _stack([points[w] for w in grid])
     k = int(np.argmax(res.upper))

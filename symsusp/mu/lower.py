@@ -1,5 +1,12 @@
 """Lower bounds on mu: a structured Delta that makes ``I - M Delta`` singular, found by
 local search and checked.
+
+The search runs on ``M~ = D_out^1/2 M D^-1/2 / s``: ``D``, ``D_out`` the upper bound's
+scalings and ``s`` its value.  A structured Delta commutes with the block-diagonal
+scalings (``D^1/2 Delta D_out^-1/2 = Delta`` block by block), so ``M~ (s Delta)`` is
+similar to ``M Delta``: the same Delta, times ``s``, is destabilizing for both.  On
+``M~`` the search no longer depends on the scale of ``M`` (its tolerances are absolute
+on a problem whose answer is ~1) nor on a coupling that the scalings balance away.
 """
 
 from __future__ import annotations
@@ -30,6 +37,7 @@ class _DeltaParam:
             self.csl.append(slice(c0, c0 + b.cols))
             p, r0, c0 = p + k, r0 + b.rows, c0 + b.cols
         self.size = p
+        self._cache = None
 
     def delta(self, p):
         D = np.zeros((self.struct.n_cols, self.struct.n_rows), complex)
@@ -85,7 +93,17 @@ class _DeltaParam:
         return p
 
     def eig_residual(self, M, p):
-        """lambda - 1 for the eigenvalue of M Delta closest to 1, and its gradient."""
+        """lambda - 1 for the eigenvalue of M Delta closest to 1, and its gradient (the
+        last point's value is kept: the equality constraint and its Jacobian ask for the
+        same point in turn)."""
+        key = p.tobytes()
+        if self._cache is not None and self._cache[0] == key and self._cache[1] is M:
+            return self._cache[2]
+        out = self._eig_residual(M, p)
+        self._cache = (key, M, out)
+        return out
+
+    def _eig_residual(self, M, p):
         MD = M @ self.delta(p)
         lam, Y, X = scipy.linalg.eig(MD, left=True, right=True)
         k = int(np.argmin(np.abs(lam - 1)))
@@ -158,10 +176,14 @@ def _destabilizing(param, M, p):
     """Norm of Delta(p) if it really makes I - M Delta singular, else inf."""
     if not np.all(np.isfinite(p)):
         return math.inf
-    Delta = param.delta(p)
+    return _destabilizing_delta(param, M, param.delta(p))
+
+
+def _destabilizing_delta(param, M, Delta):
+    """Norm of Delta if it really makes I - M Delta singular, else inf."""
     MD = M @ Delta
     smin = np.linalg.svd(np.eye(MD.shape[0]) - MD, compute_uv=False)[-1]
-    if smin > _SINGULAR_TOL * (1 + np.linalg.norm(MD, 2)):
+    if not smin <= _SINGULAR_TOL * (1 + np.linalg.norm(MD, 2)):
         return math.inf
     return _delta_norm(param, Delta)
 
@@ -170,19 +192,33 @@ def _delta_norm(param, Delta):
     return max(np.linalg.norm(Delta[rs, cs], 2) for rs, cs in zip(param.rsl, param.csl))
 
 
-def _aligned_start(param, M, b):
-    """Delta aligning M b with b block by block, scaled to put an eigenvalue at 1."""
+def _aligned_start(param, M, b, equal=False):
+    """Delta aligning M b with b block by block, scaled to put an eigenvalue at 1.
+
+    ``equal=False``: ``Delta_k = b_k a_k^H / |a_k|^2`` (``a = M b``), so that
+    ``Delta a = b`` and ``M Delta`` has the eigenvalue 1 at ``a``; where ``b`` is the
+    principal right singular vector of a D-scaled ``M`` and the scaled bound is tight
+    (``|a_k| = sigma |b_k|``), every block has the norm ``1/sigma``.  ``equal=True``: the
+    same directions with one norm for every block, ``Delta_k = b_k a_k^H / (|a_k| |b_k|)``
+    (the Packard-Doyle power iteration's form): a block whose part of ``b`` is small
+    (a nearly decoupled block, a balanced-away coupling) no longer gets a large Delta.
+    """
     a = M @ b
     Delta = np.zeros((param.struct.n_cols, param.struct.n_rows), complex)
     for blk, rs, cs in zip(param.struct.blocks, param.rsl, param.csl):
         ak, bk = a[cs], b[rs]
         na = np.vdot(ak, ak).real
-        if na < 1e-300:
+        nb = np.vdot(bk, bk).real
+        if na < 1e-300 or (equal and nb < 1e-300):
             continue
+        den = math.sqrt(na * nb) if equal else na
         if blk.kind == "full":
-            Delta[rs, cs] = np.outer(bk, ak.conj()) / na
+            Delta[rs, cs] = np.outer(bk, ak.conj()) / den
         else:
-            z = np.vdot(ak, bk) / na
+            z = np.vdot(ak, bk) / den
+            if equal:  # unit modulus, the phase (or sign) of the alignment
+                z = z / abs(z) if abs(z) > 0 else 0.0
+                z = np.sign(z.real) if blk.kind == "real" else z
             Delta[rs, cs] = (z.real if blk.kind == "real" else z) * np.eye(blk.rows)
     lam = np.linalg.eigvals(M @ Delta)
     if not np.any(np.abs(lam) > 0):
@@ -194,42 +230,147 @@ def _aligned_start(param, M, b):
     return param.from_delta(Delta)
 
 
+def _single_block_deltas(param, M):
+    """For each block alone, the smallest Delta_k making ``I - M_kk Delta_k`` singular
+    (``M_kk`` the part of M that block k faces), the other blocks zero: sigma_max of a
+    full block, the spectral radius of a complex scalar, the largest real eigenvalue of a
+    real scalar.  Each is destabilizing for M, and where M is block triangular mu is the
+    largest of them (``det(I - M Delta)`` is the product of the blocks' determinants)."""
+    out = []
+    n_cols, n_rows = param.struct.n_cols, param.struct.n_rows
+    for blk, rs, cs in zip(param.struct.blocks, param.rsl, param.csl):
+        Mk = M[cs, rs]
+        Delta = np.zeros((n_cols, n_rows), complex)
+        if blk.kind == "full":
+            U, sig, Vh = np.linalg.svd(Mk)
+            if not sig[0] > 0:
+                continue
+            Delta[rs, cs] = np.outer(Vh[0].conj(), U[:, 0].conj()) / sig[0]
+        else:
+            lam = np.linalg.eigvals(Mk)
+            if blk.kind == "real":
+                lam = lam[np.abs(lam.imag) <= 1e-12 * max(np.abs(lam).max(), 1e-300)].real
+            lam = lam[np.abs(lam) > 0]
+            if lam.size == 0:
+                continue
+            lk = lam[np.argmax(np.abs(lam))]
+            Delta[rs, cs] = np.eye(blk.rows) / lk
+        out.append(Delta)
+    return out
+
+
+def _sqrt_pd(D):
+    """Hermitian square root of a positive definite matrix and its inverse (None where D
+    is not usable)."""
+    w, V = np.linalg.eigh(0.5 * (D + D.conj().T))
+    if not (np.all(np.isfinite(w)) and w[0] > 0):
+        return None
+    return (V * np.sqrt(w)) @ V.conj().T, (V / np.sqrt(w)) @ V.conj().T
+
+
+def _normalised(M, scale, D=None, D_out=None):
+    """``(M~, S)``: ``M~ = D_out^1/2 M D^-1/2 / scale`` and ``S = D^1/2`` (a vector ``b``
+    of M's columns is ``S b`` in M~'s); the scalings are skipped (identity) if either is
+    not positive definite."""
+    if D is not None and D_out is not None:
+        left, right = _sqrt_pd(D_out), _sqrt_pd(D)
+        if left is not None and right is not None:
+            Mt = left[0] @ M @ right[1] / scale
+            if np.all(np.isfinite(Mt)):
+                return Mt, right[0]
+    return M / scale, None
+
+
 #: The local searches stop once one reaches this close (relative) to the upper bound
 #: they are given: the others could gain less than that.
 CLOSE_ENOUGH = 1e-6
 
 
-def _lower_bound(struct, M, starts_b, warm=None, n_random=2, seed=0, upper=math.inf):
-    """Best certified destabilizing Delta over a few local searches (the rest skipped once
-    one is within CLOSE_ENOUGH of ``upper``)."""
-    param = _DeltaParam(struct)
-    candidates = [] if warm is None else [warm]
+def _candidates(param, Mt, S, starts_b, warm, singles, scale, n_random, seed):
+    """Starting points of the local searches on ``Mt`` (parameter vectors), in order: the
+    warm start, the principal vectors aligned both ways (:func:`_aligned_start`), the
+    single-block Deltas, the random vectors aligned.  A generator: the searches often
+    stop at the first."""
+    if warm is not None:
+        yield "warm", param.from_delta(warm * scale)
+    vectors = []
+    if min(Mt.shape) > 0:  # the D-scaled principal right singular vector
+        vectors.append(np.linalg.svd(Mt)[2][0].conj())
+    vectors += [b if S is None else S @ b for b in starts_b]
     rng = np.random.default_rng(seed)
-    for b in starts_b:
-        p = _aligned_start(param, M, b)
+    random = [rng.standard_normal(param.struct.n_cols)
+              + 1j * rng.standard_normal(param.struct.n_cols) for _ in range(n_random)]
+    aligned = [(b, False) for b in vectors] + [(b, True) for b in vectors]
+    for b, equal in aligned:
+        p = _aligned_start(param, Mt, b, equal=equal)
         if p is not None:
-            candidates.append(p)
-    for _ in range(n_random):
-        b = rng.standard_normal(struct.n_cols) + 1j * rng.standard_normal(struct.n_cols)
-        p = _aligned_start(param, M, b)
+            yield "aligned", p
+    # a local search from each single-block Delta can still gain where blocks are coupled
+    for Delta in singles:
+        yield "single", param.from_delta(Delta * scale)
+    for b in random:
+        p = _aligned_start(param, Mt, b)
         if p is not None:
-            candidates.append(p)
-    best_norm, best_p = math.inf, None
-    for p0 in candidates:
+            yield "random", p
+
+
+def _lower_bound(struct, M, starts_b=(), warm=None, n_random=2, seed=0, upper=math.inf,
+                 D=None, D_out=None):
+    """Best certified destabilizing Delta over a few local searches (the rest skipped once
+    one is within CLOSE_ENOUGH of ``upper``): ``(lower, Delta, Delta)`` (the second Delta
+    for the next frequency's ``warm`` start), ``(0, None, None)`` where none was found.
+
+    The searches run on the normalised ``M~`` (module docstring), ``s = upper`` (or
+    ``||M||`` without one) and ``D, D_out`` the upper bound's scalings (cropped to M's
+    columns and rows; optional).  Starts: ``warm`` (a Delta of M, e.g. the neighbouring
+    frequency's), the D-scaled principal right singular vector of M and the vectors
+    ``starts_b`` (M's column coordinates), each aligned both ways of
+    :func:`_aligned_start`, the single-block Deltas (:func:`_single_block_deltas`, first
+    checked as they are), ``n_random`` random vectors aligned.  Every candidate is
+    checked on M itself.
+    """
+    param = _DeltaParam(struct)
+    M = np.asarray(M, dtype=complex)
+    norm = float(np.linalg.norm(M, 2))
+    if not norm > 0:
+        return 0.0, None, None
+    scale = upper if math.isfinite(upper) and upper > 0 else norm
+    Mt, S = _normalised(M, scale, D, D_out)
+    best_norm, best_delta = math.inf, None
+
+    def keep(Delta):
+        nonlocal best_norm, best_delta
+        nrm = _destabilizing_delta(param, M, Delta)
+        if nrm < best_norm:
+            best_norm, best_delta = nrm, Delta
+        return nrm
+
+    def close():
+        return best_norm < math.inf and best_norm * upper * (1 - CLOSE_ENOUGH) <= 1.0
+
+    singles = _single_block_deltas(param, M)
+    for Delta in singles:
+        keep(Delta)
+    if close():
+        return 1.0 / best_norm, best_delta, best_delta
+    for kind, p0 in _candidates(param, Mt, S, starts_b, warm, singles, scale, n_random, seed):
         try:
-            p = _solve_lower(param, M, p0)
+            p = _solve_lower(param, Mt, p0)
         except (np.linalg.LinAlgError, ValueError):
             continue
-        nrm = _destabilizing(param, M, p)
-        if nrm < best_norm:
-            best_norm, best_p = nrm, p
-        # a warm start that already lands within 1e-6 needs no further starts
-        if warm is not None and p0 is warm and nrm < math.inf:
+        if not np.all(np.isfinite(p)):
+            continue
+        nrm = keep(param.delta(p) / scale)
+        if nrm == math.inf:  # singular on M~ but not to rounding on M: polish on M
+            p = _polish_newton(param, M / scale, p)
+            if np.all(np.isfinite(p)):
+                nrm = keep(param.delta(p) / scale)
+        # a warm start that lands on a destabilizing Delta needs no further starts (the
+        # neighbouring frequency's optimum, followed)
+        if kind == "warm" and nrm < math.inf:
             break
-        if best_norm < math.inf and best_norm * upper * (1 - CLOSE_ENOUGH) <= 1.0:
+        if close():
             break
-    if best_p is None or best_norm == 0:
+    if best_delta is None or best_norm == 0:
         return 0.0, None, None
-    return 1.0 / best_norm, param.delta(best_p), best_p
-
-
+    return 1.0 / best_norm, best_delta, best_delta

@@ -231,6 +231,15 @@ def test_sweep_lower_at_peak_only_matches_full_sweep_at_the_peak():
     assert peak.lower[k] > 0 and np.count_nonzero(peak.lower) <= 3
     with pytest.raises(SymsuspError, match="lower"):
         mu.sweep(sys, blocks, omega, lower="sometimes")
+    # the default is the peak only; 'all' is the same as True
+    default = mu.sweep(sys, blocks, omega)
+    np.testing.assert_array_equal(default.lower, peak.lower)
+    np.testing.assert_array_equal(mu.sweep(sys, blocks, omega, lower="all").lower,
+                                  full.lower)
+    # without the peak polish the peak's lower bound is still computed (first-pass upper)
+    bare = mu.sweep(sys, blocks, omega, polish_peak=False)
+    assert bare.lower[k] > 0 and np.count_nonzero(bare.lower) <= 3
+    assert bare.peak_lower == pytest.approx(full.peak_lower, rel=1e-6)
 
 
 def test_long_sweeps_report_progress_with_an_eta(monkeypatch, caplog, capsys):
@@ -267,6 +276,8 @@ def test_lower_bound_searches_stop_once_within_reach_of_the_upper_bound(monkeypa
     searches = len(calls)
     calls.clear()
     early = lower._lower_bound(struct, M.astype(complex), starts, upper=exact)[0]
-    assert searches == 5 and len(calls) == 1
+    # every start: the principal vector and the 3 given, aligned two ways, the 5
+    # single-block Deltas and 2 random vectors
+    assert searches == 2 * (1 + 3) + 5 + 2 and len(calls) == 1
     assert early == pytest.approx(exact, rel=1e-9) and everything == pytest.approx(exact,
                                                                                   rel=1e-9)
