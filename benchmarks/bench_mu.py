@@ -1,19 +1,41 @@
 """Benchmark of symsusp.mu.sweep against plain SLICOT AB13MD on the same grid.
 
-Run: ``python benchmarks/bench_mu.py``.  ``main(cases)`` takes callables that
-return ``(name, system, blocks)``, so it can be pointed at the suspension
-closed loops later (e.g. ``main([lambda: ("fast-active", cl, blocks)])``).
+Two parts:
+
+* ``--generic`` (the default): the cost of the sweep's lower bound on a generic problem,
+  200 frequencies of a seeded random 10x10 response (:func:`random_stable_system`,
+  12 states) with the blocks ``[(-1, 0), (4, 4), (5, 5)]``, all in one process with BLAS
+  on one thread: a loop of ``slycot.ab13md`` (cold start, the printed bound only),
+  ``mu.sweep(..., lower=False)`` (upper bound alone, with the refine and the peak
+  polish), the default ``mu.sweep(...)`` (``lower='peak'``) and ``lower='all'``.  Each
+  time is the least CPU time of ``--repeat`` interleaved rounds (the four runs in turn,
+  so that a busy spell of the shared machine falls on all of them); the ratios are
+  AB13MD's time over each, from the same run.  The 1-minute load average is read before
+  and after.  Written to ``benchmarks/bench_mu_results.json`` (``--out``).
+* ``--cases``: the two random 7x7 and 9x9 cases of the first mu round, printed only.
+
+Run: ``python benchmarks/bench_mu.py [--generic] [--repeat 5] [--out FILE] [--cases]``.
+``main(cases)`` takes callables that return ``(name, system, blocks)``.
 """
 
 from __future__ import annotations
 
+import argparse
+import os
+import platform
 import sys
 import time
+from pathlib import Path
 
 import numpy as np
 import slycot
 
 from symsusp import mu
+from symsusp.blas import single_threaded
+from symsusp.files import write_json
+from symsusp.mu.grid import _freqresp
+
+RESULTS = Path(__file__).with_name("bench_mu_results.json")
 
 
 def random_stable_system(n_states=12, n_io=9, seed=0):
@@ -58,7 +80,7 @@ def ab13md_sweep(F, blocks):
     nblock = np.array([b.size for b in struct.blocks])
     itype = np.array([1 if b.kind == "real" else 2 for b in struct.blocks])
     out = np.empty(F.shape[0])
-    with mu._single_thread_blas():  # same BLAS threading as symsusp.mu: a fair comparison
+    with single_threaded():  # same BLAS threading as symsusp.mu: a fair comparison
         for k, Fk in enumerate(F):
             out[k] = slycot.ab13md(struct.pad(Fk.astype(complex)), nblock, itype)[0]
     return out
@@ -68,7 +90,7 @@ def run_case(name, system, blocks, omega):
     print(f"== {name}: {system.noutputs}x{system.ninputs}, {system.nstates} states, "
           f"{omega.size} frequencies {omega[0]:g}..{omega[-1]:g} rad/s")
     t0 = time.perf_counter()
-    F = mu._freqresp(system, omega)
+    F = _freqresp(system, omega)
     t_fr = time.perf_counter() - t0
     t0 = time.perf_counter()
     ref = ab13md_sweep(F, blocks)
@@ -113,6 +135,102 @@ def main(cases=None, omega=None):
     return [run_case(*case(), omega) for case in cases]
 
 
+#: The generic problem of the lower-bound cost: a 10x10 response, one real scalar and two
+#: full complex blocks, 200 frequencies.
+GENERIC_BLOCKS = [(-1, 0), (4, 4), (5, 5)]
+GENERIC_POINTS = 200
+
+
+def generic_case(seed=3):
+    """``(system, blocks, omega)`` of the generic lower-bound benchmark."""
+    system = random_stable_system(n_states=12, n_io=10, seed=seed)
+    return system, GENERIC_BLOCKS, np.logspace(-1, 3, GENERIC_POINTS)
+
+
+def _cpu(work):
+    t0 = time.process_time()
+    value = work()
+    return value, time.process_time() - t0
+
+
+def _gap(sweep):
+    """Median and largest ``1 - lower / upper`` over the points with both bounds."""
+    up, low = np.asarray(sweep.upper), np.asarray(sweep.lower)
+    ok = (up > 0) & (low > 0)
+    gap = 1.0 - low[ok] / up[ok]
+    return {"points": int(ok.sum()), "median": float(np.median(gap)),
+            "max": float(gap.max()), "min": float(gap.min())}
+
+
+def generic(repeat=5, out=RESULTS):
+    """Time AB13MD's loop, the upper bound alone, the default sweep and ``lower='all'``
+    on :func:`generic_case` (one process, BLAS on one thread), write the JSON."""
+    os.environ["SYMSUSP_JOBS"] = "1"  # one process: CPU time is the whole cost
+    system, blocks, omega = generic_case()
+    F = _freqresp(system, omega)
+    runs = {
+        "ab13md_loop": lambda: ab13md_sweep(F, blocks),
+        "upper_only": lambda: mu.sweep(system, blocks, omega, lower=False),
+        "default_peak": lambda: mu.sweep(system, blocks, omega),
+        "lower_all": lambda: mu.sweep(system, blocks, omega, lower="all"),
+    }
+    load_before = os.getloadavg()
+    with single_threaded():
+        mu.sweep(system, blocks, omega[:4], refine=False)  # imports and first calls
+        best, values = {}, {}
+        for _ in range(max(repeat, 1)):
+            for key, work in runs.items():
+                values[key], t = _cpu(work)
+                best[key] = min(t, best.get(key, np.inf))
+    load_after = os.getloadavg()
+    ref = values["ab13md_loop"]
+    result = {
+        "case": (f"random_stable_system(n_states=12, n_io=10, seed=3), blocks {blocks}, "
+                 f"{omega.size} frequencies {omega[0]:g}..{omega[-1]:g} rad/s"),
+        "command": "python benchmarks/bench_mu.py --generic --repeat "
+                   f"{max(repeat, 1)}",
+        "timing": (f"CPU seconds (time.process_time), least of {max(repeat, 1)} interleaved "
+                   "rounds, one process (SYMSUSP_JOBS=1), BLAS on one thread"),
+        "machine": {"cpus": os.cpu_count(), "platform": platform.platform(),
+                    "load_1min_before": load_before[0], "load_1min_after": load_after[0]},
+        "seconds": best,
+        "ratio_ab13md_over": {k: best["ab13md_loop"] / best[k] for k in best},
+        "ratio_over_upper_only": {k: best[k] / best["upper_only"] for k in best},
+        "peak": {
+            "ab13md_grid_max": float(np.max(ref)),
+            **{k: {"upper": values[k].peak_upper, "lower": values[k].peak_lower,
+                   "frequency": values[k].peak_frequency,
+                   "points_with_lower": int(np.count_nonzero(values[k].lower))}
+               for k in ("upper_only", "default_peak", "lower_all")},
+        },
+        # how tight the upper bound is on this problem: 1 - lower / upper over the points
+        # of lower='all' (where the searches could stop early only if it were ~0)
+        "lower_all_gap": _gap(values["lower_all"]),
+    }
+    for k, t in best.items():
+        print(f"  {k:14s} {t:7.3f} s  AB13MD / this {best['ab13md_loop'] / t:5.2f}  "
+              f"this / upper only {t / best['upper_only']:5.2f}")
+    print(f"  load (1 min) {load_before[0]:.2f} before, {load_after[0]:.2f} after; "
+          f"peak upper {values['default_peak'].peak_upper:.9g}, lower (default) "
+          f"{values['default_peak'].peak_lower:.9g}, lower (all) "
+          f"{values['lower_all'].peak_lower:.9g}")
+    if out is not None:
+        write_json(out, result)
+        print(f"  wrote {out}")
+    return result
+
+
 if __name__ == "__main__":
-    main()
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--generic", action="store_true",
+                        help="the lower-bound cost on the generic 10x10 problem (default)")
+    parser.add_argument("--cases", action="store_true",
+                        help="the 7x7 and 9x9 cases of the first mu round")
+    parser.add_argument("--repeat", type=int, default=5)
+    parser.add_argument("--out", type=Path, default=RESULTS)
+    args = parser.parse_args()
+    if args.generic or not args.cases:
+        generic(args.repeat, args.out)
+    if args.cases:
+        main()
     sys.exit(0)
