@@ -130,11 +130,13 @@ def _sweep(sys_or_freqresp, blocks, omega, *, refine, polish_peak, lower, refine
     struct = parse_blocks(blocks, F.shape[-2:])
     order = np.argsort(omega)
     omega, F = omega[order], F[order]
-    if not any(lower is v or (isinstance(lower, str) and lower == v)
-               for v in (True, False, "peak", "all")):
+    if isinstance(lower, (bool, np.bool_)):
+        lower = bool(lower)
+    elif isinstance(lower, str) and lower in ("peak", "all"):
+        lower = True if lower == "all" else lower
+    else:
         raise SymsuspError(f"lower = {lower!r} is not allowed; use 'peak' (the default), "
                            "'all' (or True) or False")
-    lower = True if lower == "all" else lower
     if grid_upper not in ("auto", "batch", "pointwise"):
         raise SymsuspError(f"grid_upper = {grid_upper!r} is not allowed; use 'auto', 'batch' "
                            "or 'pointwise'")
