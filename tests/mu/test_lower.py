@@ -262,3 +262,49 @@ def test_upper_bound_is_exact_for_few_complex_blocks(blocks, seed):
     else:
         check_bounds(M, blocks, r)
     assert r.lower == pytest.approx(r.upper, rel=RTOL)
+
+
+# --------------------------------------------------------------------------- sweep cost
+def _generic_system(n=10, states=12, seed=3):
+    """A seeded stable n x n system with lightly damped modes over 0.3 .. 300 rad/s."""
+    import control
+
+    rng = np.random.default_rng(seed)
+    A = np.zeros((states, states))
+    for k, w in enumerate(np.logspace(np.log10(0.3), np.log10(300), states // 2)):
+        z = rng.uniform(0.05, 0.3)
+        A[2 * k:2 * k + 2, 2 * k:2 * k + 2] = [[-z * w, w], [-w, -z * w]]
+    T = rng.standard_normal((states, states))
+    return control.ss(T @ A @ np.linalg.inv(T), rng.standard_normal((states, n)),
+                      rng.standard_normal((n, states)) / states,
+                      0.1 * rng.standard_normal((n, n)))
+
+
+def test_sweep_default_searches_at_the_peak_only(monkeypatch):
+    """The sweep's cost reproducer (a generic 10x10 response, blocks [(-1, 0), (4, 4),
+    (5, 5)]): by default (lower='peak') the lower-bound search runs at the peak and its two
+    neighbours only, not at every frequency; lower='all' runs it everywhere, with the same
+    peak.  (Its time is measured in benchmarks/bench_mu.py --generic, not here.)"""
+    import importlib
+
+    bounds_module = importlib.import_module("symsusp.mu.bounds")
+    grid_module = importlib.import_module("symsusp.mu.grid")
+    monkeypatch.setenv("SYMSUSP_JOBS", "1")  # the searches counted in this process
+    system = _generic_system()
+    blocks, omega = [(-1, 0), (4, 4), (5, 5)], np.logspace(-1, 3, 40)
+    calls = []
+    search = bounds_module._lower_bound
+    monkeypatch.setattr(bounds_module, "_lower_bound",
+                        lambda *a, **k: calls.append(1) or search(*a, **k))
+    default = mu.sweep(system, blocks, omega)
+    searched = len(calls)
+    calls.clear()
+    everywhere = mu.sweep(system, blocks, omega, lower="all")
+    assert searched <= 3 and 1 <= np.count_nonzero(default.lower) <= 3
+    assert len(calls) >= omega.size and np.all(everywhere.lower > 0)
+    assert default.peak_upper == everywhere.peak_upper
+    assert default.peak_lower == pytest.approx(everywhere.peak_lower, rel=RTOL)
+    k = int(np.argmax(default.upper))
+    Mk = grid_module._freqresp(system, [default.omega[k]])[0]
+    check_delta(Mk, blocks, mu.MuBounds(default.upper[k], default.lower[k], None, None, None,
+                                        default.bounds.delta[k]))
