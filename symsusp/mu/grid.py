@@ -3,6 +3,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import numpy as np
@@ -174,7 +175,13 @@ def _sweep(sys_or_freqresp, blocks, omega, *, refine, polish_peak, lower, refine
             w = grid[j]
             Fk = F[np.searchsorted(omega, w)] if is_array else _freqresp(sys_or_freqresp, [w])[0]
             warm = _Warm(delta=start)
-            points[w] = _bounds_one(struct, Fk, polish, peak_lower, warm, dual)
+            new = _bounds_one(struct, Fk, polish, peak_lower, warm, dual)
+            if not polish_peak and points[w].upper < new.upper:
+                # the grid pass's certified bound was tighter here (the batch's): keep it
+                # and its certificate, with the lower bound just found
+                new = dataclasses.replace(points[w], lower=min(new.lower, points[w].upper),
+                                          delta=new.delta)
+            points[w] = new
             if j == k:
                 start = warm.delta
     grid = sorted(points)

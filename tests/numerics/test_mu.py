@@ -281,3 +281,19 @@ def test_lower_bound_searches_stop_once_within_reach_of_the_upper_bound(monkeypa
     assert searches == 2 * (1 + 3) + 5 + 2 and len(calls) == 1
     assert early == pytest.approx(exact, rel=1e-9) and everything == pytest.approx(exact,
                                                                                   rel=1e-9)
+
+
+def test_sweep_without_polish_keeps_the_grid_upper_bound_at_the_peak():
+    """lower='peak' with polish_peak=False: the peak's lower bound is computed, and the
+    upper bounds are those of the grid pass (or tighter ones) -- never looser than with
+    lower=False."""
+    sys = control.ss([[-0.2, 5.0], [-5.0, -0.2]], [[1.0, 0.0], [0.0, 1.0]],
+                     [[1.0, 0.0], [0.0, 1.0]], np.zeros((2, 2)))
+    omega = np.logspace(-1, 2, 40)
+    blocks = [(-1, 0), (1, 0)]
+    grid = mu.sweep(sys, blocks, omega, refine=False, polish_peak=False, lower=False)
+    peak = mu.sweep(sys, blocks, omega, refine=False, polish_peak=False)
+    assert np.all(peak.upper <= grid.upper)
+    assert np.count_nonzero(peak.upper != grid.upper) <= 3
+    k = int(np.argmax(peak.upper))
+    assert 0 < peak.lower[k] <= peak.upper[k]
