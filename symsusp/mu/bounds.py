@@ -33,7 +33,7 @@ _ORDER_TOL = 1e-7
 @dataclass
 class _Warm:
     logd: object = None
-    delta: object = None  # the previous frequency's destabilizing Delta (a start)
+    delta: object = None  # (Delta, lower / upper) of the previous frequency (a start)
     D: object = None  # the previous frequency's certified scalings (continuation)
     G: object = None
 

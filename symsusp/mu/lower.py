@@ -292,7 +292,7 @@ def _candidates(param, Mt, S, starts_b, warm, singles, scale, n_random, seed):
     single-block Deltas, the random vectors aligned.  A generator: the searches often
     stop at the first."""
     if warm is not None:
-        yield "warm", param.from_delta(warm * scale)
+        yield "warm", param.from_delta(warm[0] * scale)
     vectors = []
     if min(Mt.shape) > 0:  # the D-scaled principal right singular vector
         vectors.append(np.linalg.svd(Mt)[2][0].conj())
@@ -317,13 +317,15 @@ def _candidates(param, Mt, S, starts_b, warm, singles, scale, n_random, seed):
 def _lower_bound(struct, M, starts_b=(), warm=None, n_random=2, seed=0, upper=math.inf,
                  D=None, D_out=None):
     """Best certified destabilizing Delta over a few local searches (the rest skipped once
-    one is within CLOSE_ENOUGH of ``upper``): ``(lower, Delta, Delta)`` (the second Delta
-    for the next frequency's ``warm`` start), ``(0, None, None)`` where none was found.
+    one is within CLOSE_ENOUGH of ``upper``): ``(lower, Delta, warm)``, ``warm =
+    (Delta, lower / upper)`` for the next frequency's start; ``(0, None, None)`` where
+    none was found.
 
     The searches run on the normalised ``M~`` (module docstring), ``s = upper`` (or
     ``||M||`` without one) and ``D, D_out`` the upper bound's scalings (cropped to M's
-    columns and rows; optional).  Starts: ``warm`` (a Delta of M, e.g. the neighbouring
-    frequency's), the D-scaled principal right singular vector of M and the vectors
+    columns and rows; optional).  Starts: ``warm`` (``(Delta, ratio)`` of the neighbouring
+    frequency: a search from its Delta ends the searches if it reaches at least
+    ``1 - FOLLOW_DROP`` times the ratio lower/upper found there), the D-scaled principal right singular vector of M and the vectors
     ``starts_b`` (M's column coordinates), each aligned both ways of
     :func:`_aligned_start`, the single-block Deltas (:func:`_single_block_deltas`, first
     checked as they are), ``n_random`` random vectors aligned.  Every candidate is
@@ -352,7 +354,7 @@ def _lower_bound(struct, M, starts_b=(), warm=None, n_random=2, seed=0, upper=ma
     for Delta in singles:
         keep(Delta)
     if close():
-        return 1.0 / best_norm, best_delta, best_delta
+        return _result(best_norm, best_delta, upper)
     for kind, p0 in _candidates(param, Mt, S, starts_b, warm, singles, scale, n_random, seed):
         try:
             p = _solve_lower(param, Mt, p0)
@@ -365,12 +367,25 @@ def _lower_bound(struct, M, starts_b=(), warm=None, n_random=2, seed=0, upper=ma
             p = _polish_newton(param, M / scale, p)
             if np.all(np.isfinite(p)):
                 nrm = keep(param.delta(p) / scale)
-        # a warm start that lands on a destabilizing Delta needs no further starts (the
-        # neighbouring frequency's optimum, followed)
-        if kind == "warm" and nrm < math.inf:
+        # a warm start that lands on a destabilizing Delta as close to the upper bound as
+        # the neighbour's needs no further starts (the neighbour's optimum, followed);
+        # where it falls further behind, the continuation has left that optimum
+        if kind == "warm" and nrm < math.inf and (
+                not (warm[1] > 0) or 1.0 / (nrm * upper) >= warm[1] * (1 - FOLLOW_DROP)):
             break
         if close():
             break
+    return _result(best_norm, best_delta, upper)
+
+
+#: A search from the neighbouring frequency's Delta that ends with a lower / upper ratio
+#: more than this (relative) below the neighbour's does not end the searches.
+FOLLOW_DROP = 1e-2
+
+
+def _result(best_norm, best_delta, upper):
     if best_delta is None or best_norm == 0:
         return 0.0, None, None
-    return 1.0 / best_norm, best_delta, best_delta
+    lower = 1.0 / best_norm
+    ratio = lower / upper if math.isfinite(upper) and upper > 0 else math.nan
+    return lower, best_delta, (best_delta, ratio)
