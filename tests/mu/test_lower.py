@@ -308,3 +308,28 @@ def test_sweep_default_searches_at_the_peak_only(monkeypatch):
     Mk = grid_module._freqresp(system, [default.omega[k]])[0]
     check_delta(Mk, blocks, mu.MuBounds(default.upper[k], default.lower[k], None, None, None,
                                         default.bounds.delta[k]))
+
+
+@pytest.mark.slow
+def test_lower_bound_everywhere_follows_the_peak_on_slow_active():
+    """lower='all' on the slow-active loop's parametric blocks (real scalars only): each
+    point's search starts from its neighbour's Delta, and where that search ends far below
+    the neighbour's ratio to the upper bound the other starts run too.  Without that, the
+    continuation fell into poor local optima (on 120 points a median 1 - lower/upper of
+    0.58; now ~6e-6); 1e-3 leaves room for rounding while catching that."""
+    from symsusp import robustness as rob
+    from symsusp.design.genplant import closed_loop
+    from symsusp.models import uncertainty
+    from symsusp.models.model import as_model
+    from symsusp.study.designs import default_design
+
+    model = as_model("slow-active")
+    params = model.default_params()
+    design = default_design(model, params)
+    loop = closed_loop(model, None, params) if design is None else design.closed_loop
+    M = rob.perturbation_system(rob.uncertain_loop(loop, unmodelled=False))
+    blocks = uncertainty.blocks(model, params, unmodelled=False)
+    omega = np.logspace(-1, 4, 60)
+    r = mu.sweep(M, blocks, omega, refine=False, lower="all")
+    gap = 1 - r.lower / r.upper
+    assert np.all(r.lower > 0) and np.median(gap) <= 1e-3
