@@ -96,7 +96,7 @@ def run_case(name, system, blocks, omega):
     ref = ab13md_sweep(F, blocks)
     t_ab = time.perf_counter() - t0
     t0 = time.perf_counter()
-    res = mu.sweep(system, blocks, omega, refine=True)
+    res = mu.sweep(system, blocks, omega, refine=True, lower="all")
     t_mu = time.perf_counter() - t0
     t0 = time.perf_counter()
     mu.sweep(system, blocks, omega, refine=False, polish_peak=False, lower=False)

@@ -325,11 +325,11 @@ def _lower_bound(struct, M, starts_b=(), warm=None, n_random=2, seed=0, upper=ma
     ``||M||`` without one) and ``D, D_out`` the upper bound's scalings (cropped to M's
     columns and rows; optional).  Starts: ``warm`` (``(Delta, ratio)`` of the neighbouring
     frequency: a search from its Delta ends the searches if it reaches at least
-    ``1 - FOLLOW_DROP`` times the ratio lower/upper found there), the D-scaled principal right singular vector of M and the vectors
-    ``starts_b`` (M's column coordinates), each aligned both ways of
-    :func:`_aligned_start`, the single-block Deltas (:func:`_single_block_deltas`, first
-    checked as they are), ``n_random`` random vectors aligned.  Every candidate is
-    checked on M itself.
+    ``1 - FOLLOW_DROP`` times the ratio lower/upper found there), the D-scaled principal
+    right singular vector of M and the vectors ``starts_b`` (M's column coordinates),
+    each aligned both ways of :func:`_aligned_start`, the single-block Deltas
+    (:func:`_single_block_deltas`, first checked as they are), ``n_random`` random vectors
+    aligned.  Every candidate is checked on M itself.
     """
     param = _DeltaParam(struct)
     M = np.asarray(M, dtype=complex)
