@@ -265,7 +265,7 @@ def _lmi_step(basis, Mp, beta2, eps, dual=False):
     settings.verbose = False
     # Near the optimum the step's t is ~1e-10 (a singular optimal D, G at infinity:
     # rank-one M), below Clarabel's default 1e-8 tolerances, and the proposals it returns
-    # there depend on the BLAS kernel's rounding: issue 12's rank-one case ended 1.1e-6 ..
+    # there depend on the BLAS kernel's rounding: the rank-one reproducer ended 1.1e-6 ..
     # 2.8e-6 above mu with the defaults, 1.9e-7 .. 3.3e-7 at 1e-9, over three OpenBLAS
     # kernels (SkylakeX, Haswell, Sandybridge)
     settings.tol_gap_abs = settings.tol_gap_rel = settings.tol_feas = LMI_SOLVER_TOL
@@ -288,7 +288,7 @@ def _lmi_step(basis, Mp, beta2, eps, dual=False):
 #: Floor of the D scalings in the LMI steps, relative to the normalisation tr D = n.  With
 #: eps = 0 the interior-point solver returns a singular D on problems whose optimum is at
 #: the boundary (rank-one M, Young 1994), which certifies nothing; 1e-7 keeps D
-#: invertible and costs ~1e-7 relative of bound there (measured on issue 12's rank-one
+#: invertible and costs ~1e-7 relative of bound there (measured on the rank-one
 #: case: 1.6e-7 above mu).  A step that still fails raises the floor 100x.
 LMI_EPS = 1e-7
 

@@ -1,4 +1,4 @@
-"""The batched D,G upper bound (issue 12, item 5): certified, never looser than AB13MD,
+"""The batched D,G upper bound: certified, never looser than AB13MD,
 at the D,G optimum, exact on rank-one problems up to its G bound, and the sweep's grid
 pass built on it keeps the peak of the pointwise sweep."""
 

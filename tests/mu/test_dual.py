@@ -1,4 +1,4 @@
-"""The dual (optimality) certificate of the D,G upper bound (issue 12, item 5): a lower
+"""The dual (optimality) certificate of the D,G upper bound: a lower
 bound on the D,G optimum beta* from weak duality, checked against a separately computed
 optimum (bisection on the LMI), Young's rank-one closed form and AB13MD."""
 
@@ -79,7 +79,7 @@ def test_dual_bound_brackets_the_lmi_optimum(blocks, seed):
 @pytest.mark.parametrize("blocks", [[(-1, 0), (-1, 0), (1, 1)], [(-1, 0), (2, 2), (-1, 0)],
                                     [(-1, 0), (-1, 0), (-1, 0)]])
 def test_dual_bound_on_rank_one_problems_reaches_young(blocks, seed):
-    # rank one with real scalars: the optimal G is at infinity (issue 12, reproducer 2's
+    # rank one with real scalars: the optimal G is at infinity (the rank-one reproducer's
     # family); the dual is still attained and reaches Young's closed form
     rng = np.random.default_rng(seed)
     s = parse_blocks(blocks)

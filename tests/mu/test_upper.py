@@ -1,5 +1,5 @@
 """The mu upper bound: exact on rank-one problems (Young 1994), the D,G-LMI optimum on
-generic ones, and never looser than SLICOT AB13MD (issue 12, reproducer 2)."""
+generic ones, and never looser than SLICOT AB13MD (the rank-one reproducer)."""
 
 import math
 
