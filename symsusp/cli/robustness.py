@@ -7,10 +7,9 @@ from pathlib import Path
 
 import numpy as np
 
-from .. import files, robustness
+from .. import files
 from ..errors import SymsuspError
 from ..models.model import model as symsusp_model
-from ..study import margins, plots
 from .options import (
     add_design_option,
     add_generated,
@@ -23,6 +22,9 @@ from .options import (
 
 #: Largest frequency grid accepted (100x the default).
 MAX_POINTS = 60000
+#: The default grid's size: :data:`symsusp.robustness.DEFAULT_OMEGA` (a test holds them
+#: equal; written here so that ``--help`` does not import the numerical stack).
+DEFAULT_POINTS = 600
 
 
 def configure(p, context) -> None:
@@ -38,7 +40,7 @@ def configure(p, context) -> None:
     p.add_argument("--json", action="store_true", help="print everything as JSON")
     p.add_argument("--out", metavar="DIR", default="out/robustness",
                    help="folder of the mu plot (default: out/robustness)")
-    p.add_argument("--points", type=integer_at_least(10), default=robustness.DEFAULT_OMEGA.size,
+    p.add_argument("--points", type=integer_at_least(10), default=DEFAULT_POINTS,
                    metavar="N", help="frequencies of the log grid 0.1..1e4 rad/s (default 600, "
                                      f"at most {MAX_POINTS})")
     p.add_argument("--samples", type=integer_at_least(0), default=2000, metavar="N",
@@ -60,8 +62,9 @@ def _grid(points: int) -> np.ndarray:
 
 
 def run(args) -> int:
+    from .. import robustness
     from ..design import catalog
-    from ..study import designs
+    from ..study import designs, margins, plots
 
     problem = None if args.design is None else catalog.design(args.design, args.generated)
     if problem is not None and args.model is not None and args.model != problem.model:

@@ -26,16 +26,9 @@ import sys
 from pathlib import Path
 
 from .. import files, resources
-from ..design.genplant import closed_loop
 from ..errors import SymsuspError
 from ..log import logger, stage
-from ..models.model import model as symsusp_model
-from ..sim import SAMPLE_TIME
-from ..study import designs as design_mod
-from ..study import evaluation as ev
-from ..study import tables as tb
-from ..study.designs import default_design
-from ..study.spectra import command_fractions_exact, command_spectrum_vs_lpf, singular_values
+from ..sim import DURATION, SAMPLE_TIME
 from .options import (
     add_design_option,
     add_generated,
@@ -61,10 +54,12 @@ def configure(p, context) -> None:
     p.add_argument("--tune", action="store_true",
                    help="re-run the weight search of the design first (print it; --save "
                         "stores it)")
-    p.add_argument("--tune-variant", metavar="NAME", default=None,
-                   choices=tuple(design_mod.VARIANTS),
+    from ..design import catalog
+
+    variants = catalog.variant_names()
+    p.add_argument("--tune-variant", metavar="NAME", default=None, choices=variants,
                    help="re-run the weight search of a design beyond the thesis ("
-                        + ", ".join(design_mod.VARIANTS) + ")")
+                        + ", ".join(variants) + ")")
     p.add_argument("--save", nargs="?", const="", default=None, metavar="FOLDER",
                    help="with --tune/--tune-variant: store the tuned declaration (default: "
                         "the workspace's designs/, or the built-in designs of a source "
@@ -75,7 +70,7 @@ def configure(p, context) -> None:
                              "(default: on a dask LocalCluster, as symsusp sweep)")
     engine.add_argument("--scheduler", metavar="ADDRESS", default=None,
                         help="with --tune/--tune-variant: run the trials on this dask scheduler")
-    add_run_options(p, DEFAULT_OUT, ev.DURATION)
+    add_run_options(p, DEFAULT_OUT, DURATION)
     add_params(p)
     add_generated(p)
     p.set_defaults(func=run)
@@ -109,6 +104,7 @@ def retune(name: str, params, save: Path | None, *, serial: bool = True,
     :func:`symsusp.sweep.tuning.tune_named`, serially or on dask); with ``save`` (a folder),
     store the tuned declaration there (:func:`symsusp.study.designs.save_tuned`)."""
     from ..design import catalog
+    from ..study import designs as design_mod
     from ..sweep import tuning
 
     with stage(f"tuning the weights of {name}"):
@@ -129,8 +125,11 @@ def retune(name: str, params, save: Path | None, *, serial: bool = True,
     return record
 
 
-def result_tables(data: dict) -> list[tb.Table]:
+def result_tables(data: dict) -> list:
     """Thesis H-infinity layout: per quantity RMS and PSD max, then changes and effort."""
+    from ..study import evaluation as ev
+    from ..study import tables as tb
+
     names = tb.quantity_names(data)
     weighted = [q for q in names if any("wk_rms" in r["quantities"].get(q, {})
                                         for m in data["models"]
@@ -158,6 +157,7 @@ def _has(data: dict, measure: str) -> bool:
 
 def _figures(results, loops, spectra, out_dir: Path, params, seed=None) -> list[Path]:
     from ..study import plots
+    from ..study.spectra import singular_values
 
     written = []
     roads = next(iter(results.values())).keys()
@@ -177,6 +177,7 @@ def compared_models(model, problem=None) -> list:
     the family with a default design declared under its own name (the thesis: passive,
     slow- and full-active)."""
     from ..design import catalog
+    from ..study import designs as design_mod
 
     declared = catalog.designs(model.folder)
     family = model.default_params().family
@@ -215,6 +216,7 @@ def _print_design(info: dict, main: bool, problem=None) -> None:
 def _chosen(args):
     """The model and the design problem the command line names."""
     from ..design import catalog
+    from ..models.model import model as symsusp_model
 
     problem = None if args.design is None else catalog.design(args.design, args.generated)
     if problem is not None and args.model is not None and args.model != problem.model:
@@ -228,6 +230,13 @@ def _chosen(args):
 
 
 def run(args) -> int:
+    from ..design.genplant import closed_loop
+    from ..study import designs as design_mod
+    from ..study import evaluation as ev
+    from ..study import tables as tb
+    from ..study.designs import default_design
+    from ..study.spectra import command_fractions_exact, command_spectrum_vs_lpf
+
     duration, seed = args.duration, args.seed
     model, problem = _chosen(args)
     params = params_for(args, model)

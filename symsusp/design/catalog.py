@@ -31,11 +31,11 @@ from ..log import logger
 from ..models import generated as generated_mod
 from ..models.model import Model, as_model
 from . import problem as problem_mod
-from .genplant import WeightSpec
 from .problem import DesignProblem
+from .weightspec import WeightSpec
 
 __all__ = ["designs", "design", "default_problem", "designs_folder", "builtin_folder",
-           "problem_of"]
+           "problem_of", "variant_names"]
 
 
 #: Parameter files that travel with a design (``NAME.params.toml``) are not declarations.
@@ -88,6 +88,12 @@ def design(name: str, generated=None) -> DesignProblem:
                           f"{where if where else 'this generated folder'} are: "
                           f"{', '.join(known) or '(none)'}")
     return known[name]
+
+
+def variant_names(generated=None) -> tuple[str, ...]:
+    """Declared designs not named like their model (the built-in designs beyond the thesis:
+    ``slow-active-lpf-effort``)."""
+    return tuple(n for n, p in designs(generated).items() if n != p.model)
 
 
 def default_problem(model) -> DesignProblem:

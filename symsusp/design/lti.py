@@ -44,7 +44,6 @@ import math
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 
-import control
 import numpy as np
 
 from ..errors import DesignError
@@ -218,8 +217,10 @@ class Weight:
         return weight
 
     # ------------------------------------------------------------------ numbers
-    def system(self, inp: str, out: str) -> control.StateSpace:
+    def system(self, inp: str, out: str):
         """The weight as a named SISO :class:`control.StateSpace` (``inp`` -> ``out``)."""
+        import control  # imported where used: reading a declaration stays light
+
         from . import weights
 
         if self.shape:
@@ -239,8 +240,15 @@ class Weight:
         return sys
 
     def poles(self) -> np.ndarray:
-        """The weight's poles (rad/s, or in z with ``dt``)."""
-        return np.linalg.eigvals(self.system("u", "y").A)
+        """The weight's poles (rad/s, or in z with ``dt``): the roots of the denominator, or
+        the eigenvalues of the realization (a named shape's, of its system)."""
+        if self.shape:
+            return np.linalg.eigvals(np.atleast_2d(self.system("u", "y").A))
+        if self.ss is not None:
+            return np.linalg.eigvals(np.array(self.ss[0], dtype=float).reshape(
+                _ss_shape(self.ss, 0))) if self.ss[0] else np.zeros(0)
+        den = np.trim_zeros(np.array(self.den, dtype=float), "f")
+        return np.roots(den) if den.size > 1 else np.zeros(0)
 
     def _check_stable(self, where: str) -> None:
         p = self.poles()
@@ -326,7 +334,9 @@ def _state_space(where: str, value: Mapping):
     return tuple(tuple(tuple(float(v) for v in row) for row in m) for m in (A, B, C, D))
 
 
-def _shape(shape: str, gain: float, inp: str, out: str) -> control.StateSpace:
+def _shape(shape: str, gain: float, inp: str, out: str):
+    import control
+
     from ..sim import roads
     from . import weights
 

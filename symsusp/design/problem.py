@@ -65,8 +65,8 @@ from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 from ..errors import DesignError, SymsuspError
-from .genplant import WeightSpec
 from .lti import Weight
+from .weightspec import WeightSpec
 
 __all__ = ["DesignProblem", "DynamicBlock", "Search", "load", "from_mapping", "from_toml",
            "from_spec", "METHODS", "NO_REFERENCE"]

@@ -35,15 +35,16 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
-from typing import NamedTuple
+from typing import TYPE_CHECKING, NamedTuple
 
-import control
 import numpy as np
-import scipy.linalg
 
 from ..errors import SymsuspError
 from ..models.params import Parameters, VehicleParams
 from ..sim.metrics import ISO2631_2_DEN, ISO2631_2_NUM, ISO2631_5_DEN, ISO2631_5_NUM
+
+if TYPE_CHECKING:  # python-control is imported where it is used (a light --help)
+    import control
 
 TWO_PI = 2.0 * math.pi
 
@@ -172,6 +173,9 @@ def _siso(num: Sequence[float], den: Sequence[float], gain: float, inp: str, out
     power-of-two diagonal scaling (``scipy.linalg.matrix_balance``) so that the
     coefficients spanning many decades do not hurt the frequency response.
     """
+    import control  # imported where used: the command line's --help stays light
+    import scipy.linalg
+
     num = np.atleast_1d(np.asarray(num, float))
     den = np.atleast_1d(np.asarray(den, float))
     if num.size > den.size:
@@ -341,6 +345,9 @@ def diag(*systems: control.StateSpace, name: str | None = None) -> control.State
     >>> W.input_labels, W.nstates
     (['travel_f', 'tyre_f'], 1)
     """
+    import control
+    import scipy.linalg
+
     if not systems:
         raise SymsuspError("diag() needs at least one system")
     for k, sys in enumerate(systems):

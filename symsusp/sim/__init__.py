@@ -8,4 +8,8 @@ the evaluation, unless a caller gives another ``dt``.
 #: The thesis' sample time [s] (400 Hz): the default ``dt`` of every simulation.
 SAMPLE_TIME = 0.0025
 
-__all__ = ["SAMPLE_TIME"]
+__all__ = ["SAMPLE_TIME", "DURATION"]
+
+#: The record length of a random-road simulation [s] unless a caller gives another (the
+#: thesis' 60 s records).
+DURATION = 60.0

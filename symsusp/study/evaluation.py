@@ -42,6 +42,7 @@ import numpy as np
 from ..design.genplant import ClosedLoop, closed_loop
 from ..errors import SymsuspError
 from ..models.model import Model, as_model, pretty_unit
+from ..sim import DURATION as _SIM_DURATION
 from ..sim import SAMPLE_TIME, metrics
 from ..sim.linear import SimulationResult, simulate
 from ..sim.roads import ROAD_NAMES, make_road
@@ -56,8 +57,8 @@ __all__ = ["DURATION", "THESIS_ROADS", "Quantity", "quantities", "quantity", "ch
            "SETTLING_BAND", "TRANSIENT_STATS", "bump_event", "record_duration",
            "BATCH_LENGTH", "batch_interval"]
 
-#: Default record length [s].
-DURATION = 60.0
+#: Default record length [s] (:data:`symsusp.sim.DURATION`).
+DURATION = _SIM_DURATION
 #: The three roads of the thesis' results chapter.
 THESIS_ROADS: tuple[str, ...] = ("smooth", "rough", "bump")
 #: Stream tag mixed into the road seed to seed the sensor noise (see :func:`noise_seed`).

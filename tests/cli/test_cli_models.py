@@ -72,3 +72,23 @@ def test_unknown_command_lists_every_command(capsys):
     assert cli_mod.main(["frobnicate"]) == 2
     err = capsys.readouterr().err
     assert "invalid choice: 'frobnicate'" in err and "reproduce" in err and "generate" in err
+
+
+def test_robustness_commands_default_grid_is_the_analysis_default():
+    from symsusp import robustness
+    from symsusp.cli import robustness as cli_robustness
+
+    assert cli_robustness.DEFAULT_POINTS == robustness.DEFAULT_OMEGA.size
+
+
+def test_help_of_the_design_commands_does_not_import_the_numerical_stack():
+    """``--help`` and usage errors answer at once: python-control stays unimported."""
+    import subprocess
+    import sys
+
+    code = ("import sys; from symsusp import cli; cli.main([{!r}, '--help']); "
+            "print('control' in sys.modules, 'matplotlib' in sys.modules)")
+    for command in ("synthesize", "robustness", "export", "sweep", "pareto", "generate"):
+        out = subprocess.run([sys.executable, "-c", code.format(command)], capture_output=True,
+                             text=True, check=True).stdout.split()
+        assert out[-2:] == ["False", "False"], command
