@@ -47,12 +47,28 @@ def _load(path: Path) -> tuple[float, list[Model]]:
         spec.loader.exec_module(module)
     except ModelError as exc:
         raise ModelError(f"{path}: {exc}") from None
+    except SyntaxError as exc:  # the user's file, not symsusp: where and what, in one line
+        where = f"{exc.filename or path}, line {exc.lineno}" if exc.lineno else str(path)
+        raise ModelError(f"model file {where}: syntax error: {exc.msg}") from None
+    except Exception as exc:  # an error the model file raised while it ran
+        line = _line_in(exc, path)
+        where = f"{path}, line {line}" if line else str(path)
+        raise ModelError(f"model file {where} raised {type(exc).__name__}: {exc}") from exc
     found = getattr(module, "MODELS", None)
     if found is None and isinstance(getattr(module, "model", None), Model):
         found = [module.model]
     if not isinstance(found, (list, tuple)) or not all(isinstance(m, Model) for m in found):
         raise ModelError(f"{path} defines no MODELS list of derivations.declaration.Model")
     return float(getattr(module, "ORDER", 100)), list(found)
+
+
+def _line_in(exc: BaseException, path: Path) -> int | None:
+    """The line of ``path`` where ``exc`` passed last (the model file's own line)."""
+    import traceback
+
+    lines = [f.lineno for f in traceback.extract_tb(exc.__traceback__)
+             if Path(f.filename).resolve() == path.resolve()]
+    return lines[-1] if lines else None
 
 
 @functools.lru_cache(maxsize=8)

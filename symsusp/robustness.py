@@ -92,6 +92,23 @@ def _check_loop(loop) -> ClosedLoop:
     return loop
 
 
+def _check_omega(omega) -> np.ndarray:
+    """``omega`` as a float array once it is a non-empty 1-D grid of finite frequencies >= 0."""
+    allowed = "give a non-empty 1-D array of finite frequencies >= 0 [rad/s]"
+    if isinstance(omega, (str, bytes)):
+        raise SymsuspError(f"omega = {omega!r} is a {type(omega).__name__}; {allowed}")
+    try:
+        values = np.asarray(omega, dtype=float)
+    except (TypeError, ValueError):
+        raise SymsuspError(f"omega = {omega!r} is not an array of numbers; {allowed}") from None
+    if values.ndim != 1 or values.size == 0:
+        raise SymsuspError(f"omega has shape {values.shape}; {allowed}")
+    if not np.all(np.isfinite(values)) or np.any(values < 0):
+        bad = values[~(np.isfinite(values) & (values >= 0))][0]
+        raise SymsuspError(f"omega holds {float(bad)!r}, which is not allowed; {allowed}")
+    return values
+
+
 def unmodelled_weight(model, params: Parameters | None = None, problem=None
                       ) -> control.StateSpace:
     """The weight of the actuators' multiplicative uncertainty, per control: a design
@@ -265,6 +282,7 @@ def stability(loop: ClosedLoop, *, omega=None, unmodelled: bool = False, refine:
         If the nominal loop is unstable (mu says nothing then).
     """
     closed = _check_loop(loop)
+    omega = DEFAULT_OMEGA if omega is None else _check_omega(omega)  # before any work
     model, params = closed.model, closed.parameters
     loop = uncertain_loop(closed, unmodelled=unmodelled)
     max_real = float(np.linalg.eigvals(loop.A).real.max()) if loop.nstates else -math.inf
@@ -274,7 +292,6 @@ def stability(loop: ClosedLoop, *, omega=None, unmodelled: bool = False, refine:
     M = perturbation_system(loop)
     blocks = uncertainty.blocks(model, params, unmodelled=unmodelled)
     labels = uncertainty.block_names(model, params, unmodelled=unmodelled)
-    omega = DEFAULT_OMEGA if omega is None else np.asarray(omega, dtype=float)
     sw = mu.sweep(M, blocks, omega, refine=refine, lower=lower)
     at_inf = mu.bounds(np.asarray(M.D), blocks, lower=False).upper
     peak = max(sw.peak_upper, at_inf)
@@ -434,6 +451,9 @@ def monte_carlo(rs: RobustStability, n: int = 2000, seed: int = 0,
                 shrink: float = SHRINK) -> dict:
     """Random ``delta`` uniform in ``(1 - shrink) x margin x box`` and the ``2^k`` vertices
     of that box: every closed loop must be stable (parametric analyses only)."""
+    if not isinstance(rs, RobustStability):
+        raise SymsuspError(f"rs is a {type(rs).__name__}; give the result of "
+                           "symsusp.robustness.stability(loop)")
     if rs.unmodelled:
         raise SymsuspError("monte_carlo samples real parameters only; use the analysis with "
                            "unmodelled = False")
@@ -563,7 +583,7 @@ def robust_performance(design, *, omega=None, unmodelled: bool = False, refine: 
     n_unc = N.noutputs - len(perf)
     n_w = N.ninputs - n_unc
     blocks = uncertainty.blocks(model, params, unmodelled=unmodelled) + [(n_w, len(perf))]
-    omega = DEFAULT_OMEGA if omega is None else np.asarray(omega, dtype=float)
+    omega = DEFAULT_OMEGA if omega is None else _check_omega(omega)
     nominal = channels(N, N.input_labels[n_unc:], N.output_labels[n_unc:])
     nominal_peak = float(control.linfnorm(nominal)[0])
     sw = mu.sweep(N, blocks, omega, refine=refine, lower=lower)

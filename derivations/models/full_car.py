@@ -57,7 +57,11 @@ def full_car(name: str, active: bool) -> Model:
     for key, minus, plus in (("k_w", 3e4, 3e4), ("c_b", 550.0, 250.0)):
         for c in CORNERS:
             m.uncertain(P[key, c], minus, plus)
-    m.constraint(l["f"] + l["r"], "the wheelbase l_f + l_r must be > 0")
+    # the centre of mass between the axles (each distance > 0; so the wheelbase is > 0)
+    m.constraint(l["f"], "l_f (centre of mass to front axle) must be > 0: the centre of mass "
+                 "lies between the axles")
+    m.constraint(l["r"], "l_r (centre of mass to rear axle) must be > 0: the centre of mass "
+                 "lies between the axles")
     m.lane_width(b["f"])
     z_b, theta, phi = m.coordinates(
         ("z_b", "m", "body heave at the centre of mass"), ("theta", "rad", "body pitch, nose down"),

@@ -69,7 +69,11 @@ def half_car(variant: str) -> Model:
                             description="least damping coefficient the damper delivers")
         c_max = m.parameter("c_max", "N s/m", 6000.0, "positive",
                             description="largest damping coefficient the damper delivers")
-    m.constraint(P["l_f"] + P["l_r"], "the wheelbase l_f + l_r must be > 0")
+    # the centre of mass between the axles (each distance > 0; so the wheelbase is > 0)
+    m.constraint(P["l_f"], "l_f (centre of mass to front axle) must be > 0: the centre of mass "
+                 "lies between the axles")
+    m.constraint(P["l_r"], "l_r (centre of mass to rear axle) must be > 0: the centre of mass "
+                 "lies between the axles")
     z_b, theta, z_wf, z_wr = m.coordinates(
         ("z_b", "m", "body heave at the centre of mass"), ("theta", "rad", "body pitch, nose down"),
         ("z_wf", "m", "front wheel vertical displacement"),

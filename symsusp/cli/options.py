@@ -7,7 +7,7 @@ import math
 from dataclasses import dataclass
 from pathlib import Path
 
-from ..sim import SAMPLE_TIME
+from ..sim import MAX_MC_SEEDS, SAMPLE_TIME
 
 __all__ = ["Context", "context_from", "add_params", "params_for", "add_generated",
            "add_model_option", "add_workspace", "apply_workspace", "add_design_option",
@@ -188,16 +188,17 @@ def duration(text: str) -> float:
     return value
 
 
-def integer_at_least(minimum: int):
-    """An argparse type: a whole number >= ``minimum``."""
+def integer_at_least(minimum: int, maximum: int | None = None):
+    """An argparse type: a whole number >= ``minimum`` (and <= ``maximum`` if given)."""
     def parse(text: str) -> int:
         try:
             value = int(text)
         except ValueError:
             raise argparse.ArgumentTypeError(f"{text!r} is not a whole number") from None
-        if value < minimum:
+        if value < minimum or (maximum is not None and value > maximum):
+            allowed = f">= {minimum}" if maximum is None else f"from {minimum} to {maximum}"
             raise argparse.ArgumentTypeError(f"{value} is not allowed; give an integer "
-                                             f">= {minimum}")
+                                             f"{allowed}")
         return value
     parse.__name__ = f"integer >= {minimum}"
     return parse
@@ -210,10 +211,12 @@ def add_run_options(parser: argparse.ArgumentParser, default_out: Path,
                         help=f"record length [s] (default {default_duration:g})")
     parser.add_argument("--seed", type=seed, default=0, metavar="S",
                         help="road seed; the sensor noise seed is derived from it (default 0)")
-    parser.add_argument("--mc-seeds", type=integer_at_least(2), default=5, metavar="N",
+    parser.add_argument("--mc-seeds", type=integer_at_least(2, MAX_MC_SEEDS), default=5,
+                        metavar="N",
                         help="random roads: the statistics are exact (Lyapunov); the "
                              "Monte-Carlo check beside them uses N independent seeds S, "
-                             "S+1, ... and a 95 %% t interval (default 5)")
+                             f"S+1, ... and a 95 %% t interval (default 5, at most "
+                             f"{MAX_MC_SEEDS})")
     parser.add_argument("--json", action="store_true", help="print only JSON on stdout")
     parser.add_argument("--out", default=str(default_out), metavar="DIR",
                         help=f"directory for the plots (default {default_out})")

@@ -38,6 +38,8 @@ def run(args) -> int:
     from ..sweep import runner
     from ..sweep import spec as spec_mod
 
+    if args.scheduler is not None:
+        runner.check_scheduler(args.scheduler)
     spec = spec_mod.load(args.spec, generated=args.generated)
     files.check_output_folder(args.out)
     runner.require("pyarrow", *(() if args.serial else ("dask", "distributed")))

@@ -319,12 +319,24 @@ def noise_weights(model, spec, params: Parameters) -> control.StateSpace:
     return weights.diag(*parts, name="noise")
 
 
+def _check_spec(spec):
+    """``spec`` once it is a :class:`WeightSpec` or a design problem."""
+    from .problem import DesignProblem
+
+    if not isinstance(spec, (WeightSpec, DesignProblem)):
+        raise SymsuspError(f"spec is a {type(spec).__name__} ({spec!r:.40}); give a WeightSpec "
+                           "(e.g. symsusp.design.genplant.WeightSpec()) or a DesignProblem "
+                           "(e.g. symsusp.design.catalog.design(NAME))")
+    return spec
+
+
 def generalized_plant(model, spec, params: Parameters | None = None) -> GeneralizedPlant:
     """The generalized plant of ``model`` with weights ``spec`` (see module docs).
 
     ``spec`` is a :class:`WeightSpec` (the thesis' weights, gains by role) or a
     :class:`~symsusp.design.problem.DesignProblem` (any declared weights)."""
     model = _check_active(as_model(model))
+    spec = _check_spec(spec)
     if not isinstance(spec, WeightSpec) and spec.model != model.name:
         raise SymsuspError(f"design {spec.name!r} is a design of {spec.model!r}, not of "
                            f"{model.name!r}")

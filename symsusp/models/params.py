@@ -40,6 +40,7 @@ from __future__ import annotations
 
 import functools
 import math
+import os
 import tomllib
 from collections.abc import Mapping
 from pathlib import Path
@@ -52,11 +53,15 @@ from ..ranges import normalization, normalized_value
 from . import generated
 
 __all__ = ["Family", "Parameters", "family", "families", "VehicleParams", "load",
-           "from_mapping", "normalization", "normalized_value", "DEFAULT_FAMILY"]
+           "from_mapping", "normalization", "normalized_value", "DEFAULT_FAMILY",
+           "MAX_FILE_BYTES"]
 
 #: The family of a parameter file that names none (every file before families existed).
 DEFAULT_FAMILY = "half-car"
 _SECTIONS = ("vehicle", "uncertainty", "noise", "unmodelled")
+#: The largest parameter file read (a complete file of the half car is about 1 KiB); a
+#: larger one, or a device such as ``/dev/zero``, is refused after reading this much.
+MAX_FILE_BYTES = 1024 * 1024
 
 
 class Family:
@@ -283,15 +288,95 @@ def _check_sign(where: str, value: float, sign: str) -> None:
 def _check_constraints(fam: Family, params: Parameters) -> None:
     for m in fam.models:
         messages = m.meta["constraints"]
-        if not messages:
+        dampers = [a for a in m.actuators if a.kind == "damper"]
+        if not messages and not dampers:
             continue
-        values = np.asarray(m.function("geometry")(params.vector(m))[1], dtype=float).ravel()
+        geometry = m.function("geometry")
+        out = geometry(params.vector(m))
+        values = np.asarray(out[1], dtype=float).ravel()
         for message, value in zip(messages, values, strict=True):
             if not value > 0:
                 used = [n for n in m.parameter_names if n in message.split()]
                 shown = " and ".join(f"vehicle.{n} = {params.values[n]!r}" for n in used)
                 raise ParameterError(f"parameters {shown or 'as given'} are not allowed; "
                                      f"{message}")
+        if dampers:
+            _check_damper_ranges(m, params, geometry, np.asarray(out[2], dtype=float).ravel())
+    _check_plants(fam, params)
+
+
+def _check_damper_ranges(m, params: Parameters, geometry, bounds: np.ndarray) -> None:
+    """Every commanded damper's declared coefficient range ``[low, high]`` must not be empty
+    (a law clipping into an empty range silently gives the wrong damper)."""
+    for i, act in enumerate(a for a in m.actuators if a.kind == "damper"):
+        low, high = bounds[2 * i], bounds[2 * i + 1]
+        if low <= high:
+            continue
+        # the parameters that set the width of the range (a change of one moves high - low;
+        # the parallel damping c_b moves both ends alike and is not named)
+        vector = np.asarray(params.vector(m), dtype=float)
+        used = []
+        for k, name in enumerate(m.parameter_names):
+            probe = vector.copy()
+            probe[k] += max(1.0, abs(probe[k]))
+            moved = np.asarray(geometry(probe)[2], dtype=float).ravel()
+            if moved[2 * i + 1] - moved[2 * i] != high - low:
+                used.append(name)
+        shown = " and ".join(f"vehicle.{n} = {params.values[n]!r}" for n in used)
+        raise ParameterError(
+            f"parameters {shown or 'as given'} are not allowed: the {act.label or act.name} "
+            f"commanded damper of model {m.name!r} would have an empty coefficient range (its "
+            f"least coefficient exceeds its largest by {low - high:g} {act.unit}); the least "
+            "must be <= the largest")
+
+
+#: The largest spread of the open-loop pole magnitudes (fastest / slowest) a plant may have.
+#: Beyond it the slow and the fast modes are not both resolved in double precision (a body
+#: mass of 1e20 kg on the half car's springs: 2e9, where the Lyapunov solver of the
+#: stationary statistics fails), and the Riccati, Lyapunov and integration results are
+#: noise.  The built-in models span about 1e1.
+MAX_MODE_SPREAD = 1e8
+
+
+def _pole_magnitudes(A: np.ndarray) -> np.ndarray:
+    return np.sort(np.abs(np.linalg.eigvals(A))) if A.size else np.zeros(0)
+
+
+@functools.lru_cache(maxsize=64)
+def _structural_zeros(m) -> int:
+    """Poles at 0 of the model at its declared defaults (free coordinates, integrators):
+    left out of the spread, which is that of the other poles."""
+    A = np.asarray(m.function("linear")(m.vector())[0], dtype=float)
+    poles = _pole_magnitudes(A)
+    return int(np.sum(poles <= 1e-12 * poles.max())) if poles.size and poles.max() > 0 \
+        else poles.size
+
+
+def _check_plants(fam: Family, params: Parameters) -> None:
+    """Refuse values whose linear plant cannot be computed: an ``A`` matrix with a
+    non-finite entry, or poles spread over more than :data:`MAX_MODE_SPREAD`."""
+    changed = [n for n, v in params.values.items() if v != fam.parameters[n].default]
+    if not changed:
+        return  # the declared defaults
+    for m in fam.models:
+        A = np.asarray(m.function("linear")(params.vector(m))[0], dtype=float)
+        problem = None
+        if not np.all(np.isfinite(A)):
+            problem = "its state matrix A has non-finite entries"
+        else:
+            poles = _pole_magnitudes(A)[_structural_zeros(m):]
+            if not np.all(np.isfinite(poles)):
+                problem = "the poles of its state matrix A cannot be computed"
+            elif poles.size and not poles.max() <= MAX_MODE_SPREAD * poles[0]:
+                problem = (f"its poles span {poles[0]:.3g} to {poles.max():.3g} rad/s, more "
+                           f"than a factor {MAX_MODE_SPREAD:.0e} (time scales that double "
+                           "precision does not resolve together)")
+        if problem:
+            shown = ", ".join(f"vehicle.{n} = {params.values[n]!r}" for n in changed)
+            raise ParameterError(
+                f"parameters {shown} are not allowed: the linear plant of model {m.name!r} "
+                f"cannot be computed reliably, {problem}; give physically plausible values "
+                "(masses, stiffnesses and lengths of a vehicle, in SI units)")
 
 
 def _check_uncertainty(fam: Family, raw: dict, values: Mapping) -> dict:
@@ -392,18 +477,29 @@ def load(path: str | Path | None, generated_dir: str | Path | None = None) -> Pa
     """Load a TOML parameter file; ``None`` gives the defaults of the built-in half car.
 
     Every problem is one :class:`~symsusp.errors.ParameterError` naming the file and the
-    field: unreadable or binary files, a UTF-8 byte-order mark (accepted), invalid TOML,
-    unknown or bad fields.
+    field: a ``path`` that is not a path, unreadable or binary files, files larger than
+    :data:`MAX_FILE_BYTES` (not read further), a UTF-8 byte-order mark (accepted), invalid
+    TOML, unknown or bad fields, values whose plant cannot be computed.
     """
     if path is None:
         return family(DEFAULT_FAMILY if DEFAULT_FAMILY in families(generated_dir)
                       else families(generated_dir)[0], generated_dir).defaults()
+    if isinstance(path, bool) or not isinstance(path, (str, os.PathLike)):
+        raise ParameterError(f"parameter file {path!r} is a {type(path).__name__}; give the "
+                             "path of a TOML parameter file (str or pathlib.Path), or None for "
+                             "the defaults")
     path = Path(path)
     try:
-        raw = path.read_bytes()
+        with open(path, "rb") as handle:  # at most the cap (+1 to tell it is exceeded)
+            raw = handle.read(MAX_FILE_BYTES + 1)
     except OSError as exc:
         raise ParameterError(f"cannot read parameter file {str(path)!r}: "
                              f"{exc.strerror or exc}") from None
+    if len(raw) > MAX_FILE_BYTES:
+        raise ParameterError(f"parameter file {str(path)!r} is larger than "
+                             f"{MAX_FILE_BYTES // 1024} KiB, the most a parameter file may be "
+                             "(a complete one, `symsusp params`, is about 1 KiB); give a TOML "
+                             "parameter file")
     try:
         text = raw.decode("utf-8-sig")  # a byte-order mark some editors write is fine
     except UnicodeDecodeError as exc:

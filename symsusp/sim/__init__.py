@@ -7,5 +7,9 @@ the evaluation, unless a caller gives another ``dt``.
 
 #: The thesis' sample time [s] (400 Hz): the default ``dt`` of every simulation.
 SAMPLE_TIME = 0.0025
+#: The most independent seeds a Monte-Carlo check may take (``--mc-seeds``): each seed is
+#: a whole set of records, beyond a few hundred its t interval shrinks only as 1/sqrt(n),
+#: and the exact statistics beside it need no seeds at all.
+MAX_MC_SEEDS = 1000
 
-__all__ = ["SAMPLE_TIME"]
+__all__ = ["SAMPLE_TIME", "MAX_MC_SEEDS"]

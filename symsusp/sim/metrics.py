@@ -63,9 +63,24 @@ WEIGHTINGS = ("wk", "fifth", "second")
 
 
 def _signal(x, name: str = "x") -> np.ndarray:
-    x = np.asarray(x, dtype=float)
+    """``x`` as a float array, refused unless it is a non-empty 1-D signal of finite reals
+    (a NaN or infinity would make every metric NaN or infinite without saying why)."""
+    if isinstance(x, (str, bytes)):
+        raise SymsuspError(f"{name} = {x!r} is a {type(x).__name__}; a non-empty 1-D signal "
+                           "of real numbers is required")
+    try:
+        x = np.asarray(x, dtype=float)
+    except (TypeError, ValueError):
+        shown = repr(x) if len(repr(x)) <= 60 else repr(x)[:57] + "..."
+        raise SymsuspError(f"{name} = {shown} is not a signal of real numbers; a non-empty "
+                           "1-D array of finite reals is required") from None
     if x.ndim != 1 or x.size == 0:
         raise SymsuspError(f"{name} has shape {x.shape}; a non-empty 1-D signal is required")
+    bad = np.flatnonzero(~np.isfinite(x))
+    if bad.size:
+        raise SymsuspError(f"{name}[{bad[0]}] = {float(x[bad[0]])!r} is not finite ({bad.size} of "
+                           f"{x.size} samples); metrics need finite samples (a diverged "
+                           "simulation or a gap in measured data must be dealt with first)")
     return x
 
 
@@ -77,7 +92,20 @@ def _dt(dt) -> float:
 
 
 def rms(x) -> float:
-    """Root mean square ``sqrt(mean(x^2))``."""
+    """Root mean square ``sqrt(mean(x^2))`` of a non-empty 1-D signal of finite reals.
+
+    Raises :class:`~symsusp.errors.SymsuspError` for anything else (a NaN or an infinity
+    too, naming its first position: NaN is never returned).
+
+    Examples
+    --------
+    >>> rms([3.0, -3.0])
+    3.0
+    >>> rms([float("nan"), 1.0])  # doctest: +ELLIPSIS
+    Traceback (most recent call last):
+    ...
+    symsusp.errors.SymsuspError: x[0] = nan is not finite (1 of 2 samples); ...
+    """
     x = _signal(x)
     return float(np.sqrt(np.mean(x * x)))
 

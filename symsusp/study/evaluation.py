@@ -42,7 +42,7 @@ import numpy as np
 from ..design.genplant import ClosedLoop, closed_loop
 from ..errors import SymsuspError
 from ..models.model import Model, as_model, pretty_unit
-from ..sim import SAMPLE_TIME, metrics
+from ..sim import MAX_MC_SEEDS, SAMPLE_TIME, metrics
 from ..sim.linear import SimulationResult, simulate
 from ..sim.roads import ROAD_NAMES, make_road
 from ..sim.stationary import sensor_noise
@@ -50,7 +50,7 @@ from ..sim.stationary import sensor_noise
 __all__ = ["DURATION", "THESIS_ROADS", "Quantity", "quantities", "quantity", "check_roads",
            "default_loop", "noise_seed", "run_road", "run_all", "evaluate", "ROLE_ORDER",
            "STATS", "COMFORT_STATS", "PERCENT_STATS", "EFFORT_MEASURES", "STAT_LABELS",
-           "MC_SEEDS", "CONFIDENCE", "RANDOM_ROADS", "mc_seeds", "interval", "exact_metrics",
+           "MC_SEEDS", "MAX_MC_SEEDS", "CONFIDENCE", "RANDOM_ROADS", "mc_seeds", "interval", "exact_metrics",
            "random_road_values", "submit_random", "evaluate_random", "evaluate_study",
            "STATISTICS_NOTE", "BUMP_WINDOW",
            "SETTLING_BAND", "TRANSIENT_STATS", "bump_event", "record_duration",
@@ -561,8 +561,9 @@ def evaluate(results_by_model_and_road: Mapping[str, Mapping[str, object]], *,
 def mc_seeds(seed: int, n: int = MC_SEEDS) -> list[int]:
     """The ``n`` independent seeds ``seed, seed + 1, ...`` of a Monte-Carlo check."""
     seed = _check_seed(seed)
-    if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < 2:
-        raise SymsuspError(f"n = {n!r} seeds is not allowed; an interval needs an integer >= 2")
+    if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or not 2 <= n <= MAX_MC_SEEDS:
+        raise SymsuspError(f"n = {n!r} seeds is not allowed; give an integer from 2 (an interval "
+                           f"needs two) to {MAX_MC_SEEDS} (MAX_MC_SEEDS)")
     return [seed + i for i in range(int(n))]
 
 

@@ -34,7 +34,7 @@ from . import point as point_mod
 from .spec import Spec
 
 __all__ = ["run", "read_table", "read_rows", "RESULTS_FILE", "CLUSTER_FAILURE", "require",
-           "write_rows"]
+           "write_rows", "check_scheduler", "SCHEDULER_SCHEMES", "REQUIRED_COLUMNS"]
 
 RESULTS_FILE = "points.parquet"
 #: Reason of a point whose task the cluster could not run (retried by a rerun).
@@ -70,13 +70,55 @@ def read_table(results: str | os.PathLike):
     """The compacted results table (``pyarrow.Table``) of a sweep folder or Parquet file
     (without the checkpoints of a run still going or killed; :func:`read_rows` has them)."""
     require("pyarrow")
-    import pyarrow.parquet as pq
 
     path = _results_path(results)
     if not path.is_file():
         raise SymsuspError(f"no sweep results at {str(path)!r}; run `symsusp sweep SPEC.toml "
                            f"--out {results}` first")
-    return pq.read_table(path)
+    return _read_results_file(path)
+
+
+#: The address schemes of a dask scheduler (``tcp`` if none is given).
+SCHEDULER_SCHEMES = ("tcp", "tls", "ws", "wss", "ucx", "inproc")
+
+
+def check_scheduler(address) -> str:
+    """``address`` once it has the form of a dask scheduler address (before connecting):
+    ``[SCHEME://]HOST:PORT`` with a port 1-65535 (``inproc://...`` as dask gives it).
+
+    Examples
+    --------
+    >>> check_scheduler("tcp://10.0.0.5:8786")
+    'tcp://10.0.0.5:8786'
+    >>> check_scheduler("notanaddress")  # doctest: +ELLIPSIS
+    Traceback (most recent call last):
+    ...
+    symsusp.errors.SymsuspError: --scheduler 'notanaddress' is not a scheduler address: ...
+    """
+    allowed = ("give [SCHEME://]HOST:PORT, e.g. tcp://127.0.0.1:8786 (schemes: "
+               f"{', '.join(SCHEDULER_SCHEMES)})")
+    if not isinstance(address, str) or not address.strip():
+        raise SymsuspError(f"--scheduler {address!r} is not a scheduler address; {allowed}")
+    scheme, sep, rest = address.partition("://")
+    if not sep:
+        scheme, rest = "tcp", address
+    if scheme not in SCHEDULER_SCHEMES:
+        raise SymsuspError(f"--scheduler {address!r} has the scheme {scheme!r}, which is not "
+                           f"allowed; {allowed}")
+    if scheme == "inproc":
+        return address
+    host, colon, port = rest.rpartition(":")
+    if host.startswith("[") and host.endswith("]"):
+        host = host[1:-1]
+    if not colon:
+        why = "it has no port number"
+    elif not host or any(c.isspace() or c in "/[]" for c in host):
+        why = f"{host!r} is not a host name or IP address"
+    elif not (port.isdigit() and 1 <= int(port) <= 65535):
+        why = f"the port {port!r} is not a number 1-65535"
+    else:
+        return address
+    raise SymsuspError(f"--scheduler {address!r} is not a scheduler address: {why}; {allowed}")
 
 
 def _meta(table) -> dict:
@@ -91,7 +133,6 @@ def read_rows(results) -> tuple[list[dict], dict]:
     checkpoints a run left, each point once, by index) and the symsusp metadata (``spec``,
     ``spec_sha256``)."""
     require("pyarrow")
-    import pyarrow.parquet as pq
 
     path = _results_path(results)
     parts = sorted(_parts_dir(path).glob("part-*.parquet")) if _parts_dir(path).is_dir() else []
@@ -101,11 +142,36 @@ def read_rows(results) -> tuple[list[dict], dict]:
     rows: dict[str, dict] = {}
     info = None
     for source in sources:
-        table = pq.read_table(source)
+        table = _read_results_file(source)
         info = info or _meta(table)
         for r in table.to_pylist():
             rows.setdefault(r["point_id"], r)
     return sorted(rows.values(), key=lambda r: r["index"]), info
+
+
+#: Columns every results file of a sweep has (a Parquet file without them is another's).
+REQUIRED_COLUMNS = ("index", "point_id", "model", "status")
+
+
+def _read_results_file(path: Path):
+    """One results file as a ``pyarrow.Table``; a :class:`SymsuspError` naming the file if
+    it is not a Parquet file (empty, truncated, random bytes) or not a sweep's results."""
+    import pyarrow as pa
+    import pyarrow.parquet as pq
+
+    try:
+        table = pq.read_table(path)
+    except (pa.ArrowException, OSError) as exc:
+        first = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
+        raise SymsuspError(f"{str(path)!r} is not a readable Parquet file ({first}); give the "
+                           "results folder or points.parquet of `symsusp sweep`") from None
+    missing = [c for c in REQUIRED_COLUMNS if c not in table.column_names]
+    if missing:
+        raise SymsuspError(f"{str(path)!r} is not the results of a symsusp sweep: it has no "
+                           f"column {', '.join(missing)} (columns: "
+                           f"{', '.join(table.column_names[:8]) or 'none'}); give the results "
+                           "folder or points.parquet of `symsusp sweep`")
+    return table
 
 
 def _column_type(values):
@@ -201,6 +267,8 @@ def run(spec: Spec, out: str | os.PathLike, *, serial: bool = False,
     if n_workers is not None and (isinstance(n_workers, bool) or not isinstance(n_workers, int)
                                   or n_workers < 1):
         raise SymsuspError(f"n_workers = {n_workers!r} is not allowed; give an integer >= 1")
+    if scheduler is not None and client is None:
+        check_scheduler(scheduler)
     path = _results_path(out)
     if path.suffix != ".parquet":  # pragma: no cover - _results_path guarantees it
         raise SymsuspError(f"results file {path} must end in .parquet")

@@ -19,8 +19,8 @@ Format::
 
     [sampling]
     method = "lhs"                     # "lhs" (seeded Latin hypercube) or "grid"
-    samples = 8                        # lhs: number of points per model
-    levels = 3                         # grid: levels of each range
+    samples = 8                        # lhs: number of points per model (at most 100000)
+    levels = 3                         # grid: levels of each range (at most 100000 points)
 
     [parameters]                       # vehicle parameters (names of the model's family)
     m_s = { min = 450.0, max = 650.0 }
@@ -71,7 +71,7 @@ import numpy as np
 from ..errors import SymsuspError
 
 __all__ = ["Spec", "Dimension", "Point", "load", "from_mapping", "OBJECTIVES", "MAXIMIZED",
-           "COLUMNS", "EVALUATION_VERSION"]
+           "COLUMNS", "EVALUATION_VERSION", "MAX_POINTS"]
 
 #: Objectives a spec can ask for (column name -> meaning); all minimized except
 #: :data:`MAXIMIZED`.
@@ -94,6 +94,8 @@ _TOP = ("name", "models", "designs", "seed", "roads", "speeds", "objectives", "d
         "parameters", "weights", "constraints", "synthesis", "mu")
 _WEIGHT_GAINS = ("tyre", "travel", "effort", "heave", "pitch", "roll", "effort_corner_hz")
 _METHODS = ("lhs", "grid")
+#: The most points per model a spec may ask for (grid levels or Latin-hypercube samples).
+MAX_POINTS = 100000
 
 
 def _fail(field_: str, value, allowed: str):
@@ -493,9 +495,12 @@ def _from_mapping(data: Mapping, generated: str | None = None) -> Spec:
     names = [f"{d.section}.{d.name}" for d in dims]
     if len(set(names)) != len(names):  # pragma: no cover - TOML keys are unique already
         raise SymsuspError("a spec input is given twice")
-    if method == "grid" and math.prod(len(d.levels(levels)) for d in dims) > 100000:
-        _fail("sampling.levels", levels, "the grid would have more than 100000 points per "
-                                         "model; use fewer levels or method = \"lhs\"")
+    if method == "grid" and math.prod(len(d.levels(levels)) for d in dims) > MAX_POINTS:
+        _fail("sampling.levels", levels, f"the grid would have more than {MAX_POINTS} points "
+                                         "per model; use fewer levels or method = \"lhs\"")
+    if method == "lhs" and samples > MAX_POINTS:
+        _fail("sampling.samples", samples, f"give at most {MAX_POINTS} samples per model (the "
+                                           "grid's cap too)")
     return Spec(name=name, models=models, seed=int(seed), roads=roads, speeds=speeds,
                 objectives=objectives, defaults=defaults, method=method, samples=samples,
                 levels=levels, dimensions=tuple(dims), fixed_params=fixed_params,

@@ -33,7 +33,7 @@ def test_defaults_round_trip(tmp_path):
      "vehicle.c_br = -1.0 is not allowed; it must be >= 0"),
     (lambda s: s.replace("k_bf = 111000.0", "k_bf = nan", 1), "vehicle.k_bf = nan is not finite"),
     (lambda s: s.replace("k_br = 67000.0", "k_br = inf", 1), "vehicle.k_br = inf is not finite"),
-    (lambda s: s.replace("l_f = 1.2963", "l_f = -1.7", 1), "wheelbase l_f + l_r must be > 0"),
+    (lambda s: s.replace("l_f = 1.2963", "l_f = -1.7", 1), "l_f (centre of mass to front axle) must be > 0"),
     (lambda s: s.replace("[vehicle]", "[vehicle]\nmass = 3", 1), "unknown field vehicle.mass"),
     (lambda s: s.replace("M_b = { minus = 85.0, plus = 150.0 }",
                          "M_b = { minus = -85.0, plus = 150.0 }", 1), "deviations must be >= 0"),
