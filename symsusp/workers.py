@@ -24,7 +24,7 @@ import os
 
 from .errors import SymsuspError
 
-__all__ = ["DEFAULT_JOBS", "jobs", "can_fork", "map_forked"]
+__all__ = ["DEFAULT_JOBS", "jobs", "can_fork", "map_forked", "worker_signals", "stop_workers"]
 
 #: Worker processes by default: the reference machine has two cores.
 DEFAULT_JOBS = 2
@@ -60,6 +60,33 @@ def can_fork() -> bool:
     return sys.platform.startswith("linux") and "fork" in multiprocessing.get_all_start_methods()
 
 
+def worker_signals() -> None:
+    """In a worker process: leave interrupts to the process that started it.
+
+    Ctrl-C reaches every process of the terminal's group: the worker ignores it (the
+    caller decides and stops the workers); ``SIGTERM`` ends the worker at once (a forked
+    worker would otherwise inherit a handler of its parent that turns it into an exception
+    inside the task, and the worker would go on with its next task).
+    """
+    import signal
+
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    signal.signal(signal.SIGTERM, signal.SIG_DFL)
+
+
+def stop_workers(executor, timeout: float = 5.0) -> None:
+    """Stop a ``ProcessPoolExecutor`` at once: cancel its queued calls and kill its worker
+    processes (``SIGKILL``: a running task writes nothing more), waiting up to ``timeout``
+    seconds for them to be gone."""
+    processes = list((getattr(executor, "_processes", None) or {}).values())
+    executor.shutdown(wait=False, cancel_futures=True)
+    for process in processes:
+        if process.is_alive():
+            process.kill()
+    for process in processes:
+        process.join(timeout)
+
+
 def map_forked(function, calls, workers: int | None = None):
     """``function(*args)`` for each ``args`` of ``calls``, yielded in the order of the calls.
 
@@ -76,7 +103,8 @@ def map_forked(function, calls, workers: int | None = None):
     executor = None
     if workers > 1 and can_fork():
         try:
-            executor = ProcessPoolExecutor(workers, mp_context=multiprocessing.get_context("fork"))
+            executor = ProcessPoolExecutor(workers, mp_context=multiprocessing.get_context("fork"),
+                                           initializer=worker_signals)
             futures = [executor.submit(function, *args) for args in calls]
         except OSError:  # e.g. no /dev/shm in a sandbox: the same results, here
             if executor is not None:
@@ -93,5 +121,8 @@ def map_forked(function, calls, workers: int | None = None):
             except BrokenProcessPool as exc:
                 raise SymsuspError(f"a worker process died ({exc}); run again, or with "
                                    "SYMSUSP_JOBS=1 to work in this process") from None
+    except (Exception, KeyboardInterrupt):  # an error or an interrupt: stop the work at once
+        stop_workers(executor)
+        raise
     finally:  # also when the caller stops early: no work left running
         executor.shutdown(wait=True, cancel_futures=True)

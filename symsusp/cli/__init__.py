@@ -110,9 +110,9 @@ def main(argv: list[str] | None = None) -> int:
     except SymsuspError as exc:
         print(f"symsusp: error: {exc}", file=sys.stderr)
         return 2
-    except KeyboardInterrupt:
+    except KeyboardInterrupt as exc:  # Ctrl-C: 130 (128 + SIGINT); a SIGTERM handled so: 143
         print("symsusp: interrupted", file=sys.stderr)
-        return 130
+        return int(getattr(exc, "exit_status", 130))
     except BrokenPipeError:  # `symsusp plant ... | head`: the reader left, not an error
         import os
 

@@ -47,11 +47,15 @@ def run(args) -> int:
     return 0
 
 
+class Terminated(KeyboardInterrupt):
+    """``SIGTERM`` during a run: handled like Ctrl-C, the exit status is 143 (128 + 15)."""
+
+    exit_status = 128 + signal.SIGTERM
 
 
 class _terminate_as_interrupt:
-    """While the run lasts, ``kill`` (SIGTERM) stops it like Ctrl-C, so that it removes its
-    temporary folder (the previous handler is restored afterwards)."""
+    """While the run lasts, ``kill`` (SIGTERM) stops it like Ctrl-C, so that it stops its
+    workers and removes its temporary folder (the previous handler is restored afterwards)."""
 
     def __enter__(self):
         self.previous = None
@@ -60,7 +64,7 @@ class _terminate_as_interrupt:
 
     @staticmethod
     def _raise(signum, frame):
-        raise KeyboardInterrupt
+        raise Terminated
 
     def __exit__(self, *exc):
         if self.previous is not None:

@@ -36,7 +36,7 @@ import numpy as np
 
 from ..errors import SymsuspError
 from ..log import logger
-from ..workers import DEFAULT_JOBS, can_fork, jobs
+from ..workers import DEFAULT_JOBS, can_fork, jobs, stop_workers, worker_signals
 
 __all__ = ["DEFAULT_JOBS", "jobs", "Pool", "Task", "as_completed", "pack_ss", "unpack_ss",
            "pack_loop", "unpack_loop"]
@@ -86,6 +86,7 @@ _LIMITS = None  # the worker's BLAS limit, kept for the worker's lifetime
 def _initialize() -> None:
     """Worker start: load the BLAS libraries, then keep them on one thread."""
     global _LIMITS
+    worker_signals()  # an interrupt is this run's to handle: it kills the workers
     import scipy.linalg  # noqa: F401  (loads the BLAS/LAPACK the limit must see)
     import slycot  # noqa: F401  (bundles its own OpenBLAS)
 
@@ -158,7 +159,8 @@ class Pool:
 
     ``workers`` defaults to :func:`jobs`; with 1 every task runs in this process when it
     is submitted.  Use as a context manager: leaving the block stops the workers (on an
-    error or an interrupt at once, without waiting for running tasks).
+    error or an interrupt at once: they are killed, so that no running task writes
+    anything after the block).
     """
 
     def __init__(self, workers: int | None = None):
@@ -238,8 +240,4 @@ class Pool:
         if wait:
             executor.shutdown(wait=True)
             return
-        processes = list(getattr(executor, "_processes", {}).values())
-        executor.shutdown(wait=False, cancel_futures=True)
-        for process in processes:  # running tasks would otherwise finish first
-            if process.is_alive():
-                process.terminate()
+        stop_workers(executor)  # killed: a running task writes nothing after this

@@ -158,6 +158,11 @@ def check_out(out: str | Path) -> Path:
         where = "the root folder" if target.parent == target else "the current folder or holds it"
         raise OutputError(f"output folder {out} is {where}; reproduce replaces the whole folder, "
                           "so give a folder of its own (e.g. out/)")
+    if target.is_dir() and os.path.ismount(target):
+        raise OutputError(f"output folder {out} is a mount point (a file system of its own); "
+                          "reproduce builds the new folder beside it and renames it into place, "
+                          f"which a mount point does not allow, so give a folder inside it "
+                          f"(e.g. {Path(out) / 'out'})")
     if target.is_dir():
         foreign = sorted(p.name for p in target.iterdir() if p.name not in OUTPUT_ENTRIES)
         if foreign:
