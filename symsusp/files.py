@@ -9,7 +9,8 @@
   which JSON cannot hold, become the strings ``"inf"``, ``"-inf"`` and ``"nan"``.
 * :func:`write_figure` saves a matplotlib figure as PNG and SVG deterministically.
 * :func:`check_output_folder` checks, before any work is done, that an output folder can
-  be written (raises :class:`~symsusp.errors.OutputError` naming the path and why).
+  be written (raises :class:`~symsusp.errors.OutputError` naming the path and why);
+  :func:`check_output_file` the same for a file (its folder, and that it is no folder).
 
 Examples
 --------
@@ -33,7 +34,8 @@ from typing import Any
 from .errors import OutputError
 
 __all__ = ["write_bytes", "write_text", "write_json", "dumps_json", "jsonable", "write_figure",
-           "tight_layout", "check_output_folder", "NON_FINITE", "SYSTEM_FOLDERS"]
+           "tight_layout", "check_output_folder", "check_output_file", "NON_FINITE",
+           "SYSTEM_FOLDERS"]
 
 #: How the JSON policy writes the non-finite floats.
 NON_FINITE = {math.inf: "inf", -math.inf: "-inf"}
@@ -222,4 +224,38 @@ def _check_output_folder(given: Path, replace: bool) -> Path:
         raise OutputError(f"output folder {given} cannot be written: {where}{existing} does not "
                           f"accept new files ({exc.strerror or exc}); give a writable folder"
                           ) from None
+    return real
+
+
+def check_output_file(path: str | os.PathLike, what: str = "output file") -> Path:
+    """The absolute path of output file ``path`` once it can be written (before any work).
+
+    Its folder must pass :func:`check_output_folder`, and ``path`` itself must not be an
+    existing folder or a device (a file there is replaced atomically).
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> from pathlib import Path
+    >>> base = Path(tempfile.mkdtemp())
+    >>> check_output_file(base / "a.toml") == (base / "a.toml").resolve()
+    True
+    >>> (base / "b.toml").mkdir()
+    >>> check_output_file(base / "b.toml")  # doctest: +ELLIPSIS
+    Traceback (most recent call last):
+    ...
+    symsusp.errors.OutputError: output file .../b.toml is an existing folder; ...
+    """
+    text = os.fspath(path)
+    if not str(text).strip():
+        raise OutputError(f"the {what} is an empty path; give a file path")
+    given = Path(text)
+    folder = check_output_folder(given.parent)
+    real = folder / given.name
+    if real.is_dir():
+        raise OutputError(f"{what} {given} is an existing folder; give a file path (or move "
+                          "the folder)")
+    if real.exists() and not real.is_file():
+        raise OutputError(f"{what} {given} is a device or special file; give a file path on "
+                          "an ordinary file system")
     return real

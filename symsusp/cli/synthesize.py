@@ -102,6 +102,22 @@ def _designs_target(save: str, generated) -> Path:
                        "built-in models; give --save FOLDER")
 
 
+def _check_saved_files(save: Path, args, problem) -> None:
+    """``NAME.toml`` (and ``NAME.search.json`` outside the built-in designs) of each design
+    to tune must be writable in ``save``: checked before the search runs."""
+    from ..design import catalog
+    from ..sweep import tuning
+
+    names = ([problem.name] if args.tune else []) + \
+        ([args.tune_variant] if args.tune_variant is not None else [])
+    builtin = Path(save).resolve() == catalog.builtin_folder().resolve()
+    for name in names:
+        stem = tuning.search_problem(name, args.generated).name
+        files.check_output_file(Path(save) / f"{stem}.toml", "declaration")
+        if not builtin:
+            files.check_output_file(Path(save) / f"{stem}.search.json", "search record")
+
+
 def retune(name: str, params, save: Path | None, *, serial: bool = True,
            scheduler: str | None = None, generated=None) -> dict:
     """Re-run the weight search of design ``name`` (a declaration, or a model's default
@@ -237,6 +253,12 @@ def run(args) -> int:
     if args.save is not None and not (args.tune or args.tune_variant):
         raise SymsuspError("--save stores a tuned record; give it with --tune or --tune-variant")
     save = None if args.save is None else _designs_target(args.save, args.generated)
+    if save is not None:  # the files --save writes, before the search runs
+        _check_saved_files(save, args, problem)
+    if args.scheduler is not None:
+        from ..sweep.runner import check_scheduler
+
+        check_scheduler(args.scheduler)
     engine = {"serial": args.tune_serial, "scheduler": args.scheduler,
               "generated": args.generated}
     tuned = retune(problem.name, params, save, **engine) if args.tune else None

@@ -383,9 +383,10 @@ def save_tuned(problem: DesignProblem, record: dict, folder, *, record_file: boo
     written)."""
     folder = files.check_output_folder(folder)
     tuned = tuned_problem(problem, record)
-    path = Path(folder) / f"{problem.name}.toml"
+    path = files.check_output_file(Path(folder) / f"{problem.name}.toml", "declaration")
     where = f"{problem.name}.search.json" if record_file else "symsusp/data/designs.json"
-    if record_file:
+    if record_file:  # both targets checked before either is written
+        files.check_output_file(Path(folder) / where, "search record")
         files.write_json(Path(folder) / f"{problem.name}.search.json", record, digits=12)
     header = (f"# {problem.name}: the gains chosen by `symsusp synthesize --tune` "
               f"({record['evaluations']} trials, record in {where})\n")

@@ -286,6 +286,10 @@ def export_point(rows: list[dict], point_id: str, path: str | Path, *, spec_sha2
     if target.is_dir():
         raise SymsuspError(f"--save {str(target)!r} is a folder; give a .toml file or a "
                            "folder to write NAME.toml into")
+    files.check_output_file(target, "exported declaration")
+    if params:  # the parameter file beside it, checked before either is written
+        files.check_output_file(target.with_name(target.stem + ".params.toml"),
+                                "exported parameter file")
     exported = base.with_gains(**spec.as_dict())
     from dataclasses import replace
 
