@@ -7,3 +7,29 @@ synthesis, mu, simulation, ``study/`` designs, evaluation, robustness and the re
 ``slow``: `pytest` deselects them, `pytest -m slow` runs them, and CI (`.ci/run`, the
 README's command) runs both parts.
 """
+
+import os
+import subprocess
+
+import pytest
+
+
+@pytest.fixture
+def read_only_folder(tmp_path):
+    """A folder that cannot be written: a read-only tmpfs mount for root (who passes every
+    permission check), a folder of mode 0o555 for anyone else."""
+    folder = tmp_path / "ro"
+    folder.mkdir()
+    if os.geteuid() != 0:
+        folder.chmod(0o555)
+        yield folder
+        folder.chmod(0o755)
+        return
+    done = subprocess.run(["mount", "-t", "tmpfs", "-o", "ro,size=64k", "tmpfs", str(folder)],
+                          capture_output=True)
+    if done.returncode != 0:
+        pytest.skip(f"cannot mount a read-only file system here: {done.stderr.decode()}")
+    try:
+        yield folder
+    finally:
+        subprocess.run(["umount", str(folder)], check=True)

@@ -7,7 +7,6 @@ one line naming the field, the value and what is allowed, and nothing is written
 from __future__ import annotations
 
 import os
-import subprocess
 from pathlib import Path
 
 import numpy as np
@@ -169,27 +168,6 @@ def test_a_model_file_that_raises_names_its_line(tmp_path, capsys):
 
 
 # --------------------------------------------------------------------------- output paths
-@pytest.fixture
-def read_only_folder(tmp_path):
-    """A folder that cannot be written: a read-only tmpfs mount for root (who passes every
-    permission check), a folder of mode 0o555 for anyone else."""
-    folder = tmp_path / "ro"
-    folder.mkdir()
-    if os.geteuid() != 0:
-        folder.chmod(0o555)
-        yield folder
-        folder.chmod(0o755)
-        return
-    done = subprocess.run(["mount", "-t", "tmpfs", "-o", "ro,size=64k", "tmpfs", str(folder)],
-                          capture_output=True)
-    if done.returncode != 0:
-        pytest.skip(f"cannot mount a read-only file system here: {done.stderr.decode()}")
-    try:
-        yield folder
-    finally:
-        subprocess.run(["umount", str(folder)], check=True)
-
-
 def test_reproduce_into_a_read_only_mount_is_refused_before_any_work(read_only_folder, capsys,
                                                                      no_work):
     inside = read_only_folder / "rq1"
@@ -225,6 +203,14 @@ def test_synthesize_tune_save_checks_its_files_before_tuning(tmp_path, capsys, n
     line = _one_line(capsys)
     assert words in line, line
     assert sorted(p.relative_to(tmp_path) for p in tmp_path.rglob("*")) == before
+
+
+def test_synthesize_tune_checks_the_scheduler_address_before_tuning(capsys, no_work):
+    assert cli.main(["-q", "synthesize", "--model", "slow-active", "--tune", "--scheduler",
+                     "notanaddress", "--no-plots"]) == 2
+    line = _one_line(capsys)
+    assert "--scheduler 'notanaddress' is not a scheduler address: it has no port number" \
+        in line, line
 
 
 def test_check_output_file_refuses_a_folder_and_a_device(tmp_path):

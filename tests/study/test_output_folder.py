@@ -225,7 +225,8 @@ def test_concurrent_runs_in_two_processes(tmp_path, stubbed, capsys, stop):
         _, err = child.communicate(timeout=30)
     finally:
         child.kill()
-    assert child.returncode == 130 and "symsusp: interrupted" in err
+    # 128 + the signal: 130 for Ctrl-C, 143 for kill
+    assert child.returncode == 128 + stop and "symsusp: interrupted" in err
     assert snapshot(out) == before and siblings(out) == []
 
 

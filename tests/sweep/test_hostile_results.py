@@ -95,12 +95,17 @@ def test_a_latin_hypercube_beyond_the_cap_is_refused():
     assert spec_mod.from_mapping(data).samples == spec_mod.MAX_POINTS
 
 
-@pytest.mark.parametrize("where", ["params file is a folder", "declaration is a folder"])
-def test_export_point_checks_both_files_before_writing(serial_run, tmp_path, capsys, where):
+@pytest.mark.parametrize("where", ["params file is a folder", "declaration is a folder",
+                                   "read-only"])
+def test_export_point_checks_both_files_before_writing(serial_run, tmp_path, capsys, where,
+                                                       request):
     _, out, _, rows, _ = serial_run
     point = next(r for r in rows if r["kind"] == "sample" and r["status"] != "failed")
     target = tmp_path / "x.toml"
-    if where == "params file is a folder":
+    if where == "read-only":
+        target = request.getfixturevalue("read_only_folder") / "x.toml"
+        words = f"output folder {target.parent} cannot be written"
+    elif where == "params file is a folder":
         (tmp_path / "x.params.toml").mkdir()
         words = f"exported parameter file {tmp_path / 'x.params.toml'} is an existing folder"
     else:
