@@ -21,7 +21,11 @@ A parameter file is TOML; ``symsusp params`` prints a complete one::
     [unmodelled]           # optional: gain of the unmodelled-dynamics weight (3.9)
     gain = 1.0
 
-Unknown sections and fields are errors (a typo must not pass silently); a *missing*
+Every value is checked by its sign rule, every set by its models' declared constraints, the
+coefficient range of every commanded damper (``c_min <= c_max``) and the plant itself (a
+non-finite state matrix, or poles spread over more than :data:`MAX_MODE_SPREAD`, e.g. a
+body of 1e300 kg, is refused before any solver sees it).  Unknown sections and fields are
+errors (a typo must not pass silently); a *missing*
 parameter takes its declared default, so adding a model (and a parameter) to a family never
 invalidates an existing file.  An ``[uncertainty]`` section that leaves a parameter out
 makes it certain; ``[unmodelled]`` may be left out (gain 1: eq. 3.9 as printed).
@@ -54,7 +58,7 @@ from . import generated
 
 __all__ = ["Family", "Parameters", "family", "families", "VehicleParams", "load",
            "from_mapping", "normalization", "normalized_value", "DEFAULT_FAMILY",
-           "MAX_FILE_BYTES"]
+           "MAX_FILE_BYTES", "MAX_MODE_SPREAD"]
 
 #: The family of a parameter file that names none (every file before families existed).
 DEFAULT_FAMILY = "half-car"
