@@ -1,7 +1,6 @@
 """Pareto analysis: non-domination against a brute-force check, figures, page, export."""
 
 import itertools
-import json
 
 import numpy as np
 import pytest
@@ -65,7 +64,7 @@ def test_pareto_command_and_an_exported_design_that_synthesizes_again(serial_run
     spec, out, _, rows, _ = serial_run
     front = pareto.analyze(rows, ["comfort", "tyre", "power"])["front"]
     chosen = next(r for r in front if r["kind"] == "sample")
-    target = tmp_path / "designs.json"
+    target = tmp_path / "chosen.toml"
     assert main(["-q", "pareto", str(out), "--objectives", "comfort,tyre,power",
                  "--out", str(tmp_path / "fig"), "--export-point", chosen["point_id"],
                  "--save", str(target)]) == 0
@@ -73,17 +72,18 @@ def test_pareto_command_and_an_exported_design_that_synthesizes_again(serial_run
     assert f"wrote the design of {chosen['point_id']}" in printed
     assert (tmp_path / "fig" / "pareto.html").is_file()
     assert len(list((tmp_path / "fig").glob("pareto_*.svg"))) == 3 + 1  # pairs + parallel
-    # the record loads as the stored designs do, and synthesizes the same design again
-    stored = designs.load_designs(target)
-    record = stored["quarter-car-active"]
-    assert json.loads(target.read_text())["designs"]["quarter-car-active"]["source"][
-        "sweep_point_id"] == chosen["point_id"]
-    params_file = tmp_path / "designs.params.toml"
+    # the declaration reads back as every design does, and synthesizes the same design again
+    from symsusp.design import problem
+
+    exported = problem.load(target)
+    assert exported.model == "quarter-car-active"
+    assert chosen["point_id"] in exported.description
+    params_file = tmp_path / "chosen.params.toml"
     from symsusp.models.params import load as load_params
 
     params = load_params(params_file)
     assert params.m_s == pytest.approx(chosen["p.m_s"], rel=1e-15)
-    design = designs.synthesize("quarter-car-active", record["spec"], params,
+    design = designs.synthesize("quarter-car-active", exported, params,
                                 gamma_tol=spec.gamma_tol)
     # same plant, same bisection tolerance: the same certified gamma
     assert design.result.gamma == pytest.approx(chosen["gamma"], rel=1e-9)
