@@ -14,7 +14,7 @@ from symsusp import SymsuspError, cli, robustness
 from symsusp.cli import options
 from symsusp.cli import robustness as cli_robustness  # noqa: F401  (imported before patching)
 from symsusp.cli import simulate as cli_simulate
-from symsusp.cli import synthesize as cli_synthesize
+from symsusp.cli import synthesize as cli_synthesize  # noqa: F401  (imported before patching)
 from symsusp.design.genplant import ClosedLoop, closed_loop
 from symsusp.sim import linear
 from symsusp.study import designs, evaluation, margins, reproduce
@@ -71,8 +71,9 @@ def test_cli_bad_input_is_one_clear_line(argv, words, files, capsys, monkeypatch
         raise AssertionError("work started before the input was checked")
 
     monkeypatch.setattr(evaluation, "run_all", no_work)
-    for module in (cli_simulate, cli_synthesize, margins):
+    for module in (cli_simulate, designs, margins):
         monkeypatch.setattr(module, "default_design", no_work)
+    monkeypatch.setattr(designs, "synthesize", no_work)
     monkeypatch.setattr(margins, "analyze", no_work)
     monkeypatch.setattr(reproduce, "_run_stages", no_work)
     argv = [a.format(**{k: str(v) for k, v in files.items()}) for a in argv]
