@@ -121,7 +121,7 @@ def figures(result: dict, out_dir: str | Path) -> list[Path]:
     for i, a in enumerate(objectives):
         for b in objectives[i + 1:]:
             with matplotlib.rc_context({"font.size": 9}):
-                fig = Figure(figsize=(5.2, 4.2))
+                fig = Figure(figsize=(7.4, 4.2))
                 ax = fig.add_subplot()
                 rest = [r for r in result["feasible"] if r["point_id"] not in front_ids]
                 bad = [r for r in result["others"] if _finite(r.get(a)) and _finite(r.get(b))]
@@ -144,7 +144,8 @@ def figures(result: dict, out_dir: str | Path) -> list[Path]:
                 ax.set_xlabel(_label(a))
                 ax.set_ylabel(_label(b))
                 ax.grid(True, alpha=0.3)
-                ax.legend(fontsize=7, loc="best")
+                # beside the axes, never over a point (the front is what the figure is for)
+                ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.02, 1.0))
                 ax.set_title(f"{a} vs {b}")
                 files.tight_layout(fig)
                 written += files.write_figure(fig, out_dir / f"pareto_{a}_{b}")
@@ -278,7 +279,9 @@ def export_point(rows: list[dict], point_id: str, path: str | Path, *, spec_sha2
     weights = {k: (int(v) if isinstance(defaults[k], int) and not isinstance(defaults[k], bool)
                    else v) for k, v in weights.items()}
     spec = WeightSpec.from_dict(weights)  # checks the gains before writing anything
-    params = {k[2:]: v for k, v in row.items() if k.startswith("p.") and v is not None}
+    nominal = model.default_params().values
+    params = {k[2:]: v for k, v in row.items()
+              if k.startswith("p.") and v is not None and v != nominal.get(k[2:])}
     path = Path(path)
     stem = name or f"{model.name}-{point_id}"
     target = path if path.suffix == ".toml" else path / f"{stem}.toml"

@@ -300,6 +300,11 @@ class Spec:
             for d, v in sample.items():
                 (weights if d.section == "weights" else params)[d.name] = float(v)
                 coords[f"{'w' if d.section == 'weights' else 'p'}.{d.name}"] = float(v)
+        else:  # the default design's own values in the varied columns (not NaN)
+            defaults = dict(_default_values(model_name, self.generated))
+            for d in self.dimensions:
+                value = weights[d.name] if d.section == "weights" else defaults[d.name]
+                coords[f"{'w' if d.section == 'weights' else 'p'}.{d.name}"] = float(value)
         return Point(int(index), kind, model_name, params, weights,
                      self.point_id(model_name, params, weights, design), coords, design)
 

@@ -118,3 +118,15 @@ def test_export_point_checks_both_files_before_writing(serial_run, tmp_path, cap
     line = _one_line(capsys)
     assert words in line, line
     assert sorted(p.name for p in tmp_path.iterdir()) == before
+
+
+def test_the_default_points_row_has_its_own_values_in_the_varied_columns():
+    from symsusp.sweep import spec as spec_mod
+
+    spec = spec_mod.from_mapping({"models": ["quarter-car-active"], "roads": ["smooth"],
+                                  "parameters": {"m_s": {"min": 450.0, "max": 650.0}},
+                                  "weights": {"effort": {"log10": [-4.0, -2.0]}},
+                                  "sampling": {"method": "grid", "levels": 2}})
+    default = spec.point(0)
+    assert default.kind == "default" and default.params == {}
+    assert default.coordinates == {"p.m_s": 558.0, "w.effort": default.weights["effort"]}
