@@ -332,7 +332,11 @@ def _value(expr: sp.Expr, values: dict) -> float:
 
 
 def _param_values(params: VehicleParams | None) -> dict[sp.Symbol, float]:
-    params = VehicleParams() if params is None else params
+    """The values of the half car's parameters: ``params``, else the *declared* defaults
+    (not ``VehicleParams()``, which reads the generated/ this same run rewrites: a changed
+    default would then take two runs of ``symsusp generate`` to reach the errata)."""
+    if params is None:
+        return {p.symbol: p.default for p in registry.declaration("slow-active").parameters}
     return {P[n]: getattr(params, n) for n in P}
 
 

@@ -55,11 +55,19 @@ def _sha256(data: bytes) -> str:
     return hashlib.sha256(data).hexdigest()
 
 
+#: Runtime modules that shape artefacts (hashed in the manifest beside the derivations).
+RUNTIME_SOURCES = ("symsusp/ranges.py", "symsusp/study/errata.py", "symsusp/models/params.py")
+
+
 def source_files(models_dir: str | Path | None = None) -> dict[str, Path]:
-    """Sources whose content determines the artefacts: the derivation package, the shared
-    normalization, and the model files (label -> path)."""
+    """Sources whose content determines the artefacts: the derivation package, the runtime
+    modules it takes code from (:data:`RUNTIME_SOURCES`), and the model files (label ->
+    path)."""
     out = {f"derivations/{p.name}": p for p in sorted(PACKAGE_ROOT.glob("*.py"))}
-    out["symsusp/ranges.py"] = PACKAGE_ROOT.parent / "symsusp" / "ranges.py"
+    # the runtime modules whose code shapes an artefact: the bilinear normalization of the
+    # uncertainty (LFT), the errata's numeric comparison and the parameter rules it applies
+    for rel in RUNTIME_SOURCES:
+        out[rel] = PACKAGE_ROOT.parent / rel
     prefix = "derivations/models" if models_dir is None else "models"
     for p in registry.model_files(models_dir):
         out[f"{prefix}/{p.name}"] = p

@@ -592,8 +592,9 @@ def html(markdown_text: str, out_dir) -> str:
              "td,th{border:1px solid #ccc;padding:2px 6px}td:first-child{white-space:nowrap}"
              "img{max-width:100%;height:auto}"
              # in print, long tables keep whole words in their cells and may break across pages
-             "@media print{body{max-width:none}td,th{word-break:normal;overflow-wrap:normal;"
-             "hyphens:none;min-width:4em}table{page-break-inside:auto}}")
+             "@media print{body{max-width:none;font-size:9pt}td:first-child{white-space:normal;"
+             "max-width:16em}td,th{word-break:normal;overflow-wrap:normal;hyphens:none}"
+             "table{page-break-inside:auto}}")
     return (f"<!doctype html><html lang='en'><head><meta charset='utf-8'>"
             f"<meta name='viewport' content='width=device-width, initial-scale=1'>"
             f"<title>symsusp report</title><style>{style}</style></head><body>{body}</body>"
