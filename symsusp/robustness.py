@@ -383,6 +383,21 @@ def verify_worst_case(rs: RobustStability) -> dict:
     acts = uncertainty.actuator_blocks(model)
     real = {n: float(v.real) for n, v in rs.worst_delta.items() if n not in acts}
     act = {n: v for n, v in rs.worst_delta.items() if n in acts}
+    beyond = _beyond_pole(real, params)
+    if beyond:
+        # no parameter set corresponds to this Delta (the bilinear map has its pole before
+        # it): the certificate is checked as what it is, det(I - M Delta) = 0 of the LFT
+        A = _lft_state_matrix(rs.loop, [rs.worst_delta[n] for n in rs.block_names])
+        eigs = np.linalg.eigvals(A)
+        lam = _nearest(eigs, rs.worst_frequency)
+        dist = abs(lam - 1j * rs.worst_frequency)
+        return {"delta": {n: _jsonable(v) for n, v in rs.worst_delta.items()},
+                "omega": rs.worst_frequency, "eigenvalue": [lam.real, lam.imag],
+                "distance": dist, "relative_distance": dist / max(rs.worst_frequency, 1.0),
+                "max_real": float(eigs.real.max()),
+                "method": "LFT at Delta (beyond the parameter map's pole for "
+                          f"{', '.join(beyond)}: no physical parameter set)",
+                "unphysical": beyond, "parameters": {}}
     if not act:
         loop, bad = rederived_loop(closed, real)
         A = np.asarray(loop.A)
@@ -409,6 +424,26 @@ def verify_worst_case(rs: RobustStability) -> dict:
             "distance": dist, "relative_distance": dist / max(rs.worst_frequency, 1.0),
             "max_real": float(eigs.real.max()), "method": method, "unphysical": bad,
             "parameters": _values_at(model, real, params)}
+
+
+def _beyond_pole(delta: Mapping[str, float], params) -> list[str]:
+    """The parameters whose normalized ``delta`` lies beyond the bilinear map's pole."""
+    values = params.as_dict()
+    out = []
+    for n, d in delta.items():
+        _, _, c = normalization(values[n], *params.uncertainty[n])
+        if 1 + c * d <= 0:
+            out.append(n)
+    return out
+
+
+def _lft_state_matrix(loop: control.StateSpace, deltas) -> np.ndarray:
+    """State matrix of ``F_u(loop, diag(deltas))``: the uncertainty channels are the first
+    ``len(deltas)`` inputs and outputs (complex where a delta is)."""
+    k = len(deltas)
+    A, B, C, D = (np.asarray(x) for x in (loop.A, loop.B, loop.C, loop.D))
+    Delta = np.diag(np.asarray(deltas, dtype=complex))
+    return A + B[:, :k] @ np.linalg.solve(np.eye(k) - Delta @ D[:k, :k], Delta @ C[:k])
 
 
 def _values_at(model: Model, delta: Mapping[str, float], params) -> dict[str, float]:
