@@ -334,11 +334,20 @@ def ev_figures(results_by_road: dict, model: str, road: str, out_dir: Path, seed
                               seed=seed, params=params)
 
 
+def _record_lengths(roads, duration: float) -> str:
+    """What is simulated: e.g. ``"smooth (60 s) and the bump (its 5 s event window)"``."""
+    random = [r for r in roads if r in ev.RANDOM_ROADS]
+    parts = [f"{', '.join(random)} ({duration:g} s each)"] if random else []
+    if "bump" in roads:
+        parts.append(f"the bump (its {ev.BUMP_WINDOW:g} s event window)")
+    return " and ".join(parts)
+
+
 def _semi_active(args, model, roads, params, out_dir: Path) -> int:
     """A semi-active model: each law next to the passive and the full-active car."""
     laws = list(dict.fromkeys(args.law or semiactive.LAWS))
-    with stage(f"simulating passive, {', '.join(laws)} and full-active on {len(roads)} "
-               f"road(s), {args.duration:g} s each (nonlinear)"):
+    with stage(f"simulating passive, {', '.join(laws)} and full-active on "
+               f"{_record_lengths(roads, args.duration)} (nonlinear, fixed-step RODAS4)"):
         results = semiactive.compare(model, roads, duration=args.duration, seed=args.seed,
                                      params=params, laws=laws)
     with stage("evaluating"):
@@ -360,6 +369,8 @@ def _semi_active(args, model, roads, params, out_dir: Path) -> int:
     if args.json:
         doc = {"command": "simulate", "model": model.name, "systems": list(results),
                "laws": laws, "roads": roads, "duration": args.duration, "dt": SAMPLE_TIME,
+               "records_s": {r: ev.record_duration(r, args.duration) for r in roads},
+               "integrator": semiactive.METHOD,
                "seed": args.seed, "noise_seed": ev.noise_seed(args.seed),
                "dynamics": dynamics(model) | {
                    "used": "nonlinear",
@@ -369,10 +380,10 @@ def _semi_active(args, model, roads, params, out_dir: Path) -> int:
         sys.stdout.write(files.dumps_json(doc))
         return 0
     print(f"symsusp simulate: {model.name} ({', '.join(laws)}) against {', '.join(results)}; "
-          f"roads {', '.join(roads)}; {args.duration:g} s, road seed {args.seed}, sensor "
-          f"noise seed {ev.noise_seed(args.seed)}; nonlinear simulation: Monte-Carlo "
-          f"estimates of one record, random roads with a {ev.CONFIDENCE:.0%} batch-means t "
-          f"interval over {ev.BATCH_LENGTH:g} s batches\n")
+          f"{_record_lengths(roads, args.duration)}, road seed {args.seed}, sensor "
+          f"noise seed {ev.noise_seed(args.seed)}; nonlinear simulation (RODAS4, "
+          f"fixed sub-steps): Monte-Carlo estimates of one record, random roads with a "
+          f"{ev.CONFIDENCE:.0%} batch-means t interval over {ev.BATCH_LENGTH:g} s batches\n")
     tb.print_tables(tables)
     print(f"wrote {len(figures)} figure files to {out_dir}")
     return 0

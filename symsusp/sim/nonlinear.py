@@ -51,6 +51,22 @@ path), so every sample is one CVODES call with the held values as parameters, ch
 with ``Function.mapaccum``.  Outputs are evaluated at the sample times, like
 ``y[k] = C x[k] + D u[k]`` in the linear path.
 
+Fixed-step path (``method="rodas4"``)
+-------------------------------------
+CVODES restarts at every sample (the held road jumps there), at order 1 and a tiny step,
+which makes a 5 s record with a stiff controller cost seconds.  ``method="rodas4"`` takes
+instead a fixed number of sub-steps of Hairer and Wanner's RODAS4 per sample: a Rosenbrock
+method of order 4, L-stable and stiffly accurate, with the exact Jacobian at the start of
+every sub-step (no Newton iteration that a kink of a law or a limit could stall).  Built
+once as one CasADi ``Function`` and chained with ``mapaccum``, it prints nothing from C.
+L-stability damps a mode faster than the step as the exact flow does (an H-infinity
+controller's pole at -7.7e4 rad/s is then no cost), so only oscillatory modes bound the
+step: :func:`fixed_substeps` takes :data:`STEPS_PER_PERIOD` sub-steps per period of the
+fastest oscillatory mode of the closed loop's linearisation that outlives a sample, at
+least :data:`MIN_SUBSTEPS`, and refuses more than :data:`MAX_SUBSTEPS` (then CVODES is the
+tool).  Its accuracy on the semi-active comparison is measured against CVODES at
+``rtol = 1e-10`` and an independent ``scipy.integrate.solve_ivp`` run in the tests.
+
 Examples
 --------
 >>> from symsusp.sim.roads import make_road
@@ -75,7 +91,7 @@ from .linear import SimulationResult
 from .roads import Road
 
 __all__ = ["Limits", "simulate_nonlinear", "operating_state", "element_forces",
-           "mechanical_energy",
+           "mechanical_energy", "fixed_substeps", "METHODS",
            "low_pass_peak_gain", "FULL_ACTIVE_STROKE", "tyre_force_names", "demand_names"]
 
 #: Stroke of the full-active actuator [m] (thesis section 2.2.2), applied to the travel.
@@ -86,6 +102,43 @@ STOP_STIFFNESS_RATIO = 10.0
 #: the model's nonlinearity, not the integrator.
 RTOL = 1e-10
 ATOL = 1e-12
+#: Integration methods of :func:`simulate_nonlinear`: adaptive CVODES (BDF, tolerances
+#: ``rtol``/``atol``) or fixed sub-steps of RODAS4.
+METHODS: tuple[str, ...] = ("cvodes", "rodas4")
+#: Fewest RODAS4 sub-steps per sample.  At 4 (0.625 ms at dt = 2.5 ms) the semi-active
+#: comparison's RMS and peaks agree with CVODES at rtol 1e-10 to better than 1e-4
+#: relative (the kinks of the clipping laws limit the convergence, not the modes).
+MIN_SUBSTEPS = 4
+#: Most RODAS4 sub-steps per sample; a loop that needs more is refused (use CVODES).
+MAX_SUBSTEPS = 256
+#: RODAS4 sub-steps per period of the fastest oscillatory mode that outlives a sample.
+STEPS_PER_PERIOD = 20
+#: Samples integrated per call of the fixed-step path (progress, and a prompt Ctrl-C).
+CHUNK_SAMPLES = 400
+
+#: RODAS4 (Hairer and Wanner, Solving ODEs II, section VI.4), in the form
+#: ``(I/(h gamma) - J) k_i = f(x + sum_j A[i][j] k_j) + sum_j C[i][j] k_j / h``,
+#: ``x+ = x + sum_j M[j] k_j`` (stiffly accurate: ``M`` is the last row of ``A`` and 1).
+_RODAS4_GAMMA = 0.25
+_RODAS4_A = (
+    (),
+    (1.544,),
+    (0.9466785280815826, 0.2557011698983284),
+    (3.314825187068521, 2.896124015972201, 0.9986419139977817),
+    (1.221224509226641, 6.019134481288629, 12.53708332932087, -0.687886036105895),
+    (1.221224509226641, 6.019134481288629, 12.53708332932087, -0.687886036105895, 1.0),
+)
+_RODAS4_C = (
+    (),
+    (-5.6688,),
+    (-2.430093356833875, -0.2063599157091915),
+    (-0.1073529058151375, -9.594562251023355, -20.47028614809616),
+    (7.496443313967647, -10.24680431464352, -33.99990352819905, 11.70890893206160),
+    (8.083246795921522, -7.981132988064893, -31.52159432874371, 16.31930543123136,
+     -6.058818238834054),
+)
+_RODAS4_M = (1.221224509226641, 6.019134481288629, 12.53708332932087, -0.687886036105895,
+             1.0, 1.0)
 
 
 @dataclass(frozen=True)
@@ -340,9 +393,115 @@ def _closed_loop_functions(model: Model, K, law, p: np.ndarray, limits: Limits):
     return rhs, sample, nk
 
 
+def fixed_substeps(A, dt: float, *, substeps: int | None = None) -> int:
+    """RODAS4 sub-steps per sample ``dt`` for a loop whose linearisation has state matrix ``A``.
+
+    :data:`STEPS_PER_PERIOD` per period of the fastest oscillatory mode that does not decay
+    to 1 % within one sample, at least :data:`MIN_SUBSTEPS`; modes that decay faster (real
+    or not) need no resolution, the L-stable method damps them as the exact flow does.
+    ``substeps`` given: checked against the same bound instead.
+
+    Raises
+    ------
+    SymsuspError
+        More than :data:`MAX_SUBSTEPS` would be needed (a mode far too fast for a fixed
+        step: use ``method="cvodes"``), or ``substeps`` is not an integer in
+        ``[1, MAX_SUBSTEPS]`` or is too few for that mode.
+
+    Examples
+    --------
+    >>> fixed_substeps([[0.0, 1.0], [-1e4, -10.0]], 0.0025)  # a 16 Hz mode: the minimum
+    4
+    >>> fixed_substeps([[0.0, 1.0], [-4e6, -10.0]], 0.0025)  # 318 Hz: 20 steps a period
+    16
+    """
+    A = np.atleast_2d(np.asarray(A, dtype=float))
+    needed, worst = MIN_SUBSTEPS, None
+    for lam in (np.linalg.eigvals(A) if A.size else ()):
+        if lam.imag <= 0 or math.exp(lam.real * dt) < 0.01:
+            continue
+        n = math.ceil(STEPS_PER_PERIOD * lam.imag * dt / (2 * math.pi) - 1e-9)
+        if n > needed:
+            needed, worst = n, lam
+    mode = ("" if worst is None else
+            f" (a mode at {worst.imag / (2 * math.pi):.4g} Hz, damping "
+            f"{-worst.real / abs(worst):.2g}, needs {needed} for {STEPS_PER_PERIOD} a period)")
+    if substeps is not None:
+        if isinstance(substeps, bool) or not isinstance(substeps, (int, np.integer)) \
+                or not 1 <= substeps <= MAX_SUBSTEPS:
+            raise SymsuspError(f"substeps = {substeps!r} is not allowed; it must be an integer "
+                               f"in [1, {MAX_SUBSTEPS}] or None (chosen from the modes)")
+        if worst is not None and substeps < needed:
+            raise SymsuspError(f"substeps = {substeps} cannot resolve the loop{mode}; give "
+                               f"substeps >= {needed} or None")
+        return int(substeps)
+    if needed > MAX_SUBSTEPS:
+        raise SymsuspError(f"the fixed-step path would need {needed} sub-steps per sample of "
+                           f"{dt:g} s{mode}, more than {MAX_SUBSTEPS}; use method='cvodes' "
+                           "or check the parameters that make that mode")
+    return needed
+
+
+def _rodas4_sample(rhs: dict, dt: float, substeps: int):
+    """CasADi ``step(xc, q) -> xc(dt)``: ``substeps`` RODAS4 steps with ``q`` held."""
+    import casadi
+
+    xs, qs, ode = rhs["x"], rhs["p"], rhs["ode"]
+    n = xs.shape[0]
+    f = casadi.Function("f", [xs, qs], [ode])
+    fj = casadi.Function("fj", [xs, qs], [ode, casadi.jacobian(ode, xs)])
+    h = dt / substeps
+    x, q = casadi.MX.sym("x", n), casadi.MX.sym("q", qs.shape[0])
+    f0, jac = fj(x, q)
+    G = casadi.DM.eye(n) / (h * _RODAS4_GAMMA) - jac
+    k: list = []
+    for a, c in zip(_RODAS4_A, _RODAS4_C, strict=True):
+        stage = f0 if not k else f(x + sum(ai * kj for ai, kj in zip(a, k)), q)
+        k.append(casadi.solve(G, stage + sum(ci / h * kj for ci, kj in zip(c, k)), "lapacklu"))
+    one = casadi.Function("rodas4", [x, q], [x + sum(m * kj for m, kj in zip(_RODAS4_M, k))])
+    if substeps == 1:
+        return one
+    X, Q = casadi.MX.sym("x", n), casadi.MX.sym("q", qs.shape[0])
+    end = one.mapaccum("substeps", substeps)(X, casadi.repmat(Q, 1, substeps))[:, -1]
+    return casadi.Function("sample", [X, Q], [end])
+
+
+def _linearisation(rhs: dict, xc0: np.ndarray) -> np.ndarray:
+    """Jacobian of the closed loop at ``xc0`` with the held inputs at zero."""
+    import casadi
+
+    jac = casadi.Function("linearisation", [rhs["x"], rhs["p"]],
+                          [casadi.jacobian(rhs["ode"], rhs["x"])])
+    return np.asarray(jac(xc0, np.zeros(rhs["p"].shape[0])), dtype=float)
+
+
+def _run_fixed(rhs: dict, xc0, Q: np.ndarray, dt: float, substeps: int, on_progress):
+    """States after each of the held inputs ``Q`` (one row a sample), in chunks."""
+    step = _rodas4_sample(rhs, dt, substeps)
+    runs: dict = {}
+    out, x, done = [], np.asarray(xc0, dtype=float), 0
+    total = Q.shape[0]
+    while done < total:
+        m = min(CHUNK_SAMPLES, total - done)
+        if m not in runs:
+            runs[m] = step.mapaccum("run", m)
+        X = np.asarray(runs[m](x, Q[done:done + m].T), dtype=float)
+        if not np.all(np.isfinite(X)):
+            raise SymsuspError(f"the fixed-step integration ({substeps} RODAS4 sub-steps per "
+                               f"sample) diverged before t = {(done + m) * dt:g} s; use "
+                               "method='cvodes' or more substeps")
+        out.append(X)
+        x, done = X[:, -1], done + m
+        if on_progress is not None:
+            on_progress(m)
+    return np.hstack(out)
+
+
 def simulate_nonlinear(model, road: Road, *, K=None, law=None, params=None,
                        limits: Limits | None = None, noise: Mapping | None = None,
-                       x0=None, rtol: float = RTOL, atol: float = ATOL) -> SimulationResult:
+                       x0=None, rtol: float = RTOL, atol: float = ATOL,
+                       method: str = "cvodes", substeps: int | None = None,
+                       on_progress=None) -> SimulationResult:
     """Simulate a model's nonlinear equations (exact geometry, optional limits) on a road.
 
     Parameters
@@ -372,6 +531,15 @@ def simulate_nonlinear(model, road: Road, *, K=None, law=None, params=None,
         another).  The controller starts at rest.
     rtol, atol : float
         CVODES tolerances.
+    method : {'cvodes', 'rodas4'}
+        Adaptive CVODES at ``rtol``/``atol``, or fixed RODAS4 sub-steps (see the module
+        notes; much faster on stiff loops, accuracy measured in the tests).
+    substeps : int, optional
+        RODAS4 sub-steps per sample (``method='rodas4'``); by default
+        :func:`fixed_substeps` of the loop's linearisation at the initial state.
+    on_progress : callable, optional
+        ``method='rodas4'``: called with the number of samples just integrated, after each
+        chunk of :data:`CHUNK_SAMPLES`.
 
     Returns
     -------
@@ -414,6 +582,11 @@ def simulate_nonlinear(model, road: Road, *, K=None, law=None, params=None,
     for name, tol in (("rtol", rtol), ("atol", atol)):
         if not _positive_number(tol):
             raise SymsuspError(f"{name} = {tol!r} is not allowed; it must be a number > 0")
+    if method not in METHODS:
+        raise SymsuspError(f"method = {method!r} is not allowed; give one of "
+                           f"{', '.join(METHODS)}")
+    if substeps is not None and method != "rodas4":
+        raise SymsuspError("substeps is for method='rodas4' (CVODES chooses its own steps)")
     n_samples = len(road.t)
     Q = np.hstack([road.w, _noise_array(model, noise, n_samples)])
     rhs, sample, nk = _closed_loop_functions(model, K, law, np.asarray(params.vector(model)),
@@ -421,7 +594,11 @@ def simulate_nonlinear(model, road: Road, *, K=None, law=None, params=None,
     xc0 = np.concatenate([_initial_state(model, x0, params), np.zeros(nk)])
     X = np.empty((len(xc0), n_samples))
     X[:, 0] = xc0
-    if n_samples > 1:
+    if method == "rodas4":
+        substeps = fixed_substeps(_linearisation(rhs, xc0), float(road.dt), substeps=substeps)
+    if n_samples > 1 and method == "rodas4":
+        X[:, 1:] = _run_fixed(rhs, xc0, Q[:-1], float(road.dt), substeps, on_progress)
+    elif n_samples > 1:
         step = casadi.integrator("step", "cvodes", rhs, 0.0, float(road.dt),
                                  {"reltol": rtol, "abstol": atol, "max_num_steps": 100000})
         run = step.mapaccum("run", n_samples - 1, ["x0"], ["xf"], {})
@@ -429,7 +606,8 @@ def simulate_nonlinear(model, road: Road, *, K=None, law=None, params=None,
     signals = sample.map(n_samples)(X, Q.T)
     result = _result(model, road.t, X, signals, nk, K is not None or law is not None)
     result.meta.update({"model": model, "road": road.name, "seed": road.seed,
-                        "params": params, "nonlinear": True})
+                        "params": params, "nonlinear": True, "method": method,
+                        "substeps": substeps})
     return result
 
 

@@ -12,7 +12,11 @@ runs, on the same road realization and sensor-noise draw:
 * ``full-active`` -- that full-active design itself.
 
 All four run through :func:`symsusp.sim.nonlinear.simulate_nonlinear` (exact geometry, no
-limits unless given), so the comparison differs only by the control.
+limits unless given) with the same integrator, fixed RODAS4 sub-steps by default
+(:data:`METHOD`; the H-infinity controller's fast pole makes CVODES restart slowly at every
+sample), so the comparison differs only by the control.  The bump is simulated over its
+event window (:func:`symsusp.study.evaluation.record_duration`), the random roads over
+``duration``.
 
 Examples
 --------
@@ -27,7 +31,7 @@ from __future__ import annotations
 from collections.abc import Sequence
 
 from ..errors import ModelError, SymsuspError
-from ..log import logger
+from ..log import Progress, logger
 from ..models.model import Model, as_model
 from ..sim import SAMPLE_TIME
 from ..sim.laws import ClippedOptimal, Skyhook
@@ -36,10 +40,14 @@ from ..sim.roads import make_road
 from ..sim.stationary import sensor_noise
 from . import designs, evaluation
 
-__all__ = ["LAWS", "active_counterpart", "compare"]
+__all__ = ["LAWS", "METHOD", "active_counterpart", "compare"]
 
 #: The shipped laws, by the name :func:`compare` and ``symsusp simulate --law`` use.
 LAWS: tuple[str, ...] = ("skyhook", "clipped-optimal")
+#: Integration method of :func:`compare` (see :func:`symsusp.sim.nonlinear.simulate_nonlinear`).
+METHOD = "rodas4"
+#: Seconds between progress lines (with an ETA) of a long comparison.
+PROGRESS_EVERY = 5.0
 
 
 def _semi_active(model) -> Model:
@@ -67,7 +75,7 @@ def active_counterpart(model) -> Model:
 def compare(model="semi-active", roads: Sequence[str] = evaluation.THESIS_ROADS, *,
             duration: float = evaluation.DURATION, seed: int = 0, params=None,
             laws: Sequence[str] = LAWS, c_sky: float = 2500.0, active: bool = True,
-            limits=None) -> dict:
+            limits=None, method: str = METHOD) -> dict:
     """``{system: {road: SimulationResult}}`` for passive, each law and the full-active car.
 
     Parameters
@@ -77,7 +85,8 @@ def compare(model="semi-active", roads: Sequence[str] = evaluation.THESIS_ROADS,
     roads : sequence of str
         Roads of :mod:`symsusp.sim.roads` (the same realization for every system).
     duration, seed : float, int
-        Record length [s] and road seed (sensor noise: :func:`evaluation.noise_seed`).
+        Record length [s] of the random roads (the bump: its event window) and road seed
+        (sensor noise: :func:`evaluation.noise_seed`).
     params : Parameters, optional
         The family's parameters (defaults if omitted).
     laws : sequence of str
@@ -88,6 +97,8 @@ def compare(model="semi-active", roads: Sequence[str] = evaluation.THESIS_ROADS,
         Also run the full-active design (the clipped-optimal law needs its controller anyway).
     limits : symsusp.sim.nonlinear.Limits, optional
         Nonlinearities for every run (default none: exact geometry only).
+    method : {'rodas4', 'cvodes'}
+        Integrator of every run (:func:`symsusp.sim.nonlinear.simulate_nonlinear`).
     """
     model = _semi_active(model)
     params = model.default_params() if params is None else params
@@ -96,6 +107,8 @@ def compare(model="semi-active", roads: Sequence[str] = evaluation.THESIS_ROADS,
         raise SymsuspError(f"law(s) {', '.join(map(repr, unknown)) or '(none)'} not allowed; "
                            f"give one or more of {', '.join(LAWS)}")
     roads = evaluation.check_roads(roads)
+    if method not in ("rodas4", "cvodes"):
+        raise SymsuspError(f"method = {method!r} is not allowed; give rodas4 or cvodes")
     reference = designs.reference(model)
     design = None
     if active or "clipped-optimal" in laws:
@@ -109,15 +122,21 @@ def compare(model="semi-active", roads: Sequence[str] = evaluation.THESIS_ROADS,
     if active:
         systems[design.model] = (design.closed_loop.model, {"K": design.K})
     out: dict = {name: {} for name in systems}
+    records = {r: evaluation.record_duration(r, duration) for r in roads}
+    samples = sum(round(t / SAMPLE_TIME) for t in records.values()) * len(systems)
+    progress = Progress(samples, "semi-active runs (samples)", every=PROGRESS_EVERY)
     for road_name in roads:
-        road = make_road(road_name, duration, dt=SAMPLE_TIME, seed=seed, params=params,
-                         model=model)
+        road = make_road(road_name, records[road_name], dt=SAMPLE_TIME, seed=seed,
+                         params=params, model=model)
         noise = sensor_noise(model.measured, len(road.t), road.dt, params,
                              seed=evaluation.noise_seed(seed))
         for name, (m, control) in systems.items():
-            logger.info(f"{name}, {road_name}")
+            logger.info(f"{name}, {road_name} ({road.duration:g} s)")
+            extra = ({"method": "rodas4",
+                      "on_progress": lambda n, s=f"{name}, {road_name}": progress.advance(n, s)}
+                     if method == "rodas4" else {})
             r = simulate_nonlinear(m, road, params=params, limits=limits,
-                                   noise=noise if control else None, **control)
+                                   noise=noise if control else None, **control, **extra)
             r.meta.update({"road": road_name, "system": name, "duration": road.duration})
             out[name][road_name] = r
     return out
