@@ -106,8 +106,11 @@ ATOL = 1e-12
 #: ``rtol``/``atol``) or fixed sub-steps of RODAS4.
 METHODS: tuple[str, ...] = ("cvodes", "rodas4")
 #: Fewest RODAS4 sub-steps per sample.  At 4 (0.625 ms at dt = 2.5 ms) the semi-active
-#: comparison's RMS and peaks agree with CVODES at rtol 1e-10 to better than 1e-4
-#: relative (the kinks of the clipping laws limit the convergence, not the modes).
+#: comparison's RMS and peaks agree with CVODES at rtol 1e-10 to 3.4e-4 relative on the
+#: bump and 1.5e-3 on 5 s of the smooth road (the clipped-optimal law; passive, skyhook
+#: and full-active to 5e-5); 8 and 16 sub-steps give 1.9e-4 and 3.8e-5 on the smooth road.
+#: The kinks of the clipping laws (the Jacobian switches inside a sub-step) limit the
+#: convergence to about order 2, not the modes.
 MIN_SUBSTEPS = 4
 #: Most RODAS4 sub-steps per sample; a loop that needs more is refused (use CVODES).
 MAX_SUBSTEPS = 256
