@@ -35,7 +35,7 @@ from ..log import Progress, logger
 from ..models.model import Model, as_model
 from ..sim import SAMPLE_TIME
 from ..sim.laws import ClippedOptimal, Skyhook
-from ..sim.nonlinear import simulate_nonlinear
+from ..sim.nonlinear import METHODS, simulate_nonlinear
 from ..sim.roads import make_road
 from ..sim.stationary import sensor_noise
 from . import designs, evaluation
@@ -56,6 +56,12 @@ def _semi_active(model) -> Model:
         raise ModelError(f"model {model.name!r} has no commanded damper; semi-active laws "
                          "need one (e.g. the model 'semi-active')")
     return model
+
+
+def _states(model, control: dict) -> int:
+    """States of a closed loop: the plant's and its controller's (``K`` or a law's)."""
+    K = control.get("K", getattr(control.get("law"), "K", None))
+    return len(model.states) + (K.nstates if K is not None else 0)
 
 
 def active_counterpart(model) -> Model:
@@ -107,8 +113,9 @@ def compare(model="semi-active", roads: Sequence[str] = evaluation.THESIS_ROADS,
         raise SymsuspError(f"law(s) {', '.join(map(repr, unknown)) or '(none)'} not allowed; "
                            f"give one or more of {', '.join(LAWS)}")
     roads = evaluation.check_roads(roads)
-    if method not in ("rodas4", "cvodes"):
-        raise SymsuspError(f"method = {method!r} is not allowed; give rodas4 or cvodes")
+    if method not in METHODS:
+        raise SymsuspError(f"method = {method!r} is not allowed; give one of "
+                           f"{', '.join(METHODS)}")
     reference = designs.reference(model)
     design = None
     if active or "clipped-optimal" in laws:
@@ -123,8 +130,12 @@ def compare(model="semi-active", roads: Sequence[str] = evaluation.THESIS_ROADS,
         systems[design.model] = (design.closed_loop.model, {"K": design.K})
     out: dict = {name: {} for name in systems}
     records = {r: evaluation.record_duration(r, duration) for r in roads}
-    samples = sum(round(t / SAMPLE_TIME) for t in records.values()) * len(systems)
-    progress = Progress(samples, "semi-active runs (samples)", every=PROGRESS_EVERY)
+    # work of a sample ~ (number of states)^2 (the Jacobian and its LU dominate): a 30-state
+    # loop with the H-infinity controller costs ~10x the 8-state passive car per sample
+    weight = {name: _states(m, control) ** 2 for name, (m, control) in systems.items()}
+    work = sum(round(t / SAMPLE_TIME) for t in records.values()) * sum(weight.values())
+    progress = Progress(100, "semi-active runs (% of the estimated work)",
+                        every=PROGRESS_EVERY)
     for road_name in roads:
         road = make_road(road_name, records[road_name], dt=SAMPLE_TIME, seed=seed,
                          params=params, model=model)
@@ -133,7 +144,8 @@ def compare(model="semi-active", roads: Sequence[str] = evaluation.THESIS_ROADS,
         for name, (m, control) in systems.items():
             logger.info(f"{name}, {road_name} ({road.duration:g} s)")
             extra = ({"method": "rodas4",
-                      "on_progress": lambda n, s=f"{name}, {road_name}": progress.advance(n, s)}
+                      "on_progress": lambda n, s=f"{name}, {road_name}", w=weight[name]:
+                          progress.advance(100.0 * n * w / work, s)}
                      if method == "rodas4" else {})
             r = simulate_nonlinear(m, road, params=params, limits=limits,
                                    noise=noise if control else None, **control, **extra)
