@@ -27,15 +27,19 @@ Examples
 from __future__ import annotations
 
 import functools
+import math
 from dataclasses import dataclass
 
 import sympy as sp
+from sympy.core.function import AppliedUndef
+from sympy.core.mul import _keep_coeff
 
 from symsusp.errors import ModelError
 
 from .declaration import AUTO, GROUPS, Model, t
 
-__all__ = ["Derived", "derive", "equilibrium_residual", "jacobians", "jacobian_at", "MATRIX_BLOCKS"]
+__all__ = ["Derived", "derive", "equilibrium_residual", "jacobians", "jacobian_at", "MATRIX_BLOCKS",
+           "factored", "hessian", "terms_containing"]
 
 #: Matrix blocks of the linear plant, with their (row group, column group).
 MATRIX_BLOCKS: dict[str, tuple[str, str]] = {
@@ -151,10 +155,14 @@ def derive(model: Model) -> Derived:
     for c, force in model.extra_forces:
         extra[c.name] += force
     L = T - V
-    residuals = [sp.diff(sp.diff(L, qdi), t) - sp.diff(L, qi) + sp.diff(R, qdi)
-                 - sp.diff(work, qi) - extra[c.name]
+    # each coordinate's equation differentiates only the terms that hold the coordinate:
+    # the others differentiate to zero, so the sums are the same expressions, and a chain
+    # of N bodies costs O(N) instead of O(N^2) derivatives
+    L_of, R_of, work_of = (_terms_of(expr, q) for expr in (L, R, work))
+    residuals = [sp.diff(sp.diff(L_of[qi], qdi), t) - sp.diff(L_of[qi], qi)
+                 + sp.diff(R_of[qi], qdi) - sp.diff(work_of[qi], qi) - extra[c.name]
                  for qi, qdi, c in zip(q, qd, coords)]
-    mass = sp.Matrix([[sp.diff(r, a) for a in qdd] for r in residuals])
+    mass = sp.Matrix([_second_derivative_row(r, qdd) for r in residuals])
     # xreplace: the second derivatives are exact nodes of the residuals (subs is much slower)
     rest = sp.Matrix([r.xreplace({a: 0 for a in qdd}) for r in residuals])
     if mass.is_diagonal():
@@ -194,6 +202,70 @@ def derive(model: Model) -> Derived:
                       statics, names, plain(T), tuple(acc))
     _check_symbols(derived)
     return derived
+
+
+def _terms_of(expr: sp.Expr, q: list) -> dict:
+    """For each coordinate ``q_i(t)`` the sum of the terms of ``expr`` that contain it.
+
+    A term without ``q_i`` holds neither ``q_i`` nor its derivatives, so its derivative with
+    respect to either is zero: differentiating the returned sum gives exactly the
+    derivative of ``expr`` (the same sympy expression, the zero terms dropped).
+    """
+    return terms_containing(expr, q, lambda e: e.atoms(AppliedUndef))
+
+
+def terms_containing(expr: sp.Expr, variables, atoms=lambda e: e.free_symbols) -> dict:
+    """``{v: the part of expr that holds v}`` for each of ``variables``.
+
+    The part is the sum of the terms of ``expr`` in which ``atoms`` finds ``v``; a product
+    ``c * (a_1 + ... + a_k)`` with ``c`` free of the variables (gravity's ``g * sum(m h)``)
+    contributes ``c * (the a_j that hold v)``.  Its derivative with respect to ``v`` is the
+    derivative of ``expr`` (the dropped terms differentiate to zero), and taking the
+    derivatives of a sum over ``N`` bodies with respect to each of ``N`` variables costs
+    ``O(N)`` instead of ``O(N^2)``.
+    """
+    wanted = set(variables)
+    parts: dict = {v: [] for v in variables}
+    for term in sp.Add.make_args(expr):
+        found = atoms(term) & wanted
+        if not found:
+            continue
+        sums = [a for a in term.args if a.is_Add] if term.is_Mul else []
+        others = [a for a in term.args if not a.is_Add] if term.is_Mul else []
+        if len(sums) == 1 and not any(atoms(a) & wanted for a in others):
+            by: dict = {v: [] for v in found}
+            for a in sums[0].args:
+                for v in atoms(a) & found:
+                    by[v].append(a)
+            for v, held in by.items():
+                parts[v].append(sp.Mul(*others, sp.Add(*held)))
+        else:
+            for v in found:
+                parts[v].append(term)
+    return {v: sp.Add(*found) for v, found in parts.items()}
+
+
+def hessian(expr: sp.Expr, variables) -> sp.Matrix:
+    """``sympy.hessian(expr, variables)`` (the same entries), differentiating each variable's
+    part of ``expr`` only (:func:`terms_containing`) and skipping the pairs that do not
+    occur together: ``O(N)`` derivatives for a sum over ``N`` bodies, not ``O(N^3)`` work."""
+    n = len(variables)
+    out = sp.zeros(n, n)
+    parts = terms_containing(expr, variables)
+    for i, v in enumerate(variables):
+        first = parts[v].diff(v)
+        present = first.free_symbols
+        for j in range(i, n):
+            if variables[j] in present:
+                out[i, j] = out[j, i] = first.diff(variables[j])
+    return out
+
+
+def _second_derivative_row(residual: sp.Expr, qdd: list) -> list:
+    """``d residual / d q_j''`` for every ``j`` (zero, not differentiated, where ``q_j''``
+    does not occur)."""
+    present = residual.atoms(sp.Derivative)
+    return [sp.diff(residual, a) if a in present else sp.Integer(0) for a in qdd]
 
 
 def _column(M: sp.Matrix) -> sp.Matrix:
@@ -239,7 +311,55 @@ def _solve_preloads(model: Model, unknown: dict, rest, coords, act_state) -> dic
         raise ModelError(f"{model.name}: the declared preloads cannot balance gravity at the "
                          "origin (no preload solves the static equilibrium)")
     (values,) = solution
-    return {s: sp.factor(sp.cancel(v)) for s, v in zip(symbols, values)}
+    return {s: factored(v) for s, v in zip(symbols, values)}
+
+
+def factored(expr: sp.Expr) -> sp.Expr:
+    """``sympy.factor(sympy.cancel(expr))``, the canonical form of a rational function.
+
+    A polynomial with positive rational coefficients whose part left after taking out the
+    numeric content and the common monomial is of total degree one (a static load
+    ``g (m_1 + ... + m_k)``, say) is irreducible as it stands; ``factor`` would prove that
+    with a multivariate factorization whose cost grows steeply with the number of symbols,
+    so that form is written down directly -- the same expression ``factor`` returns.
+    """
+    fast = _linear_factorization(sp.expand(expr))
+    return sp.factor(sp.cancel(expr)) if fast is None else fast
+
+
+def _linear_factorization(expr: sp.Expr) -> sp.Expr | None:
+    """``content * monomial * (linear primitive part)`` of the expanded polynomial ``expr``,
+    or ``None`` when ``expr`` is not a sum of that shape (then :func:`sympy.factor`
+    decides)."""
+    if not expr.is_Add:
+        return None
+    terms = []
+    for term in expr.args:
+        coeff, rest = term.as_coeff_Mul()
+        if not (coeff.is_Rational and coeff > 0):
+            return None
+        powers = {}
+        for factor in sp.Mul.make_args(rest):
+            base, exponent = factor.as_base_exp()
+            if not (base.is_Symbol and exponent.is_Integer and exponent > 0):
+                return None  # not a monomial (a quotient, a function): factor decides
+            powers[base] = exponent
+        terms.append((coeff, powers))
+    common = dict(terms[0][1])
+    for _, powers in terms[1:]:
+        common = {b: min(e, powers[b]) for b, e in common.items() if b in powers}
+    degrees = [sum(powers.values()) - sum(common.values()) for _, powers in terms]
+    if max(degrees) != 1:
+        return None
+    numerators = [c.p for c, _ in terms]
+    denominators = [c.q for c, _ in terms]
+    content = sp.Rational(functools.reduce(math.gcd, numerators),
+                          functools.reduce(math.lcm, denominators))
+    monomial = sp.Mul(*[b ** e for b, e in common.items()])
+    rest = sp.Add(*[(c / content) * sp.Mul(*[b ** (e - common.get(b, 0))
+                                             for b, e in powers.items()])
+                    for c, powers in terms])
+    return _keep_coeff(content, sp.Mul(monomial, rest))
 
 
 def _check_symbols(d: Derived) -> None:

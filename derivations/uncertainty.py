@@ -126,7 +126,7 @@ def mass_matrix(model) -> sp.Matrix:
     """``d^2 T / dq'^2`` of the model's kinetic energy (inputs do not enter ``T``)."""
     d = _derived(model)
     velocities = [sp.Symbol(c.velocity_name, real=True) for c in d.model.coordinate_list]
-    return sp.hessian(d.kinetic, velocities)
+    return lagrange.hessian(d.kinetic, velocities)
 
 
 def normalization_terms(model, name: str) -> tuple[sp.Expr, sp.Expr]:
@@ -139,7 +139,7 @@ def normalization_terms(model, name: str) -> tuple[sp.Expr, sp.Expr]:
     """
     minus, plus = range_symbols(name)
     a, b, c = normalization(_symbols(model)[name], minus, plus)
-    return sp.factor(sp.cancel(b - a * c)), sp.factor(sp.cancel(c))
+    return lagrange.factored(b - a * c), lagrange.factored(c)
 
 
 def implicit_form(model: str):
@@ -300,7 +300,7 @@ def build(model) -> SymbolicLFT:
         pi_cols[k, nx + k] = 1
     explicit = J[n_mass:, :] * to_xi + U[n_mass:, :] * pi_cols  # [x'; z; y; m]
     zeta = V * to_xi - cdiag * pi_cols
-    simplify = lambda m: m.applyfunc(lambda e: sp.factor(sp.cancel(e)) if e != 0 else e)  # noqa: E731
+    simplify = lambda m: m.applyfunc(lambda e: lagrange.factored(e) if e != 0 else e)  # noqa: E731
     top = simplify(explicit[:n_x, :])
     bottom = simplify(sp.Matrix.vstack(zeta, explicit[n_x:, :]))
     return SymbolicLFT(sym.model.name, tuple(blocks), top[:, :nx], top[:, nx:], bottom[:, :nx],
