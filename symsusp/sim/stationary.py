@@ -34,7 +34,7 @@ from .linear import _check_dt, zoh_matrices
 
 __all__ = ["stationary_rms", "stationary_covariance", "stationary_output_covariance",
            "stationary_psd", "stationary_psd_peak", "weighted_stationary_rms", "road_generator",
-           "sensor_noise", "psd_grid"]
+           "sensor_noise", "psd_grid", "transfer_matrices"]
 
 
 def sensor_noise(measured, n_samples: int, dt: float, params=None, seed: int = 0, *,
@@ -317,8 +317,58 @@ def psd_grid(dt: float | None = None, *, low: float = 0.02, high: float | None =
     return np.logspace(np.log10(low), np.log10(high), int(points))
 
 
+#: Systems of at least this many states are evaluated in modal form (:func:`_responses`).
+MODAL_MIN_STATES = 64
+#: The modal form is used only where it matches the direct solve to this (relative to the
+#: largest entry) at the check frequencies: a few hundred times the round-off of the solve.
+MODAL_RTOL = 1e-10
+#: Eigenvector matrices worse conditioned than this are not used (a near-defective ``A``).
+MODAL_MAX_COND = 1e8
+#: Eigendecompositions computed so far, by the bytes of ``A``.
+_MODAL: dict = {}
+MODAL_CACHE = 16
+
+
 def _responses(A, B, C, D, s_values, chunk: int = 256) -> np.ndarray:
-    """``C (s I - A)^{-1} B + D`` at every ``s`` of ``s_values``: (nf, p, m), complex."""
+    """``C (s I - A)^{-1} B + D`` at every ``s`` of ``s_values``: (nf, p, m), complex.
+
+    Small systems are solved directly at each ``s`` (an LU of ``s I - A`` per frequency,
+    ``O(n^3)`` each).  From :data:`MODAL_MIN_STATES` states on, the eigendecomposition
+    ``A = V diag(lambda) V^{-1}`` is taken once and every frequency costs ``O(n p m)``:
+    ``(C V) diag(1 / (s - lambda)) (V^{-1} B) + D``.  It is used only when ``V`` is well
+    conditioned and the result agrees with the direct solve at check frequencies (the ends,
+    the thirds and the one nearest a pole) to :data:`MODAL_RTOL`; otherwise
+    every frequency is solved directly.
+    """
+    s_values = np.asarray(s_values)
+    if A.shape[0] >= MODAL_MIN_STATES and len(s_values) > 8:
+        modal = _modal_form(A, B, C)
+        if modal is not None:
+            out = _modal_responses(modal, D, s_values)
+            if _agrees(out, A, B, C, D, s_values, modal[1]):
+                return out
+    return _direct_responses(A, B, C, D, s_values, chunk)
+
+
+def transfer_matrices(A, B, C, D, s_values) -> np.ndarray:
+    """``C (s I - A)^{-1} B + D`` at every ``s`` of ``s_values``: shape (nf, p, m), complex.
+
+    Linear in the number of states per frequency for large systems (a modal form checked
+    against the direct solve, see :data:`MODAL_MIN_STATES`), a direct solve for small ones.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> G = transfer_matrices(np.array([[-2.0]]), np.array([[1.0]]), np.array([[4.0]]),
+    ...                       np.zeros((1, 1)), np.array([0.0, 2.0j]))
+    >>> np.round(G[:, 0, 0], 6)
+    array([2.+0.j, 1.-1.j])
+    """
+    return _responses(np.asarray(A, float), np.asarray(B, float), np.asarray(C, float),
+                      np.asarray(D, float), np.asarray(s_values, dtype=complex))
+
+
+def _direct_responses(A, B, C, D, s_values, chunk: int = 256) -> np.ndarray:
     n = A.shape[0]
     eye = np.eye(n)
     out = np.empty((len(s_values), C.shape[0], B.shape[1]), dtype=complex)
@@ -328,6 +378,45 @@ def _responses(A, B, C, D, s_values, chunk: int = 256) -> np.ndarray:
         X = np.linalg.solve(M, np.broadcast_to(B, (len(s),) + B.shape).astype(complex))
         out[lo:lo + chunk] = C @ X + D
     return out
+
+
+def _modal_form(A, B, C):
+    """``(C V, lambda, V^{-1} B)`` of ``A``, or None when ``V`` is ill conditioned.
+
+    The eigendecomposition (and the LU of ``V``) is kept per distinct ``A``: the PSD-peak
+    refinement evaluates the same loop again with other output rows and frequencies.
+    """
+    A = np.ascontiguousarray(A, dtype=float)
+    key = (A.shape, A.tobytes())
+    if key not in _MODAL:
+        lam, V = np.linalg.eig(A)
+        ok = np.all(np.isfinite(lam)) and np.linalg.cond(V) <= MODAL_MAX_COND
+        if len(_MODAL) >= MODAL_CACHE:
+            _MODAL.pop(next(iter(_MODAL)))
+        _MODAL[key] = (lam, V, scipy.linalg.lu_factor(V)) if ok else None
+    found = _MODAL[key]
+    if found is None:
+        return None
+    lam, V, lu = found
+    return (np.asarray(C, float) @ V, lam,
+            scipy.linalg.lu_solve(lu, np.asarray(B, float).astype(complex)))
+
+
+def _modal_responses(modal, D, s_values) -> np.ndarray:
+    CV, lam, WB = modal
+    R = 1.0 / (s_values[:, None] - lam[None, :])  # (nf, n)
+    return (CV[None, :, :] * R[:, None, :]) @ WB + D
+
+
+def _agrees(out, A, B, C, D, s_values, lam) -> bool:
+    """Whether the modal ``out`` matches the direct solve at a few check frequencies."""
+    nf = len(s_values)
+    distance = np.abs(s_values[:, None] - lam[None, :])  # (nf, n)
+    near = int(np.unravel_index(np.argmin(distance), distance.shape)[0])  # the pole nearest
+    check = sorted({0, nf // 3, nf // 2, (2 * nf) // 3, nf - 1, near})
+    ref = _direct_responses(A, B, C, D, s_values[check])
+    scale = max(np.abs(ref).max(), np.finfo(float).tiny)
+    return bool(np.abs(out[check] - ref).max() <= MODAL_RTOL * scale)
 
 
 def _track_responses(rm: roads.RoadModel, tracks, f: np.ndarray, dt: float | None):

@@ -14,6 +14,7 @@ import numpy as np
 
 from ..errors import SymsuspError
 from ..sim import metrics
+from ..sim.stationary import transfer_matrices
 
 __all__ = ["frequency_response", "singular_values", "lpf_response", "command_spectrum_vs_lpf",
            "command_fractions_exact"]
@@ -33,9 +34,8 @@ def frequency_response(loop, inputs: Sequence[str], outputs: Sequence[str], omeg
     B = np.asarray(loop.B, float)[:, ci]
     C = np.asarray(loop.C, float)[co]
     D = np.asarray(loop.D, float)[np.ix_(co, ci)]
-    eye = np.eye(A.shape[0])
     omega = np.asarray(omega, dtype=float)
-    return np.stack([C @ np.linalg.solve(1j * w * eye - A, B) + D for w in omega])
+    return transfer_matrices(A, B, C, D, 1j * omega)
 
 
 def singular_values(loop, inputs: Sequence[str] | None = None,
