@@ -39,9 +39,6 @@ Examples
 
 from __future__ import annotations
 
-import math
-from dataclasses import asdict, dataclass
-
 import control
 import numpy as np
 
@@ -50,92 +47,11 @@ from ..models.model import Model, as_model
 from ..models.params import Parameters
 from ..sim import roads
 from . import weights
+from .weightspec import WeightSpec
 
 __all__ = ["WeightSpec", "GeneralizedPlant", "ClosedLoop", "generalized_plant", "closed_loop",
-           "road_input", "performance_weights", "noise_inputs", "sizes", "closed_loop_poles"]
-
-
-@dataclass(frozen=True, kw_only=True)
-class WeightSpec:
-    """Gains of the thesis' weighting filters (section 3.5) and the road model.
-
-    Attributes
-    ----------
-    heave, pitch, roll : float
-        ``w_zs`` of the ISO 2631 fit (3.12) on the comfort outputs of each axis (default 1;
-        the weights scale together, so one comfort gain can stay fixed).
-    tyre : float
-        ``w_zt`` of the tyre-compression weight (3.13), front and rear.
-    travel : float
-        ``w_z`` of the suspension-travel weight (3.15), front and rear.
-    effort : float
-        ``w_Fact`` of the actuator-effort weight (3.14), front and rear (unit of the
-        command: 1/m for the slow-active, 1/N for the full-active).
-    iso_order : int
-        2 for the thesis' second-order ISO fit (3.12), 5 for the fifth-order fit (3.1).
-    road, pade_order, design_road : str, int, str
-        Road model (see module docs), Padé order, and the road whose spectrum shapes
-        the disturbance (``'smooth'`` or ``'rough'``).
-    effort_corner_hz : float
-        Where the effort weight (3.14) starts to rise (thesis: 30 Hz); its roll-off keeps
-        the thesis' ratio 200/30 above it.
-    """
-
-    tyre: float
-    travel: float
-    effort: float
-    heave: float = 1.0
-    pitch: float = 1.0
-    roll: float = 1.0
-    iso_order: int = 2
-    road: str = "independent"
-    pade_order: int = 2
-    design_road: str = "smooth"
-    effort_corner_hz: float = weights.EFFORT_CORNER_HZ
-
-    def __post_init__(self):
-        for key in ("heave", "pitch", "roll", "tyre", "travel", "effort"):
-            value = getattr(self, key)
-            if isinstance(value, bool) or not isinstance(value, (int, float)) \
-                    or not math.isfinite(value) or value < 0:
-                raise SymsuspError(f"weight {key} = {value!r} is not allowed; it must be a "
-                                   "finite number >= 0")
-        if self.iso_order not in (2, 5):
-            raise SymsuspError(f"weight iso_order = {self.iso_order!r} is not allowed; use 2 or 5")
-        if self.road not in ("independent", "pade"):
-            raise SymsuspError(f"weight road = {self.road!r} is not allowed; use 'independent' "
-                               "or 'pade'")
-        if not (isinstance(self.pade_order, int) and 1 <= self.pade_order <= 10):
-            raise SymsuspError(f"weight pade_order = {self.pade_order!r} is not allowed; "
-                               "use an integer 1..10")
-        weights.effort_coefficients(self.effort_corner_hz, self.effort_rolloff_hz)
-        if self.design_road not in roads.THESIS_RANDOM_ROADS:
-            raise SymsuspError(f"weight design_road = {self.design_road!r} is not allowed; use "
-                               f"one of {', '.join(roads.THESIS_RANDOM_ROADS)}")
-
-    @property
-    def effort_rolloff_hz(self) -> float:
-        return self.effort_corner_hz * weights.EFFORT_ROLLOFF_HZ / weights.EFFORT_CORNER_HZ
-
-    def as_dict(self) -> dict:
-        return asdict(self)
-
-    @classmethod
-    def from_dict(cls, data: dict) -> "WeightSpec":
-        allowed = set(cls.__dataclass_fields__)
-        unknown = sorted(set(data) - allowed)
-        if unknown:
-            raise SymsuspError(f"unknown weight field(s) {', '.join(unknown)}; allowed: "
-                               f"{', '.join(sorted(allowed))}")
-        return cls(**data)
-
-    @classmethod
-    def thesis_like(cls, model) -> "WeightSpec":
-        """A starting point: unit comfort weights, tyre/travel scaled to mm, the effort to the
-        unit of the model's commands (m: 10, N: 0.01)."""
-        units = {a.unit for a in as_model(model).actuators}
-        effort = 1.0 if units == {"m"} else 1e-3
-        return cls(tyre=100.0, travel=10.0, effort=effort * 10.0)
+           "road_input", "performance_weights", "performance_outputs", "noise_weights",
+           "role_gain", "noise_inputs", "sizes", "closed_loop_poles"]
 
 
 class GeneralizedPlant(control.StateSpace):
@@ -143,7 +59,7 @@ class GeneralizedPlant(control.StateSpace):
     ``ncon``, the ``model``, the weights ``spec`` and the ``parameters`` it was built from
     (not ``params``: python-control keeps its own ``params`` dict on every system)."""
 
-    def __init__(self, system, *, nmeas: int, ncon: int, model: Model, spec: WeightSpec,
+    def __init__(self, system, *, nmeas: int, ncon: int, model: Model, spec,
                  params: Parameters):
         super().__init__(system)
         self.nmeas, self.ncon = int(nmeas), int(ncon)
@@ -158,9 +74,12 @@ class ClosedLoop(control.StateSpace):
     ``y``, monitor).  It carries the ``model``, ``K`` (or None) and ``parameters``.
     """
 
-    def __init__(self, system, *, model: Model, K, params: Parameters):
+    def __init__(self, system, *, model: Model, K, params: Parameters, problem=None):
         super().__init__(system)
         self.model, self.K, self.parameters = model, K, params
+        #: The design problem ``K`` solves (its declared uncertainty is what the robustness
+        #: analysis takes), or None.
+        self.problem = problem
 
     @property
     def noise_inputs(self) -> list[str]:
@@ -203,15 +122,24 @@ def _lanes(model: Model, delays: dict[str, float]) -> dict[str, list[str]]:
     return {lane: out[lane] for lane in dict.fromkeys(model.tracks[n] for n in model.disturbances)}
 
 
-def road_input(spec: WeightSpec, model, params: Parameters | None = None) -> control.StateSpace:
-    """Shaped road: unit-intensity noise -> the model's road tracks, per ``spec.road``."""
+def road_input(spec, model, params: Parameters | None = None) -> control.StateSpace:
+    """Shaped road: unit-intensity noise -> the model's road tracks, per ``spec.road``.
+
+    ``spec`` is a :class:`WeightSpec` or a :class:`~symsusp.design.problem.DesignProblem`,
+    whose declared disturbance weights replace the shaping filter of their tracks."""
     model = as_model(model)
     params = _params(model, params)
+    declared = {} if isinstance(spec, WeightSpec) else spec.disturbance
+    spec = _weight_spec(spec)
     base = roads.shaping_filter(spec.design_road)
     if spec.road == "independent":
-        parts = [control.ss(base.A, base.B, base.C, base.D, inputs=[f"xi_{t}"], outputs=[t],
+        parts = [declared[t].system(f"xi_{t}", t) if t in declared else
+                 control.ss(base.A, base.B, base.C, base.D, inputs=[f"xi_{t}"], outputs=[t],
                             states=[f"road_{t}.h"], name=f"road_{t}") for t in model.disturbances]
         return weights.diag(*parts, name="road")
+    if declared:
+        raise SymsuspError("declared disturbance weights need weights.road = 'independent' "
+                           "(the Pade road shapes every track from its lane's first)")
     speed = roads.default_speed(spec.design_road)
     delays = model.track_delays(params)
     systems, inputs = [], []
@@ -232,39 +160,113 @@ def road_input(spec: WeightSpec, model, params: Parameters | None = None) -> con
                                 inputs=inputs, outputs=list(model.disturbances), name="road")
 
 
-def performance_weights(model, spec: WeightSpec) -> control.StateSpace:
-    """Diagonal weights on the performance outputs by their role, outputs named ``e_<z>``."""
-    model = as_model(model)
+def _weight_spec(spec) -> WeightSpec:
+    """The role gains of a :class:`WeightSpec` or a design problem."""
+    if isinstance(spec, WeightSpec):
+        return spec
+    return spec.spec
+
+
+def _role_weight(sig, spec: WeightSpec) -> control.StateSpace:
+    """The role's shape of the thesis (section 3.5) times the role's gain."""
+    name = sig.name
     iso = weights.iso2631_second if spec.iso_order == 2 else weights.iso2631_fifth
+    if sig.role == "comfort":
+        return iso(getattr(spec, sig.comfort), name)
+    if sig.role == "road-holding":
+        return weights.tyre(spec.tyre, name)
+    if sig.role == "travel":
+        return weights.travel(spec.travel, name)
+    if sig.role == "effort":
+        return weights.effort(spec.effort, name, corner_hz=spec.effort_corner_hz,
+                              rolloff_hz=spec.effort_rolloff_hz)
+    raise ModelError(f"performance output {name!r} has role {sig.role!r}, which no design "
+                     "weight covers")
+
+
+def role_gain(sig, spec: WeightSpec) -> float:
+    """The gain of ``spec`` for the role of output ``sig``."""
+    return float({"comfort": getattr(spec, sig.comfort or "heave"),
+                  "road-holding": spec.tyre, "travel": spec.travel,
+                  "effort": spec.effort}[sig.role])
+
+
+def performance_outputs(model, spec) -> list[str]:
+    """The performance outputs of ``model`` that ``spec`` weights (a design problem may drop
+    some)."""
+    model = as_model(model)
+    declared = {} if isinstance(spec, WeightSpec) else spec.performance
+    return [n for n in model.performance if not (n in declared and declared[n] is None)]
+
+
+def performance_weights(model, spec) -> control.StateSpace:
+    """Diagonal weights on the performance outputs by their role, outputs named ``e_<z>``.
+
+    ``spec`` is a :class:`WeightSpec` (the thesis' shapes, gains by role) or a
+    :class:`~symsusp.design.problem.DesignProblem`, whose declared weight of an output
+    replaces its role's shape (times the role's gain)."""
+    model = as_model(model)
+    declared = {} if isinstance(spec, WeightSpec) else spec.performance
+    gains = _weight_spec(spec)
     parts = []
-    for name in model.performance:
+    for name in performance_outputs(model, spec):
         sig = model.signal(name)
-        if sig.role == "comfort":
-            parts.append(iso(getattr(spec, sig.comfort), name))
-        elif sig.role == "road-holding":
-            parts.append(weights.tyre(spec.tyre, name))
-        elif sig.role == "travel":
-            parts.append(weights.travel(spec.travel, name))
-        elif sig.role == "effort":
-            parts.append(weights.effort(spec.effort, name, corner_hz=spec.effort_corner_hz,
-                                        rolloff_hz=spec.effort_rolloff_hz))
-        else:
-            raise ModelError(f"performance output {name!r} of {model.name!r} has role "
-                             f"{sig.role!r}, which no design weight covers")
+        if name not in declared:
+            parts.append(_role_weight(sig, gains))
+            continue
+        W = declared[name].system(name, f"e_{name}")
+        g = role_gain(sig, gains)
+        parts.append(control.ss(W.A, W.B, g * W.C, g * W.D, dt=W.dt, inputs=W.input_labels,
+                                outputs=W.output_labels,
+                                states=W.state_labels if W.nstates else None, name=W.name))
     return weights.diag(*parts, name="W_perf")
 
 
-def generalized_plant(model, spec: WeightSpec, params: Parameters | None = None
-                      ) -> GeneralizedPlant:
-    """The generalized plant of ``model`` with weights ``spec`` (see module docs)."""
+def noise_weights(model, spec, params: Parameters) -> control.StateSpace:
+    """Sensor-noise weights: the declared noise levels, or a design problem's weights."""
+    model = as_model(model)
+    measured = list(model.measured)
+    declared = {} if isinstance(spec, WeightSpec) else spec.noise
+    if not declared:
+        return weights.noise(params, measured)
+    parts = [declared[m].system(f"n_{m}", f"noise_{m}") if m in declared
+             else weights.noise(params, [m]) for m in measured]
+    return weights.diag(*parts, name="noise")
+
+
+def _check_spec(spec):
+    """``spec`` once it is a :class:`WeightSpec` or a design problem."""
+    from .problem import DesignProblem
+
+    if not isinstance(spec, (WeightSpec, DesignProblem)):
+        raise SymsuspError(f"spec is a {type(spec).__name__} ({spec!r:.40}); give a WeightSpec "
+                           "(e.g. symsusp.design.genplant.WeightSpec()) or a DesignProblem "
+                           "(e.g. symsusp.design.catalog.design(NAME))")
+    return spec
+
+
+def generalized_plant(model, spec, params: Parameters | None = None) -> GeneralizedPlant:
+    """The generalized plant of ``model`` with weights ``spec`` (see module docs).
+
+    ``spec`` is a :class:`WeightSpec` (the thesis' weights, gains by role) or a
+    :class:`~symsusp.design.problem.DesignProblem` (any declared weights)."""
     model = _check_active(as_model(model))
+    spec = _check_spec(spec)
+    if not isinstance(spec, WeightSpec) and spec.model != model.name:
+        raise SymsuspError(f"design {spec.name!r} is a design of {spec.model!r}, not of "
+                           f"{model.name!r}")
     params = _params(model, params)
     G = model.plant(params, monitor=False)
     measured = list(model.measured)
     clean = [f"clean_{n}" for n in measured]
     G = _renamed(G, outputs=list(model.performance) + clean)
+    kept = performance_outputs(model, spec)
+    if len(kept) < len(model.performance):
+        rows = [G.output_labels.index(n) for n in kept + clean]
+        G = control.ss(G.A, G.B, G.C[rows], G.D[rows], dt=0, inputs=G.input_labels,
+                       outputs=kept + clean, states=G.state_labels, name=G.name)
     road = road_input(spec, model, params)
-    noise = weights.noise(params, measured)
+    noise = noise_weights(model, spec, params)
     W = performance_weights(model, spec)
     sums = [control.summing_junction(inputs=[c, f"noise_{m}"], output=m, name=f"sum_{m}")
             for c, m in zip(clean, measured)]
@@ -292,12 +294,14 @@ def sizes(model) -> tuple[int, int]:
     return len(model.measured), len(model.controls)
 
 
-def closed_loop(model, K: control.StateSpace | None = None, params: Parameters | None = None
-                ) -> ClosedLoop:
+def closed_loop(model, K: control.StateSpace | None = None, params: Parameters | None = None,
+                problem=None) -> ClosedLoop:
     """The physical closed loop of ``model`` with controller ``K`` (see :class:`ClosedLoop`).
 
     ``K`` maps the measurements (the model's ``y_*``) to its controls; without ``K`` the
     loop is the open-loop plant (the passive car, or an active model at zero command).
+    ``problem`` is the design problem ``K`` solves (kept on the loop for the robustness
+    analysis).
     """
     model = as_model(model)
     params = _params(model, params)
@@ -342,7 +346,7 @@ def closed_loop(model, K: control.StateSpace | None = None, params: Parameters |
               + [f"{K.name}{delim}{x}" for x in K.state_labels])
     system = control.ss(CL.A, CL.B, CL.C, CL.D, inputs=inputs, outputs=outs, states=states,
                         name=f"CL_{model.name}")
-    return ClosedLoop(system, model=model, K=K, params=params)
+    return ClosedLoop(system, model=model, K=K, params=params, problem=problem)
 
 
 def closed_loop_poles(model, K, params: Parameters | None = None) -> np.ndarray:

@@ -11,7 +11,8 @@ thesis' eq. (3.5) prints ``P11 + P22 K (I - P22 K)^-1 P21``; the lower LFT is
 
 Why not ``control.hinfsyn``: it calls SLICOT SB10AD with job=3 from
 gamma = 1e100 and can return a gamma that is not the norm its controller
-achieves, and it hangs on rank-deficient or discrete plants (pitfalls.md).
+achieves (a factor of 2 to 7 off on small active-suspension plants), and it does
+not return on a rank-deficient D12 and ignores the sample time of a discrete plant.
 :func:`synthesize` instead bisects over fixed-gamma SB10AD calls (job=4) and
 accepts a gamma only after checking the closed loop *independently* of SB10AD:
 internal stability from the closed-loop eigenvalues, well-posedness of the
@@ -22,8 +23,11 @@ the larger of the two measured norms, so it is never below the achieved norm.
 SB10AD's infeasibility answers are re-checked by our own DGKF test
 (:mod:`symsusp.hinf.dgkf`); where SB10AD fails but the DGKF conditions hold, the central
 controller built from our own Riccati solutions is certified instead.  Singular problems
-are regularized on request (``regularize=eps``), and discrete plants are synthesized
-through their bilinear image and certified in discrete time (:mod:`symsusp.hinf.bilinear`).
+are regularized on request (``regularize=eps``).  Discrete plants are synthesized by SLICOT
+SB10DD at each fixed gamma, with the bilinear image (centred on whichever of ``z = -1``,
+``z = +1`` is farther from the poles, :mod:`symsusp.hinf.bilinear`) as fallback and as the
+home of our DGKF test; every discrete loop is certified in discrete time (AB13DD and a
+symplectic-pencil bisection in ``z``, :func:`hinf_norm`).
 
 Examples
 --------
