@@ -236,8 +236,9 @@ def _connected(model: Model) -> None:
     if model.gravity_symbol is not None:
         # gravity holds a coordinate only where a height depends on it nonlinearly (a pendulum)
         qs = [c.q for c in model.coordinate_list]
-        holding += [sp.diff(h, q) for h in kinetic[:len(model.bodies)] for q in qs
-                    if sp.diff(h, q).has(*qs)]
+        # (only the coordinates a height holds: the other derivatives are zero)
+        holding += [dh for h in kinetic[:len(model.bodies)] for q in qs if h.has(q)
+                    for dh in (sp.diff(h, q),) if dh.has(*qs)]
     for c in model.coordinate_list:
         if not any(sp.sympify(e).has(c.q) for e in holding):
             if not any(sp.sympify(e).has(c.q) for e in kinetic):
@@ -280,8 +281,11 @@ def _mass_matrix(model: Model) -> None:
     T += sum((J * sp.diff(c.q, t) ** 2 for _, _, _, rot in model.bodies for J, c in rot),
              sp.Integer(0))
     T = (T / 2 + model.extra_T).xreplace(plain)
-    M = sp.Matrix(len(coords), len(coords),
-                  lambda i, j: sp.expand(sp.diff(T, rates[i], rates[j])))
+    from .lagrange import hessian  # here: derivations.lagrange imports this module
+
+    # the Hessian differentiates each rate's own terms of T only (O(N), not N^2 full
+    # derivatives of T)
+    M = hessian(T, rates).applyfunc(sp.expand)
     for i, c in enumerate(coords):
         if all(M[i, j] == 0 for j in range(len(coords))):
             raise ModelError(f"{model.name}: coordinate {c.name} has no mass: no body, rotation "
