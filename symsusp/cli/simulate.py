@@ -23,18 +23,14 @@ from pathlib import Path
 import numpy as np
 
 from .. import files
-from ..design.genplant import closed_loop
 from ..errors import SymsuspError
 from ..log import logger, stage
 from ..models.model import model as symsusp_model
-from ..sim import SAMPLE_TIME
+from ..sim import DURATION, SAMPLE_TIME
+from ..sim.laws import LAWS
 from ..sim.nonlinear import operating_state, simulate_nonlinear
-from ..sim.roads import ROAD_NAMES, make_road
+from ..sim.roads import ROAD_NAMES, THESIS_ROADS, make_road
 from ..sim.stationary import sensor_noise
-from ..study import evaluation as ev
-from ..study import semiactive
-from ..study import tables as tb
-from ..study.designs import default_design
 from .options import (
     add_design_option,
     add_generated,
@@ -57,24 +53,27 @@ def configure(p, context) -> None:
     p.add_argument("--road", action="append", default=None, metavar="ROAD",
                    choices=ROAD_NAMES + ("all",),
                    help=f"one of: {', '.join(ROAD_NAMES)}, or all; may be repeated "
-                        f"(default: {', '.join(ev.THESIS_ROADS)})")
+                        f"(default: {', '.join(THESIS_ROADS)})")
     p.add_argument("--law", action="append", default=None, metavar="LAW",
-                   choices=semiactive.LAWS,
-                   help=f"semi-active models: one of {', '.join(semiactive.LAWS)}; may be "
+                   choices=LAWS,
+                   help=f"semi-active models: one of {', '.join(LAWS)}; may be "
                         "repeated (default: both); the run compares them with the passive "
                         "and the full-active car (nonlinear simulation)")
     p.add_argument("--linear", action="store_true",
                    help="simulate the linearisation even if the model declares nonlinear "
                         "elements (by default such a model runs its nonlinear equations)")
-    add_run_options(p, DEFAULT_OUT, ev.DURATION)
+    add_run_options(p, DEFAULT_OUT, DURATION)
     add_params(p)
     add_generated(p)
     p.set_defaults(func=run)
 
 
-def tables_for_model(data: dict, model) -> list[tb.Table]:
+def tables_for_model(data: dict, model) -> list:
     """Random roads: RMS / PSD-maximum table per quantity (exact, Monte-Carlo beside) and the
     comfort tables; the bump: its transient table; then the effort rows."""
+    from ..study import evaluation as ev
+    from ..study import tables as tb
+
     random_roads = [r for r in data["roads"] if r in ev.RANDOM_ROADS]
     out = []
     if random_roads:
@@ -143,6 +142,13 @@ def _chosen_model(args):
     return symsusp_model(problem.model, args.generated)
 
 
+def default_design(model, params):
+    """:func:`symsusp.study.designs.default_design` (imported when a run needs it)."""
+    from ..study.designs import default_design as design
+
+    return design(model, params)
+
+
 def _design(args, model, params):
     """The design simulated: ``--design``'s, else the model's default design (None for a
     model without linear actuators)."""
@@ -155,6 +161,10 @@ def _design(args, model, params):
 
 
 def run(args) -> int:
+    from ..design.genplant import closed_loop
+    from ..study import evaluation as ev
+    from ..study import tables as tb
+
     duration, seed = args.duration, args.seed
     model = _chosen_model(args)
     roads = ev.check_roads(args.road)
@@ -230,6 +240,8 @@ def run_nonlinear(model, roads, *, duration: float, seed: int, params, K=None) -
     """``{road: SimulationResult}`` of the nonlinear equations of ``model`` (with controller
     ``K`` and the declared sensor noise, if given) on each road: the same road realization
     (seed) and noise draw as the linear path, the bump over its event window."""
+    from ..study import evaluation as ev
+
     x0, offsets = _operating_point(model, params)
     out = {}
     for road_name in roads:
@@ -265,6 +277,9 @@ def _operating_point(model, params):
 
 def _nonlinear(args, model, roads, params, out_dir: Path, used: dict) -> int:
     """A model with declared nonlinear elements: its nonlinear equations on every road."""
+    from ..study import evaluation as ev
+    from ..study import tables as tb
+
     design_info = None
     with stage(f"preparing {model.name}"):
         design = _design(args, model, params)
@@ -294,7 +309,7 @@ def _nonlinear(args, model, roads, params, out_dir: Path, used: dict) -> int:
         doc = {"command": "simulate", "model": model.name, "roads": roads,
                "duration": args.duration, "dt": SAMPLE_TIME, "seed": args.seed,
                "noise_seed": ev.noise_seed(args.seed), "design": design_info,
-               "dynamics": used, "statistics": NONLINEAR_STATISTICS_NOTE,
+               "dynamics": used, "statistics": nonlinear_statistics_note(),
                "metrics": data["metrics"][model.name],
                "tables": [t.as_dict() for t in tables],
                "figures": [str(p) for p in figures]}
@@ -308,7 +323,7 @@ def _nonlinear(args, model, roads, params, out_dir: Path, used: dict) -> int:
     print(f"symsusp simulate: {model.name}, roads {', '.join(roads)}; {', '.join(lengths)} at "
           f"dt = {SAMPLE_TIME:g} s, road seed {args.seed}, {noise}")
     print(_dynamics_line(used))
-    print(NONLINEAR_STATISTICS_NOTE)
+    print(nonlinear_statistics_note())
     if design_info:
         print(f"design {design_info['design']} (on the linearisation): gamma = {design_info['gamma']:.4g}, "
               f"controller order {design_info['controller_order']}")
@@ -318,11 +333,13 @@ def _nonlinear(args, model, roads, params, out_dir: Path, used: dict) -> int:
     return 0
 
 
-#: How the statistics of a nonlinear run are obtained.
-NONLINEAR_STATISTICS_NOTE = (
-    "nonlinear simulation (CVODES, road and noise held over each sample): statistics are "
-    f"estimates of the one record; random roads with a {ev.CONFIDENCE:.0%} batch-means t "
-    f"interval over {ev.BATCH_LENGTH:g} s batches")
+def nonlinear_statistics_note() -> str:
+    """How the statistics of a nonlinear run are obtained."""
+    from ..study import evaluation as ev
+
+    return ("nonlinear simulation (CVODES, road and noise held over each sample): statistics "
+            f"are estimates of the one record; random roads with a {ev.CONFIDENCE:.0%} "
+            f"batch-means t interval over {ev.BATCH_LENGTH:g} s batches")
 
 
 def ev_figures(results_by_road: dict, model: str, road: str, out_dir: Path, seed=None,
@@ -336,6 +353,8 @@ def ev_figures(results_by_road: dict, model: str, road: str, out_dir: Path, seed
 
 def _record_lengths(roads, duration: float) -> str:
     """What is simulated: e.g. ``"smooth (60 s) and the bump (its 5 s event window)"``."""
+    from ..study import evaluation as ev
+
     random = [r for r in roads if r in ev.RANDOM_ROADS]
     parts = [f"{', '.join(random)} ({duration:g} s each)"] if random else []
     if "bump" in roads:
@@ -345,6 +364,10 @@ def _record_lengths(roads, duration: float) -> str:
 
 def _semi_active(args, model, roads, params, out_dir: Path) -> int:
     """A semi-active model: each law next to the passive and the full-active car."""
+    from ..study import evaluation as ev
+    from ..study import semiactive
+    from ..study import tables as tb
+
     laws = list(dict.fromkeys(args.law or semiactive.LAWS))
     with stage(f"simulating passive, {', '.join(laws)} and full-active on "
                f"{_record_lengths(roads, args.duration)} (nonlinear, fixed-step RODAS4)"):

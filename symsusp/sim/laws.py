@@ -35,7 +35,10 @@ from dataclasses import dataclass
 
 from ..errors import SymsuspError
 
-__all__ = ["Skyhook", "ClippedOptimal"]
+__all__ = ["Skyhook", "ClippedOptimal", "LAWS"]
+
+#: The shipped laws, by the name ``symsusp simulate --law`` and the semi-active comparison use.
+LAWS: tuple[str, ...] = ("skyhook", "clipped-optimal")
 
 #: Relative velocity [m/s] below which the division in the laws is regularized.
 VELOCITY_FLOOR = 1e-6

@@ -84,6 +84,8 @@ from . import SAMPLE_TIME
 NOISE_POWER = 0.001
 
 #: Table 2.2: cut-off nu [rad/m], speed V_x [m/s], gain psi0 [m].
+#: The three roads of the thesis' results chapter.
+THESIS_ROADS: tuple[str, ...] = ("smooth", "rough", "bump")
 THESIS_RANDOM_ROADS: dict[str, dict[str, float]] = {
     "smooth": {"nu": 0.2, "speed": 30.0, "psi0": 0.05},
     "rough": {"nu": 0.8, "speed": 7.5, "psi0": 0.125},

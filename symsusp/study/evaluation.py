@@ -46,6 +46,7 @@ from ..sim import DURATION as _SIM_DURATION
 from ..sim import MAX_MC_SEEDS, SAMPLE_TIME, metrics
 from ..sim.linear import SimulationResult, simulate
 from ..sim.roads import ROAD_NAMES, make_road
+from ..sim.roads import THESIS_ROADS as _THESIS_ROADS
 from ..sim.stationary import sensor_noise
 
 __all__ = ["DURATION", "THESIS_ROADS", "Quantity", "quantities", "quantity", "check_roads",
@@ -60,7 +61,7 @@ __all__ = ["DURATION", "THESIS_ROADS", "Quantity", "quantities", "quantity", "ch
 #: Default record length [s] (:data:`symsusp.sim.DURATION`).
 DURATION = _SIM_DURATION
 #: The three roads of the thesis' results chapter.
-THESIS_ROADS: tuple[str, ...] = ("smooth", "rough", "bump")
+THESIS_ROADS: tuple[str, ...] = _THESIS_ROADS
 #: Stream tag mixed into the road seed to seed the sensor noise (see :func:`noise_seed`).
 NOISE_STREAM = 0x5E45
 #: Order of the evaluated quantities by role (the thesis' tables).

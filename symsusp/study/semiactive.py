@@ -33,7 +33,7 @@ from collections.abc import Sequence
 from ..errors import ModelError, SymsuspError
 from ..log import Progress, logger
 from ..models.model import Model, as_model
-from ..sim import SAMPLE_TIME
+from ..sim import SAMPLE_TIME, laws
 from ..sim.laws import ClippedOptimal, Skyhook
 from ..sim.nonlinear import METHODS, simulate_nonlinear
 from ..sim.roads import make_road
@@ -43,7 +43,7 @@ from . import designs, evaluation
 __all__ = ["LAWS", "METHOD", "active_counterpart", "compare"]
 
 #: The shipped laws, by the name :func:`compare` and ``symsusp simulate --law`` use.
-LAWS: tuple[str, ...] = ("skyhook", "clipped-optimal")
+LAWS = laws.LAWS
 #: Integration method of :func:`compare` (see :func:`symsusp.sim.nonlinear.simulate_nonlinear`).
 METHOD = "rodas4"
 #: Seconds between progress lines (with an ETA) of a long comparison.

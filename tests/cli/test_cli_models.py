@@ -88,7 +88,8 @@ def test_help_of_the_design_commands_does_not_import_the_numerical_stack():
 
     code = ("import sys; from symsusp import cli; cli.main([{!r}, '--help']); "
             "print('control' in sys.modules, 'matplotlib' in sys.modules)")
-    for command in ("synthesize", "robustness", "export", "sweep", "pareto", "generate"):
+    for command in ("synthesize", "simulate", "robustness", "export", "sweep", "pareto",
+                    "generate", "models", "plant", "show", "params", "reproduce", "thesis"):
         out = subprocess.run([sys.executable, "-c", code.format(command)], capture_output=True,
                              text=True, check=True).stdout.split()
         assert out[-2:] == ["False", "False"], command
