@@ -90,7 +90,8 @@ def _checkout(symsusp: Path) -> dict:
         [str(symsusp.parent / "python"), "-c",
          "import sympy, casadi, numpy, control; print(sympy.__version__, casadi.__version__, "
          "numpy.__version__, control.__version__)"], capture_output=True, text=True).stdout.split()
-    return {"root": str(root), "commit": git("rev-parse", "HEAD"),
+    # the checkout by its commit, not by a path of the machine it ran on
+    return {"root": "(the checkout)", "commit": git("rev-parse", "HEAD"),
             "dirty": bool(git("status", "--porcelain", "--untracked-files=no")),
             "tools": dict(zip(("sympy", "casadi", "numpy", "control"), versions))}
 
