@@ -388,17 +388,10 @@ def verify_worst_case(rs: RobustStability) -> dict:
         # no parameter set corresponds to this Delta (the bilinear map has its pole before
         # it): the certificate is checked as what it is, det(I - M Delta) = 0 of the LFT
         A = _lft_state_matrix(rs.loop, [rs.worst_delta[n] for n in rs.block_names])
-        eigs = np.linalg.eigvals(A)
-        lam = _nearest(eigs, rs.worst_frequency)
-        dist = abs(lam - 1j * rs.worst_frequency)
-        return {"delta": {n: _jsonable(v) for n, v in rs.worst_delta.items()},
-                "omega": rs.worst_frequency, "eigenvalue": [lam.real, lam.imag],
-                "distance": dist, "relative_distance": dist / max(rs.worst_frequency, 1.0),
-                "max_real": float(eigs.real.max()),
-                "method": "LFT at Delta (beyond the parameter map's pole for "
-                          f"{', '.join(beyond)}: no physical parameter set)",
-                "unphysical": beyond, "parameters": {}}
-    if not act:
+        method = ("LFT at Delta (beyond the parameter map's pole for "
+                  f"{', '.join(beyond)}: no physical parameter set)")
+        bad, values = beyond, {}
+    elif not act:
         loop, bad = rederived_loop(closed, real)
         A = np.asarray(loop.A)
         method = "re-derived plant (CasADi linear)" + ("" if K is None else " closed with K")
@@ -416,6 +409,8 @@ def verify_worst_case(rs: RobustStability) -> dict:
         A = A0 + B1 @ np.linalg.solve(np.eye(n_a) - Delta @ D11, Delta @ C1)
         method = ("re-derived parametric plant, actuator blocks closed as LFT at the "
                   "complex Delta")
+    if not beyond:
+        values = _values_at(model, real, params)
     eigs = np.linalg.eigvals(A)
     lam = _nearest(eigs, rs.worst_frequency)
     dist = abs(lam - 1j * rs.worst_frequency)
@@ -423,7 +418,7 @@ def verify_worst_case(rs: RobustStability) -> dict:
             "omega": rs.worst_frequency, "eigenvalue": [lam.real, lam.imag],
             "distance": dist, "relative_distance": dist / max(rs.worst_frequency, 1.0),
             "max_real": float(eigs.real.max()), "method": method, "unphysical": bad,
-            "parameters": _values_at(model, real, params)}
+            "parameters": values}
 
 
 def _beyond_pole(delta: Mapping[str, float], params) -> list[str]:
