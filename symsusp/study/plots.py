@@ -395,6 +395,17 @@ def _mu_panel(ax, item: dict, title: str, note: str) -> None:
     ax.set_title(title, fontsize=9, y=1.0)  # fixed: placing it measures every tick label
 
 
+def mu_title(result) -> str:
+    """The μ figure's title: the reading rule and the verdict of its stability panels."""
+    cases = [k for k in ("parametric", "parametric_unmodelled") if k in result]
+    fragile = [k for k in cases if float(result[k]["margin"]) < 1]
+    verdict = ("robustly stable over the whole box in every panel" if not fragile else
+               "NOT robustly stable over the whole box: peak μ "
+               + ", ".join(f"{float(result[k]['peak_upper']):.3g}" for k in fragile) + " > 1")
+    return (f"{result['model']}: μ over frequency (stable over the whole uncertainty box iff "
+            f"μ < 1 everywhere; {verdict})")
+
+
 def mu_plot(result: dict, base) -> list[Path]:
     """μ upper and lower bounds over frequency [Hz], with μ = 1, the margin and the
     critical frequency marked (PNG + SVG).
@@ -423,11 +434,5 @@ def mu_plot(result: dict, base) -> list[Path]:
     for ax, (key, title, note) in zip(axes, panels):
         _mu_panel(ax, result[key], title, note(result[key]))
     axes[-1].set_xlabel("frequency [Hz]")
-    cases = [key for key, *_ in panels if key != "robust_performance"]
-    fragile = [key for key in cases if float(result[key]["margin"]) < 1]
-    verdict = ("robustly stable over the whole box in every panel" if not fragile else
-               "NOT robustly stable over the whole box: peak μ "
-               + ", ".join(f"{float(result[k]['peak_upper']):.3g}" for k in fragile) + " > 1")
-    legend = _legend(fig, axes, f"{result['model']}: μ over frequency (stable over the whole "
-                                f"uncertainty box iff μ < 1 everywhere; {verdict})", 10)
+    legend = _legend(fig, axes, mu_title(result), 10)
     return _save(fig, base, legend)

@@ -119,3 +119,14 @@ def test_a_unit_per_model_where_the_columns_differ():
     assert tables._per_model_units({"slow-active": "m", "full-active": "N"}) == \
         "m: slow-active; N: full-active"
     assert tables._per_model_units({"a": "m", "b": "m"}) == "m"
+
+
+def test_the_mu_figures_title_says_not_robust_where_a_panel_peaks_above_one():
+    from symsusp.study import plots
+
+    result = {"model": "full-active", "parametric": {"margin": 1.77, "peak_upper": 0.565},
+              "parametric_unmodelled": {"margin": 0.698, "peak_upper": 1.43}}
+    title = plots.mu_title(result)
+    assert "NOT robustly stable over the whole box: peak μ 1.43 > 1" in title
+    result["parametric_unmodelled"] = {"margin": 1.2, "peak_upper": 0.83}
+    assert "robustly stable over the whole box in every panel" in plots.mu_title(result)
