@@ -402,8 +402,8 @@ def mu_title(result) -> str:
     verdict = ("robustly stable over the whole box in every panel" if not fragile else
                "NOT robustly stable over the whole box: peak μ "
                + ", ".join(f"{float(result[k]['peak_upper']):.3g}" for k in fragile) + " > 1")
-    return (f"{result['model']}: μ over frequency (stable over the whole uncertainty box iff "
-            f"μ < 1 everywhere; {verdict})")
+    return (f"{result['model']}: μ over frequency, {verdict}\n(stable over the whole "
+            "uncertainty box iff μ < 1 at every frequency)")
 
 
 def mu_plot(result: dict, base) -> list[Path]:
@@ -425,8 +425,9 @@ def mu_plot(result: dict, base) -> list[Path]:
 
     panels = [("parametric", "robust stability, Table 3.1 parameters", stability)]
     if "parametric_unmodelled" in result:
-        panels.append(("parametric_unmodelled", "robust stability, parameters + unmodelled "
-                       "actuator dynamics (3.9)", stability))
+        panels.append(("parametric_unmodelled", "robust stability, parameters + "
+                       + ("the declared actuator uncertainty" if result.get("declared_dynamic")
+                          else "unmodelled actuator dynamics (3.9)"), stability))
     if result.get("robust_performance"):
         panels.append(("robust_performance", "robust performance (e / γ)", performance))
     fig = Figure(figsize=(8, 2.7 * len(panels) + 0.6))
