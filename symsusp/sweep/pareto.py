@@ -137,7 +137,7 @@ def figures(result: dict, out_dir: str | Path) -> list[Path]:
                 for r in result["defaults"]:
                     if _finite(r.get(a)) and _finite(r.get(b)):
                         ax.scatter([r[a]], [r[b]], s=130, marker="*", color="gold",
-                                   edgecolor="k", zorder=4, label=f"default design {r['model']}")
+                                   edgecolor="k", zorder=4, label=f"default design {r.get('design') or r['model']}")
                 if a in PASSIVE and b in PASSIVE:
                     ax.scatter([PASSIVE[a]], [PASSIVE[b]], s=70, marker="s", color="0.2",
                                zorder=4, label="passive car")
@@ -188,7 +188,7 @@ def parallel_coordinates(result: dict, base: str | Path) -> list[Path]:
         for r in result["defaults"]:
             if all(_finite(r.get(o)) for o in objectives):
                 ax.plot(x, scaled([r[o] for o in objectives]), lw=2.2, color="gold",
-                        marker="*", ms=10, mec="k", label=f"default design {r['model']}")
+                        marker="*", ms=10, mec="k", label=f"default design {r.get('design') or r['model']}")
         if passive:
             ax.plot(x, scaled(passive), lw=2.0, color="0.2", marker="s", label="passive car")
         ax.plot([], [], color="tab:red", label=f"non-dominated ({len(result['front'])})")
