@@ -137,7 +137,8 @@ def figures(result: dict, out_dir: str | Path) -> list[Path]:
                 for r in result["defaults"]:
                     if _finite(r.get(a)) and _finite(r.get(b)):
                         ax.scatter([r[a]], [r[b]], s=130, marker="*", color="gold",
-                                   edgecolor="k", zorder=4, label=f"default design {r.get('design') or r['model']}")
+                                   edgecolor="k", zorder=4,
+                                   label=f"default design {r.get('design') or r['model']}")
                 if a in PASSIVE and b in PASSIVE:
                     ax.scatter([PASSIVE[a]], [PASSIVE[b]], s=70, marker="s", color="0.2",
                                zorder=4, label="passive car")
