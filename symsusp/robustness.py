@@ -82,11 +82,13 @@ def analysable(model) -> bool:
     return bool(as_model(model).uncertain)
 
 
-def _check_loop(loop) -> ClosedLoop:
+def _check_loop(loop, *, unmodelled: bool = False) -> ClosedLoop:
+    """``loop`` if it has something to analyse: uncertain parameters, or (``unmodelled``)
+    actuators whose multiplicative uncertainty is analysed alone."""
     if not isinstance(loop, ClosedLoop):
         raise SymsuspError(f"loop is a {type(loop).__name__}; give a symsusp closed loop "
                            "(symsusp.design.genplant.closed_loop(model, K, params))")
-    if not loop.model.uncertain:
+    if not loop.model.uncertain and not (unmodelled and loop.model.actuators):
         raise ModelError(f"model {loop.model.name!r} declares no uncertain parameter; there "
                          "is nothing to analyse")
     return loop
@@ -152,7 +154,7 @@ def uncertain_plant(model, params: Parameters | None = None, *,
 def uncertain_loop(loop: ClosedLoop, *, unmodelled: bool = False) -> control.StateSpace:
     """The uncertain plant closed with the loop's ``K``: inputs ``unc_in_*`` and the road
     tracks, outputs ``unc_out_*``, ``z`` and the (clean) measurements ``y``."""
-    loop = _check_loop(loop)
+    loop = _check_loop(loop, unmodelled=unmodelled)
     model, K = loop.model, loop.K
     P = uncertain_plant(model, loop.parameters, unmodelled=unmodelled, monitor=False,
                         problem=getattr(loop, "problem", None))
@@ -281,7 +283,7 @@ def stability(loop: ClosedLoop, *, omega=None, unmodelled: bool = False, refine:
     SymsuspError
         If the nominal loop is unstable (mu says nothing then).
     """
-    closed = _check_loop(loop)
+    closed = _check_loop(loop, unmodelled=unmodelled)
     omega = DEFAULT_OMEGA if omega is None else _check_omega(omega)  # before any work
     model, params = closed.model, closed.parameters
     loop = uncertain_loop(closed, unmodelled=unmodelled)
@@ -597,7 +599,7 @@ def robust_performance(design, *, omega=None, unmodelled: bool = False, refine: 
     if design is None or getattr(design, "closed_loop", None) is None:
         raise SymsuspError("robust performance needs a design (weights, K and gamma); a "
                            "passive car has none")
-    loop = _check_loop(design.closed_loop)
+    loop = _check_loop(design.closed_loop, unmodelled=unmodelled)
     model, params = loop.model, loop.parameters
     P = uncertain_generalized_plant(model, getattr(design, "problem", design.spec), params,
                                     unmodelled=unmodelled)

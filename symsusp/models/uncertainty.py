@@ -227,6 +227,12 @@ def uncertain_plant(model, params=None, *, monitor: bool = True) -> control.Stat
     True
     """
     model, params = _resolve(model, params)
+    if not model.uncertain:  # no parametric channel: the plant itself (actuator blocks may
+        # still be added, with_input_uncertainty)
+        G = model.plant(params, monitor=monitor)
+        return control.ss(G.A, G.B, G.C, G.D, states=list(G.state_labels),
+                          inputs=list(G.input_labels), outputs=list(G.output_labels),
+                          name=f"{model.name}-uncertain")
     return _parametric_plant(model, params, monitor)
 
 

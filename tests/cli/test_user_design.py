@@ -355,3 +355,45 @@ def test_simulate_a_declared_design(workspace, capsys):
                 "--road", "bump", "--json", "--no-plots")
     assert doc["design"]["design"] == "beta-0.99" and doc["model"] == "matlab-qcar-active"
     assert doc["design"]["gamma"] == pytest.approx(0.8851502503, rel=2e-5)
+
+
+@pytest.mark.slow
+def test_matlabs_design_analysed_with_its_declared_actuator_uncertainty_alone(workspace):
+    """MATLAB's car declares no parametric uncertainty, only the actuator's
+    ``makeweight(0.40, 15, 3)``: the analysis runs on that one complex block.
+
+    Independently: the same loop built by hand (MATLAB's matrices, the weight written from
+    makeweight's definition), where mu of one complex block is |M(j w)| exactly; and the
+    robust-performance bound against SLICOT AB13MD at its peak frequency.
+    """
+    import slycot
+
+    from symsusp import robustness
+
+    d = designs.synthesize_named("beta-0.5", generated=workspace / "generated")
+    omega = np.logspace(-1, 4, 400)
+    rs = robustness.stability(d.closed_loop, unmodelled=True, omega=omega)
+    assert rs.block_names == ["act_a"]
+    # hand-built: u -> (1 + W Delta) u ahead of MATLAB's actuator, K in kN
+    w0 = 15.0 * np.sqrt((1 - 9.0) / (0.16 - 1.0))
+    W = control.tf([3.0, 0.4 * w0], [1.0, w0])
+    P = _matlab_plant(0.5)  # inputs d1, d2, d3, u; outputs e1, e2, e3, y1, y2
+    K = d.K * (1.0 / 1000.0)
+    # M = -W T_ui with T_ui the transfer from an input disturbance to the plant input:
+    # |M| = |W K S_i| for the loop u = K y, y = G u (the sign does not change |M|)
+    G = control.ss(P.A, P.B[:, 3:], P.C[3:], P.D[3:, 3:])
+    L = control.series(G, K)  # u -> y -> K y
+    T = control.feedback(L, 1, sign=1)  # u_d -> K y with positive feedback
+    M = np.abs(np.asarray((W * control.tf(T))(1j * omega)).ravel())
+    # the analysis refines the peak between grid points; on the grid itself it is |M|
+    assert rs.sweep.peak_upper == pytest.approx(M.max(), rel=2e-3)
+    assert rs.sweep.peak_upper >= M.max() * (1 - 1e-9)
+    assert rs.margin < 1  # not robustly stable against the declared uncertainty
+    rp = robustness.robust_performance(d, unmodelled=True, omega=omega)
+    assert rp.blocks == [(1, 0), (3, 3)]
+    w = rp.sweep.peak_frequency
+    N = np.asarray(rp.N(1j * w))
+    nblock, itype = np.array([1, 3]), np.array([2, 2])
+    bound = slycot.ab13md(N.astype(complex), nblock, itype)[0]
+    assert rp.sweep.peak_upper == pytest.approx(bound, rel=1e-3)
+    assert rp.sweep.peak_lower == pytest.approx(rp.sweep.peak_upper, rel=1e-6)
