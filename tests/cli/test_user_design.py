@@ -397,3 +397,13 @@ def test_matlabs_design_analysed_with_its_declared_actuator_uncertainty_alone(wo
     bound = slycot.ab13md(N.astype(complex), nblock, itype)[0]
     assert rp.sweep.peak_upper == pytest.approx(bound, rel=1e-3)
     assert rp.sweep.peak_lower == pytest.approx(rp.sweep.peak_upper, rel=1e-6)
+    # MATLAB's reading (the weighted outputs as they are, not divided by gamma): an
+    # independent D-K implementation (dkpy with SLICOT AB13MD on 400-3000 points) reports
+    # 1.789 for this controller, to the three decimals kept here
+    from symsusp import mu
+
+    C, D = np.array(rp.N.C), np.array(rp.N.D)
+    C[1:] *= rp.gamma
+    D[1:] *= rp.gamma
+    unscaled = mu.sweep(control.ss(rp.N.A, rp.N.B, C, D), rp.blocks, omega, lower="peak")
+    assert unscaled.peak_upper == pytest.approx(1.7893, abs=5e-4)
