@@ -403,12 +403,8 @@ def verify_worst_case(rs: RobustStability) -> dict:
             _plant_at(model, vector), model,
             unmodelled_weight(model, params, getattr(closed, "problem", None)))
         n_y, n_u = genplant.sizes(model)
-        n_a = len(acts)
-        L = hinf.closed_loop(P, K, n_y, n_u)
-        Delta = np.diag([act[n] for n in acts])
-        A0, B1, C1 = L.A, L.B[:, :n_a], L.C[:n_a]
-        D11 = L.D[:n_a, :n_a]
-        A = A0 + B1 @ np.linalg.solve(np.eye(n_a) - Delta @ D11, Delta @ C1)
+        L = hinf.closed_loop(P, K, n_y, n_u)  # the actuator channels first
+        A = _lft_state_matrix(L, [act[n] for n in acts])
         method = ("re-derived parametric plant, actuator blocks closed as LFT at the "
                   "complex Delta")
     if not beyond:

@@ -11,6 +11,7 @@ from ..sim import MAX_MC_SEEDS, SAMPLE_TIME
 
 __all__ = ["Context", "context_from", "add_params", "params_for", "add_generated",
            "add_model_option", "add_workspace", "apply_workspace", "add_design_option",
+           "model_and_design",
            "add_run_options", "seed", "duration", "integer_at_least", "MAX_DURATION"]
 
 #: Longest record a command simulates [s] (a day); longer ones are refused up front.
@@ -221,3 +222,22 @@ def add_run_options(parser: argparse.ArgumentParser, default_out: Path,
     parser.add_argument("--out", default=str(default_out), metavar="DIR",
                         help=f"directory for the plots (default {default_out})")
     parser.add_argument("--no-plots", action="store_true", help="skip writing the figures")
+
+
+def model_and_design(args):
+    """``(model, problem)`` of ``--model`` and ``--design``: the declared design and its
+    model, or ``--model`` (its default when none is given) and ``None``; a design of another
+    model than ``--model`` is refused, naming both."""
+    from ..design import catalog
+    from ..errors import SymsuspError
+    from ..models.model import model as load_model
+
+    problem = None if args.design is None else catalog.design(args.design, args.generated)
+    if problem is not None and args.model is not None and args.model != problem.model:
+        raise SymsuspError(f"--design {args.design!r} is a design of {problem.model!r}, not of "
+                           f"--model {args.model!r}; give one of them")
+    name = problem.model if problem is not None else \
+        args.model or getattr(args, "default_model", None)
+    if name is None:
+        raise SymsuspError("give --model or --design (no model with the capability here)")
+    return load_model(name, args.generated), problem

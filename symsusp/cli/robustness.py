@@ -9,13 +9,13 @@ import numpy as np
 
 from .. import files
 from ..errors import SymsuspError
-from ..models.model import model as symsusp_model
 from .options import (
     add_design_option,
     add_generated,
     add_model_option,
     add_params,
     integer_at_least,
+    model_and_design,
     params_for,
     seed,
 )
@@ -63,17 +63,9 @@ def _grid(points: int) -> np.ndarray:
 
 def run(args) -> int:
     from .. import robustness
-    from ..design import catalog
     from ..study import designs, margins, plots
 
-    problem = None if args.design is None else catalog.design(args.design, args.generated)
-    if problem is not None and args.model is not None and args.model != problem.model:
-        raise SymsuspError(f"--design {args.design!r} is a design of {problem.model!r}, not of "
-                           f"--model {args.model!r}; give one of them")
-    name = problem.model if problem is not None else args.model
-    if name is None:
-        raise SymsuspError("give --model or --design")
-    model = symsusp_model(name, args.generated)
+    model, problem = model_and_design(args)
     params = params_for(args, model)
     files.check_output_folder(args.out)  # before the analysis: a bad --out costs nothing
     _grid(args.points)

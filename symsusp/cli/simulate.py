@@ -25,7 +25,6 @@ import numpy as np
 from .. import files
 from ..errors import SymsuspError
 from ..log import logger, stage
-from ..models.model import model as symsusp_model
 from ..sim import DURATION, SAMPLE_TIME
 from ..sim.laws import LAWS
 from ..sim.nonlinear import operating_state, simulate_nonlinear
@@ -37,6 +36,7 @@ from .options import (
     add_model_option,
     add_params,
     add_run_options,
+    model_and_design,
     params_for,
 )
 
@@ -129,19 +129,6 @@ def _dynamics_line(info: dict) -> str:
     return text
 
 
-def _chosen_model(args):
-    """The model of ``--model``, or of ``--design``'s declaration."""
-    from ..design import catalog
-
-    if args.design is None:
-        return symsusp_model(args.model or args.default_model, args.generated)
-    problem = catalog.design(args.design, args.generated)
-    if args.model is not None and args.model != problem.model:
-        raise SymsuspError(f"--design {args.design!r} is a design of {problem.model!r}, not of "
-                           f"--model {args.model!r}; give one of them")
-    return symsusp_model(problem.model, args.generated)
-
-
 def default_design(model, params):
     """:func:`symsusp.study.designs.default_design` (imported when a run needs it)."""
     from ..study.designs import default_design as design
@@ -166,7 +153,7 @@ def run(args) -> int:
     from ..study import tables as tb
 
     duration, seed = args.duration, args.seed
-    model = _chosen_model(args)
+    model, _ = model_and_design(args)
     roads = ev.check_roads(args.road)
     params = params_for(args, model)
     if not args.no_plots:
@@ -216,13 +203,7 @@ def run(args) -> int:
                "figures": [str(p) for p in figures]}
         sys.stdout.write(files.dumps_json(doc))
         return 0
-    noise = "no sensor noise" if design is None else \
-        f"sensor noise seed {ev.noise_seed(seed)}"
-    lengths = [f"{duration:g} s"] if any(r in ev.RANDOM_ROADS for r in roads) else []
-    if "bump" in roads:
-        lengths.append(f"the bump over its {ev.BUMP_WINDOW:g} s event window")
-    print(f"symsusp simulate: {model.name}, roads {', '.join(roads)}; {', '.join(lengths)} at "
-          f"dt = {SAMPLE_TIME:g} s, road seed {seed}, {noise}")
+    print(_run_line(model, roads, duration, seed, noisy=design is not None))
     if any(r in ev.RANDOM_ROADS for r in roads):
         print(f"random roads: exact stationary RMS / PSD (Lyapunov, transfer function); "
               f"Monte-Carlo over seeds {seeds[0]}..{seeds[-1]} with 95 % t intervals beside")
@@ -315,13 +296,7 @@ def _nonlinear(args, model, roads, params, out_dir: Path, used: dict) -> int:
                "figures": [str(p) for p in figures]}
         sys.stdout.write(files.dumps_json(doc))
         return 0
-    noise = "no sensor noise" if design is None else \
-        f"sensor noise seed {ev.noise_seed(args.seed)}"
-    lengths = [f"{args.duration:g} s"] if random_roads else []
-    if "bump" in roads:
-        lengths.append(f"the bump over its {ev.BUMP_WINDOW:g} s event window")
-    print(f"symsusp simulate: {model.name}, roads {', '.join(roads)}; {', '.join(lengths)} at "
-          f"dt = {SAMPLE_TIME:g} s, road seed {args.seed}, {noise}")
+    print(_run_line(model, roads, args.duration, args.seed, noisy=design is not None))
     print(_dynamics_line(used))
     print(nonlinear_statistics_note())
     if design_info:
@@ -349,6 +324,18 @@ def ev_figures(results_by_road: dict, model: str, road: str, out_dir: Path, seed
 
     return plots.road_figures({model: results_by_road[road]}, road, out_dir, f"{model}_",
                               seed=seed, params=params)
+
+
+def _run_line(model, roads, duration: float, seed: int, *, noisy: bool) -> str:
+    """The first line of a run: model, roads and record lengths, sample time, seeds."""
+    from ..study import evaluation as ev
+
+    noise = f"sensor noise seed {ev.noise_seed(seed)}" if noisy else "no sensor noise"
+    lengths = [f"{duration:g} s"] if any(r in ev.RANDOM_ROADS for r in roads) else []
+    if "bump" in roads:
+        lengths.append(f"the bump over its {ev.BUMP_WINDOW:g} s event window")
+    return (f"symsusp simulate: {model.name}, roads {', '.join(roads)}; {', '.join(lengths)} "
+            f"at dt = {SAMPLE_TIME:g} s, road seed {seed}, {noise}")
 
 
 def _record_lengths(roads, duration: float) -> str:

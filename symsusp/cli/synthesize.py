@@ -35,6 +35,7 @@ from .options import (
     add_model_option,
     add_params,
     add_run_options,
+    model_and_design,
     params_for,
 )
 
@@ -84,7 +85,7 @@ def _designs_target(save: str, generated) -> Path:
 
     if save:
         return files.check_output_folder(save)
-    ws = of_generated(catalog._folder(generated))
+    ws = None if generated is None else of_generated(generated)
     if ws is not None:
         return files.check_output_folder(ws.designs)
     if catalog.designs_folder(generated) == catalog.builtin_folder():
@@ -229,22 +230,6 @@ def _print_design(info: dict, main: bool, problem=None) -> None:
         print(f"  declared weights         {', '.join(declared) or '(role shapes)'}")
 
 
-def _chosen(args):
-    """The model and the design problem the command line names."""
-    from ..design import catalog
-    from ..models.model import model as symsusp_model
-
-    problem = None if args.design is None else catalog.design(args.design, args.generated)
-    if problem is not None and args.model is not None and args.model != problem.model:
-        raise SymsuspError(f"--design {args.design!r} is a design of {problem.model!r}, not of "
-                           f"--model {args.model!r}; give one of them")
-    name = problem.model if problem is not None else args.model or args.default_model
-    if name is None:
-        raise SymsuspError("give --model or --design (no model with linear actuators here)")
-    model = symsusp_model(name, args.generated)
-    return model, problem or catalog.default_problem(model)
-
-
 def run(args) -> int:
     from ..design.genplant import closed_loop
     from ..study import designs as design_mod
@@ -254,7 +239,10 @@ def run(args) -> int:
     from ..study.spectra import command_fractions_exact, command_spectrum_vs_lpf
 
     duration, seed = args.duration, args.seed
-    model, problem = _chosen(args)
+    from ..design import catalog
+
+    model, problem = model_and_design(args)
+    problem = problem or catalog.default_problem(model)
     params = params_for(args, model)
     if not args.no_plots:
         files.check_output_folder(args.out)  # before any work: a bad --out costs nothing

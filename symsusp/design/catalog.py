@@ -123,7 +123,4 @@ def problem_of(model: Model, spec) -> DesignProblem:
         return default_problem(model)
     if isinstance(spec, WeightSpec):
         return problem_mod.from_spec(model, spec)
-    if spec.model != model.name:
-        raise DesignError(f"design {spec.name!r} is a design of {spec.model!r}, not of "
-                          f"{model.name!r}")
-    return spec
+    return spec.check_model(model.name)

@@ -252,9 +252,8 @@ def generalized_plant(model, spec, params: Parameters | None = None) -> Generali
     :class:`~symsusp.design.problem.DesignProblem` (any declared weights)."""
     model = _check_active(as_model(model))
     spec = _check_spec(spec)
-    if not isinstance(spec, WeightSpec) and spec.model != model.name:
-        raise SymsuspError(f"design {spec.name!r} is a design of {spec.model!r}, not of "
-                           f"{model.name!r}")
+    if not isinstance(spec, WeightSpec):
+        spec.check_model(model.name)
     params = _params(model, params)
     G = model.plant(params, monitor=False)
     measured = list(model.measured)

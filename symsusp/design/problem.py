@@ -160,6 +160,13 @@ class DesignProblem:
                 return m.name
         return None
 
+    def check_model(self, model_name: str) -> DesignProblem:
+        """This problem, if it is a design of ``model_name`` (else a :class:`DesignError`)."""
+        if self.model != model_name:
+            raise DesignError(f"design {self.name!r} is a design of {self.model!r}, not of "
+                              f"{model_name!r}")
+        return self
+
     def with_gains(self, **gains) -> DesignProblem:
         """The same problem with other :class:`WeightSpec` fields (the search, a sweep)."""
         return replace(self, spec=replace(self.spec, **gains))

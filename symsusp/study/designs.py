@@ -67,17 +67,20 @@ FINAL_GAMMA_TOL = 1e-5
 SEARCHED = ("effort", "tyre", "travel")
 
 
+def fixed_fields(problem: DesignProblem) -> dict:
+    """The WeightSpec fields of ``problem`` that differ from the defaults, other than the
+    searched gains (what the search keeps fixed beyond the defaults)."""
+    defaults = WeightSpec(tyre=1.0, travel=1.0, effort=1.0).as_dict()
+    return {k: v for k, v in problem.spec.as_dict().items()
+            if k not in SEARCHED and v != defaults[k]}
+
+
 def _variants() -> dict[str, tuple[str, dict]]:
     """Built-in designs beyond the thesis: name -> (model, the WeightSpec fields it fixes
     beyond the defaults, other than the searched gains)."""
-    defaults = WeightSpec(tyre=1.0, travel=1.0, effort=1.0).as_dict()
-    out = {}
-    for name, p in catalog.designs().items():
-        if name != p.model:
-            fixed = {k: v for k, v in p.spec.as_dict().items()
-                     if k not in SEARCHED and v != defaults[k]}
-            out[name] = (p.model, fixed)
-    return out
+    declared = catalog.designs()
+    return {name: (declared[name].model, fixed_fields(declared[name]))
+            for name in catalog.variant_names()}
 
 
 #: Designs beyond the thesis, from their declarations (``symsusp/data/designs/``): name ->
@@ -243,14 +246,6 @@ def params_from_state(model: Model, state: dict) -> Parameters:
     return model.default_params().replace(**state["values"], uncertainty=state["uncertainty"],
                                           noise=state["noise"],
                                           unmodelled_gain=state["unmodelled_gain"])
-
-
-def fixed_fields(problem: DesignProblem) -> dict:
-    """The WeightSpec fields of ``problem`` that differ from the defaults, other than the
-    searched gains (what the search keeps fixed beyond the defaults)."""
-    defaults = WeightSpec(tyre=1.0, travel=1.0, effort=1.0).as_dict()
-    return {k: v for k, v in problem.spec.as_dict().items()
-            if k not in SEARCHED and v != defaults[k]}
 
 
 def trial(problem: DesignProblem, params: dict, key: tuple, passive: dict) -> dict:

@@ -12,9 +12,13 @@ import pytest
 
 ROOT = Path(__file__).resolve().parents[2]
 #: What a self-contained file does not say: the notes outside the repository, a path of the
-#: development machine, an issue number.
-FORBIDDEN = re.compile(r"pitfalls\.md|\.\./shared|shared/notes|shared/reference|/work/|"
-                       r"\bissues? #?\d+|#\d{2,}\b(?![0-9a-fA-F])", re.IGNORECASE)
+#: development machine, an issue number.  Written in pieces so that this file, which is
+#: scanned too, does not say them either.
+_NOTES = "pit" + "falls"
+_SHARED = "sha" + "red"
+FORBIDDEN = re.compile(rf"{_NOTES}\.md|\.\./{_SHARED}|{_SHARED}/notes|{_SHARED}/reference|"
+                       r"/wo" r"rk/|\bissu" r"es? #?\d+|#\d{2,}\b(?![0-9a-fA-F])",
+                       re.IGNORECASE)
 
 
 def _tracked() -> list[Path]:
@@ -25,7 +29,7 @@ def _tracked() -> list[Path]:
         pytest.skip("not a git checkout: the tracked files cannot be listed")
     skip = ("generated/", "tests/study/data/")  # artefacts; the thesis' own text
     return [ROOT / f for f in out.splitlines()
-            if not f.startswith(skip) and f != "tests/architecture/test_self_contained.py"
+            if not f.startswith(skip)
             and Path(f).suffix in {".py", ".md", ".toml", ".txt", ".c", ".h", ".cfg", ""}]
 
 
@@ -42,8 +46,9 @@ def test_no_file_refers_outside_the_repository_or_to_an_issue():
 
 
 def test_the_pattern_finds_what_it_forbids():
-    for text in ("see pitfalls.md", "issue 12's case", "Issue #4", "(issue 13, item 3)",
-                 "/work/shared/x", "../shared/notes"):
+    issue = "issu" + "e"
+    for text in (f"see {_NOTES}.md", f"{issue} 12's case", f"{issue.capitalize()} #4",
+                 f"({issue} 13, item 3)", f"/wo{'rk'}/{_SHARED}/x", f"../{_SHARED}/notes"):
         assert FORBIDDEN.search(text), text
-    for text in ("the issue is the gain", "color #ffffff", "3.9", "x#1"):
+    for text in (f"the {issue} is the gain", "color #ffffff", "3.9", "x#1"):
         assert not FORBIDDEN.search(text), text

@@ -11,6 +11,7 @@ declared controller reaches the same norm on it.
 from __future__ import annotations
 
 import json
+import re
 import shutil
 import textwrap
 from pathlib import Path
@@ -98,7 +99,7 @@ def test_declared_weights_reach_the_generalized_plant(workspace):
     p = catalog.design("beta-0.5", workspace / "generated")
     from symsusp.design.genplant import generalized_plant
 
-    P = generalized_plant(p.model and designs.as_model(p.model, p.folder), p)
+    P = generalized_plant(designs.as_model(p.model, p.folder), p)
     assert "e_tyre" not in P.output_labels  # tyre = "none" drops the channel
     i, j = P.output_labels.index("e_cmd"), P.input_labels.index("u")
     for w in (1.0, 50.0, 500.0, 5000.0):  # 0.8e-3 (s + 50)/(s + 500), the command in N
@@ -260,7 +261,7 @@ def test_bad_declarations_name_the_field(workspace):
     }
     for change, message in cases.items():
         text = _changed(good, change)
-        with pytest.raises(DesignError, match=_escape(message)):
+        with pytest.raises(DesignError, match=re.escape(message)):
             problem.from_toml(text, name="bad", generated=gen)
     with pytest.raises(DesignError, match="not valid TOML"):
         problem.from_toml("model = ", name="bad", generated=gen)
@@ -281,12 +282,6 @@ def _changed(good: str, change: str) -> str:
         return "\n".join(out) + "\n" + change + "\n"
     lines = [line for line in good.splitlines() if not line.startswith(key + " ")]
     return change + "\n" + "\n".join(lines) + "\n"
-
-
-def _escape(text: str) -> str:
-    import re
-
-    return re.escape(text)
 
 
 @pytest.mark.slow
